@@ -1,0 +1,127 @@
+"""Planner and point-mass simulation configs (thesis Tables A.1-A.4), and their mapping to C++.
+
+Defaults are the chapter-5 point-mass setting of Tables A.1/A.2 (2.5 Hz, 66 % stance:
+T_s = 0.264 s, T_f = 0.136 s; errata "Timing"). ``configs/`` holds the other settings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .config import ConfigError, spec
+
+__all__ = ["PlannerConfig", "DivergenceConfig", "PointMassSimConfig", "PointMassConfig", "make_planner_params"]
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Running planner (thesis ch. 3-4). SI units."""
+
+    mass_kg: float = spec(40.0, gt=0.0, doc="robot mass m")
+    n_preview: int = spec(5, min=2, max=10, doc="number of preview phases n")
+    step_frequency_hz: float = spec(2.5, gt=0.0, max=10.0, doc="phases per second, T_p = 1 / f")
+    stance_fraction: float = spec(0.66, gt=0.0, lt=1.0, doc="c_stance: T_s = c T_p, T_f = (1 - c) T_p")
+    z_td_des_m: float = spec(0.83, gt=0.0, max=3.0, doc="desired touch-down CoM height")
+    z_floor_m: float = spec(0.0, doc="floor height for the force focus point")
+    n_focus_samples: int = spec(10, min=2, max=64, doc="force-focus sample points n_f")
+    v_ref_mps: tuple[float, ...] = spec((0.5, 0.0, 0.0), length=3, min=-5.0, max=5.0, doc="commanded CoM velocity")
+    chidot_to_n_des_mps: tuple[float, ...] = spec((0.0, 0.0), length=2, min=-5.0, max=5.0,
+                                                  doc="desired final take-off velocity")
+    chiddot_to_n_des_mps2: tuple[float, ...] = spec((0.0, 0.0), length=2, min=-50.0, max=50.0,
+                                                    doc="final take-off acceleration")
+    step_width_nominal_m: float = spec(0.25, min=0.0, max=1.0, doc="W_nom")
+    swing_apex_height_m: float = spec(0.10, min=0.0, max=0.5, doc="swing-foot apex height")
+    footstep_mode: str = spec("optimal", choices=("analytic", "optimal"), doc="targets = desired, or footstep QP")
+    desired_pattern: str = spec("grid", choices=("grid", "reanchor"), doc="desired-footstep layout (errata)")
+    gait: str = spec("running", choices=("running", "hopping"), doc="single- or double-stance footsteps (sec. 4.3)")
+    cop_adaptation: bool = spec(True, doc="footstep 1 free inside the stance foot in stance (sec. 4.2)")
+    alpha_ft: float = spec(1e4, min=0.0, doc="QP weight of the footstep adjustment, i > 1 (and i = 1 in flight)")
+    alpha_ft1_stance: float = spec(0.0, min=0.0, doc="QP weight of footstep 1 in stance (errata: 0)")
+    alpha_v: float = spec(1e3, min=0.0, doc="QP weight of the final take-off velocity error")
+    step_length_max_m: float = spec(0.8, gt=0.0, doc="L_max")
+    step_width_min_m: float = spec(0.12, min=0.0, doc="W_min")
+    step_width_max_m: float = spec(0.55, gt=0.0, doc="W_max")
+    foot_length_m: float = spec(0.21, gt=0.0, doc="stance-foot support rectangle, x")
+    foot_width_m: float = spec(0.09, gt=0.0, doc="stance-foot support rectangle, y")
+    region_edges: int = spec(16, min=4, max=64, doc="edges of the polygon inscribed in the half-ellipse")
+
+    def validate(self, prefix: str) -> None:
+        dot = f"{prefix}." if prefix else ""
+        if self.step_width_max_m <= self.step_width_min_m:
+            raise ConfigError(f"{dot}step_width_max_m: must be above step_width_min_m ({self.step_width_min_m}), "
+                              f"got {self.step_width_max_m}")
+        if self.z_td_des_m <= self.z_floor_m:
+            raise ConfigError(f"{dot}z_td_des_m: must be above z_floor_m ({self.z_floor_m}), got {self.z_td_des_m}")
+
+    @property
+    def phase_time_s(self) -> float:
+        return 1.0 / self.step_frequency_hz
+
+    @property
+    def stance_time_s(self) -> float:
+        return self.stance_fraction / self.step_frequency_hz
+
+    @property
+    def flight_time_s(self) -> float:
+        return (1.0 - self.stance_fraction) / self.step_frequency_hz
+
+
+@dataclass(frozen=True)
+class DivergenceConfig:
+    """When a point-mass run counts as diverged (docs/metrics.md). The run stops there."""
+
+    max_com_foot_offset_m: float = spec(0.6, gt=0.0, doc="horizontal CoM distance from the stance footstep")
+    max_speed_error_mps: float = spec(2.0, gt=0.0, doc="|horizontal CoM velocity - v_ref|")
+    min_com_height_m: float = spec(0.3, min=0.0, doc="CoM height below which the robot has fallen")
+    friction_mu: float = spec(1.0, gt=0.0, doc="leg-force cone: |F_xy| <= mu F_z + tolerance in stance")
+    friction_tolerance_n: float = spec(50.0, min=0.0, doc="slack of the cone check near touch-down/take-off")
+
+
+@dataclass(frozen=True)
+class PointMassSimConfig:
+    """Point-mass simulation with ideal tracking (thesis Fig. 5.1)."""
+
+    duration_s: float = spec(6.0, gt=0.0, max=600.0)
+    dt_s: float = spec(0.001, gt=0.0, max=0.01, doc="simulation = planner sampling time")
+    seed: int = spec(0, min=0, doc="reserved: the point-mass run is deterministic")
+    x_ini_m: tuple[float, ...] = spec((0.0, 0.0, 0.85), length=3)
+    v_ini_mps: tuple[float, ...] = spec((0.0, 0.0, 0.0), length=3, min=-5.0, max=5.0)
+    a_ini_mps2: tuple[float, ...] = spec((0.0, 0.0, 0.0), length=3, min=-50.0, max=50.0)
+    foot_left_m: tuple[float, ...] = spec((0.0, 0.1, 0.0), length=3)
+    foot_right_m: tuple[float, ...] = spec((0.0, -0.1, 0.0), length=3)
+    start_foot: str = spec("left", choices=("left", "right"), doc="stance foot at t = 0 (touch-down)")
+
+
+@dataclass(frozen=True)
+class PointMassConfig:
+    """A whole point-mass run: ``runsim pointmass --config F``."""
+
+    name: str = spec("pointmass")
+    sim: PointMassSimConfig = spec(PointMassSimConfig())
+    planner: PlannerConfig = spec(PlannerConfig())
+    divergence: DivergenceConfig = spec(DivergenceConfig())
+
+
+def make_planner_params(cfg: PlannerConfig, dt_s: float):  # -> runsim._core.PlannerParams
+    """Translate a PlannerConfig into the C++ PlannerParams."""
+    import numpy as np
+
+    from . import _core
+
+    p = _core.PlannerParams()
+    p.mass_kg = cfg.mass_kg
+    p.dt_s = dt_s
+    p.n_preview = cfg.n_preview
+    p.stance_time_s = cfg.stance_time_s
+    p.flight_time_s = cfg.flight_time_s
+    p.z_td_des_m = cfg.z_td_des_m
+    p.z_floor_m = cfg.z_floor_m
+    p.n_focus_samples = cfg.n_focus_samples
+    p.v_ref = np.array(cfg.v_ref_mps, dtype=float)
+    p.chidot_to_n_des = np.array(cfg.chidot_to_n_des_mps, dtype=float)
+    p.chiddot_to_n_des = np.array(cfg.chiddot_to_n_des_mps2, dtype=float)
+    p.step_width_nominal_m = cfg.step_width_nominal_m
+    p.swing_apex_height_m = cfg.swing_apex_height_m
+    p.footstep_mode = getattr(_core.FootstepMode, {"analytic": "kAnalytic", "optimal": "kOptimal"}[cfg.footstep_mode])
+    p.desired_pattern = getattr(_core.DesiredPattern, {"grid": "kGrid", "reanchor": "kReanchor"}[cfg.desired_pattern])
+    return p

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Set up, then run every test: the C++ unit tests under ctest and the Python tests under pytest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+jobs="${RUNSIM_JOBS:-2}"
+echo "== C++ tests (ctest)"
+cmake -S . -B build/ctest -DRUNSIM_BUILD_TESTS=ON -DRUNSIM_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build/ctest -j "$jobs"
+ctest --test-dir build/ctest --output-on-failure -j "$jobs"
+echo "== Python tests (pytest)"
+export MUJOCO_GL="${MUJOCO_GL:-egl}"
+.venv/bin/python -m pytest -q tests/python
