@@ -36,14 +36,14 @@ class PlannerConfig:
     gait: str = spec("running", choices=("running", "hopping"), doc="single- or double-stance footsteps (sec. 4.3)")
     cop_adaptation: bool = spec(True, doc="footstep 1 free inside the stance foot in stance (sec. 4.2)")
     alpha_ft: float = spec(1e4, min=0.0, doc="QP weight of the footstep adjustment, i > 1 (and i = 1 in flight)")
-    alpha_ft1_stance: float = spec(0.0, min=0.0, doc="QP weight of footstep 1 in stance (errata: 0)")
+    alpha_ft_first_stance: float = spec(0.0, min=0.0, doc="QP weight of footstep 1 in stance (errata: 0)")
     alpha_v: float = spec(1e3, min=0.0, doc="QP weight of the final take-off velocity error")
     step_length_max_m: float = spec(0.8, gt=0.0, doc="L_max")
     step_width_min_m: float = spec(0.12, min=0.0, doc="W_min")
     step_width_max_m: float = spec(0.55, gt=0.0, doc="W_max")
     foot_length_m: float = spec(0.21, gt=0.0, doc="stance-foot support rectangle, x")
     foot_width_m: float = spec(0.09, gt=0.0, doc="stance-foot support rectangle, y")
-    region_edges: int = spec(16, min=4, max=64, doc="edges of the polygon inscribed in the half-ellipse")
+    region_polygon_edges: int = spec(16, min=4, max=64, doc="edges of the polygon inscribed in the half-ellipse")
 
     def validate(self, prefix: str) -> None:
         dot = f"{prefix}." if prefix else ""
@@ -124,4 +124,15 @@ def make_planner_params(cfg: PlannerConfig, dt_s: float):  # -> runsim._core.Pla
     p.swing_apex_height_m = cfg.swing_apex_height_m
     p.footstep_mode = getattr(_core.FootstepMode, {"analytic": "kAnalytic", "optimal": "kOptimal"}[cfg.footstep_mode])
     p.desired_pattern = getattr(_core.DesiredPattern, {"grid": "kGrid", "reanchor": "kReanchor"}[cfg.desired_pattern])
+    p.gait = getattr(_core.Gait, {"running": "kRunning", "hopping": "kHopping"}[cfg.gait])
+    p.cop_adaptation = cfg.cop_adaptation
+    p.alpha_ft = cfg.alpha_ft
+    p.alpha_ft_first_stance = cfg.alpha_ft_first_stance
+    p.alpha_v = cfg.alpha_v
+    p.step_length_max_m = cfg.step_length_max_m
+    p.step_width_min_m = cfg.step_width_min_m
+    p.step_width_max_m = cfg.step_width_max_m
+    p.foot_length_m = cfg.foot_length_m
+    p.foot_width_m = cfg.foot_width_m
+    p.region_polygon_edges = cfg.region_polygon_edges
     return p
