@@ -75,14 +75,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
         bench_qp.run(args.out or "runs/bench-qp", quick=args.quick)
         return EXIT_OK
-    if args.what == "planner":
-        from . import bench
-
-        bench.planner(args.out or "runs/bench-planner", quick=args.quick)
-        return EXIT_OK
     from . import bench
 
-    bench.wbc(args.out or "runs/bench-wbc", quick=args.quick)
+    bench.planner(args.out or "runs/bench-planner", quick=args.quick)
     return EXIT_OK
 
 
@@ -126,7 +121,7 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_experiment)
 
     p = sub.add_parser("bench", help="benchmarks (results go to BENCHMARKS.md by hand)")
-    p.add_argument("what", choices=("qp", "planner", "wbc"))
+    p.add_argument("what", choices=("qp", "planner"))
     p.add_argument("--quick", action="store_true")
     p.add_argument("--out", type=Path)
     p.set_defaults(func=_cmd_bench)
