@@ -1,0 +1,331 @@
+"""The Kangaroo-like biped: load the MJCF by name and gather the whole-body controller's inputs.
+
+:func:`load_model` returns a ``mujoco.MjModel`` of a model shipped in ``runsim/models``;
+:class:`KangarooIndices` names its joints, bodies and sites; :func:`standing_qpos` builds a
+pose with the feet flat on the floor and the passive linkage closed; :class:`DynamicsGatherer`
+fills preallocated numpy buffers with everything ``runsim._core.WholeBodyController.update``
+needs (mass matrix, bias forces, foot/torso/linkage Jacobians and Jdot qdot) with as few
+MuJoCo calls as possible (two ``mj_jac``/``mj_jacDot`` pairs per foot and per linkage, one
+``mj_fullM``).
+
+Conventions: world frame z up; a foot's "foot point" is the centre of its sole (site
+``foot_X``), its corners are the sites ``foot_X_c1..c4`` (0.21 x 0.09 m); foot Jacobians are
+the hybrid Jacobians of thesis eq. 6.12, rows [linear; angular] in the world frame.
+
+MuJoCo is imported lazily so that importing :mod:`runsim` does no work.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from importlib import resources
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover
+    import mujoco
+
+__all__ = [
+    "MODELS",
+    "TORQUE_LIMITS",
+    "model_path",
+    "load_model",
+    "KangarooIndices",
+    "close_linkage",
+    "standing_qpos",
+    "DynamicsGatherer",
+    "wbc_model_arguments",
+]
+
+#: Models shipped in the package, by name.
+MODELS: dict[str, str] = {"kangaroo": "kangaroo.xml"}
+
+#: Torque-limit configurations: "robot" = the actuators' own limits in the MJCF
+#: (80-230 N m revolute, 1100 N prismatic; kangaroo.md), "thesis" = 1000 on every joint (Fig. 7.6).
+TORQUE_LIMITS = ("robot", "thesis")
+THESIS_TORQUE_LIMIT = 1000.0
+
+SIDES = ("l", "r")
+#: Actuated joints per leg, in actuator order.
+LEG_JOINTS = ("hip_yaw", "hip_pitch", "hip_roll", "leg_length", "ankle_pitch", "ankle_roll")
+PASSIVE_JOINTS = ("femur", "knee")
+
+
+def model_path(name: str = "kangaroo") -> Path:
+    """Path of a shipped MJCF by name. Raises ValueError for an unknown name."""
+    if name not in MODELS:
+        raise ValueError(f"model name: unknown model {name!r}, choose one of {sorted(MODELS)}")
+    return Path(str(resources.files("runsim") / "models" / MODELS[name]))
+
+
+def load_model(
+    name: str = "kangaroo", *, timestep_s: float | None = None, torque_limits: str = "robot"
+) -> "mujoco.MjModel":
+    """Load a shipped model by name.
+
+    Args:
+        name: key of :data:`MODELS`.
+        timestep_s: simulator timestep (default: the MJCF's 1 ms).
+        torque_limits: "robot" (the actuators' own ranges) or "thesis" (1000 N m / N everywhere).
+    """
+    import mujoco
+
+    if torque_limits not in TORQUE_LIMITS:
+        raise ValueError(f"torque_limits: must be one of {TORQUE_LIMITS}, got {torque_limits!r}")
+    m = mujoco.MjModel.from_xml_path(str(model_path(name)))
+    if timestep_s is not None:
+        if not (0.0 < timestep_s <= 0.01):
+            raise ValueError(f"timestep_s: must be in (0, 0.01] s, got {timestep_s!r}")
+        m.opt.timestep = timestep_s
+    if torque_limits == "thesis":
+        m.actuator_ctrlrange[:, 0] = -THESIS_TORQUE_LIMIT
+        m.actuator_ctrlrange[:, 1] = THESIS_TORQUE_LIMIT
+    return m
+
+
+@dataclasses.dataclass(frozen=True)
+class KangarooIndices:
+    """Ids and addresses of the model's named elements (left = index 0, right = index 1)."""
+
+    base_body: int
+    foot_bodies: tuple[int, int]
+    foot_sites: tuple[int, int]
+    corner_sites: tuple[tuple[int, int, int, int], tuple[int, int, int, int]]
+    link_shank_sites: tuple[int, int]
+    link_shank_bodies: tuple[int, int]
+    link_ankle_sites: tuple[int, int]
+    link_ankle_bodies: tuple[int, int]
+    actuated_dofs: tuple[int, ...]  # dof address of each actuator's joint, actuator order
+    actuated_qpos: tuple[int, ...]
+    passive_qpos: tuple[tuple[int, int], tuple[int, int]]  # (femur, knee) per leg
+    passive_dofs: tuple[tuple[int, int], tuple[int, int]]
+
+    @staticmethod
+    def of(m: "mujoco.MjModel") -> "KangarooIndices":
+        import mujoco
+
+        def oid(kind: Any, name: str) -> int:
+            i = mujoco.mj_name2id(m, kind, name)
+            if i < 0:
+                raise ValueError(f"model: element {name!r} missing")
+            return int(i)
+
+        body, site, joint = mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_SITE, mujoco.mjtObj.mjOBJ_JOINT
+        act_j = [int(m.actuator_trnid[a, 0]) for a in range(m.nu)]
+        return KangarooIndices(
+            base_body=oid(body, "base"),
+            foot_bodies=tuple(oid(body, f"leg_{s}_5") for s in SIDES),  # type: ignore[arg-type]
+            foot_sites=tuple(oid(site, f"foot_{s}") for s in SIDES),  # type: ignore[arg-type]
+            corner_sites=tuple(tuple(oid(site, f"foot_{s}_c{c}") for c in range(1, 5)) for s in SIDES),  # type: ignore[arg-type]
+            link_shank_sites=tuple(oid(site, f"link_shank_{s}") for s in SIDES),  # type: ignore[arg-type]
+            link_shank_bodies=tuple(oid(body, f"leg_{s}_knee") for s in SIDES),  # type: ignore[arg-type]
+            link_ankle_sites=tuple(oid(site, f"link_ankle_{s}") for s in SIDES),  # type: ignore[arg-type]
+            link_ankle_bodies=tuple(oid(body, f"leg_{s}_4") for s in SIDES),  # type: ignore[arg-type]
+            actuated_dofs=tuple(int(m.jnt_dofadr[j]) for j in act_j),
+            actuated_qpos=tuple(int(m.jnt_qposadr[j]) for j in act_j),
+            passive_qpos=tuple(  # type: ignore[arg-type]
+                tuple(int(m.jnt_qposadr[oid(joint, f"{p}_{s}")]) for p in PASSIVE_JOINTS) for s in SIDES
+            ),
+            passive_dofs=tuple(  # type: ignore[arg-type]
+                tuple(int(m.jnt_dofadr[oid(joint, f"{p}_{s}")]) for p in PASSIVE_JOINTS) for s in SIDES
+            ),
+        )
+
+
+def close_linkage(m: "mujoco.MjModel", d: "mujoco.MjData", *, tol_m: float = 1e-12, max_iter: int = 50) -> float:
+    """Solve the passive femur/knee angles so that each leg's `connect` residual vanishes.
+
+    Gauss-Newton on the two passive angles of each leg (the residual lies in the leg's sagittal
+    plane: two equations, two unknowns), all other joints held. Modifies ``d.qpos`` and runs
+    ``mj_kinematics``. Returns the largest residual norm left, in metres.
+    """
+    import mujoco
+
+    idx = KangarooIndices.of(m)
+    jacp_a = np.zeros((3, m.nv))
+    jacp_b = np.zeros((3, m.nv))
+    worst = 0.0
+    for leg in range(2):
+        qa = list(idx.passive_qpos[leg])
+        va = list(idx.passive_dofs[leg])
+        for _ in range(max_iter):
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            pa = d.site_xpos[idx.link_shank_sites[leg]]
+            pb = d.site_xpos[idx.link_ankle_sites[leg]]
+            r = pa - pb
+            if np.linalg.norm(r) < tol_m:
+                break
+            mujoco.mj_jac(m, d, jacp_a, None, pa, idx.link_shank_bodies[leg])
+            mujoco.mj_jac(m, d, jacp_b, None, pb, idx.link_ankle_bodies[leg])
+            J = (jacp_a - jacp_b)[:, va]
+            step = np.linalg.lstsq(J, -r, rcond=None)[0]
+            d.qpos[qa] += step
+        mujoco.mj_kinematics(m, d)
+        worst = max(worst, float(np.linalg.norm(d.site_xpos[idx.link_shank_sites[leg]] - d.site_xpos[idx.link_ankle_sites[leg]])))
+    return worst
+
+
+def standing_qpos(
+    m: "mujoco.MjModel",
+    *,
+    leg_length_m: float = 0.65,
+    hip_roll_rad: float = 0.0,
+    penetration_m: float = 0.0005,
+) -> np.ndarray:
+    """A standing pose: torso upright, both legs of length ``leg_length_m``, soles flat on the floor.
+
+    Ankle roll compensates the hip roll so that the soles stay level; the base height is set so
+    that the lowest sole corner is ``penetration_m`` below the floor (MuJoCo's soft contact
+    carries the robot at a small penetration, so starting there avoids a drop).
+    """
+    import mujoco
+
+    lo, hi = 0.132, 0.714
+    if not (lo <= leg_length_m <= hi):
+        raise ValueError(f"leg_length_m: must be in [{lo}, {hi}] m, got {leg_length_m!r}")
+    idx = KangarooIndices.of(m)
+    d = mujoco.MjData(m)
+    q = d.qpos
+    q[:] = m.qpos0
+    q[0:3] = (0.0, 0.0, 1.0)
+    q[3:7] = (1.0, 0.0, 0.0, 0.0)
+    per_leg = {"hip_yaw": 0.0, "hip_pitch": 0.0, "hip_roll": hip_roll_rad, "leg_length": leg_length_m,
+               "ankle_pitch": 0.0, "ankle_roll": -hip_roll_rad}
+    for a in range(m.nu):
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a)
+        joint = name.rsplit("_", 1)[0]
+        sign = 1.0 if name.endswith("_l") or joint not in ("hip_roll", "ankle_roll") else -1.0
+        q[idx.actuated_qpos[a]] = sign * per_leg[joint]
+    # linear approximation of the linkage as the Newton start (kangaroo.md)
+    for leg in range(2):
+        q[idx.passive_qpos[leg][0]] = 1.69435 * leg_length_m - 0.096145
+        q[idx.passive_qpos[leg][1]] = 3.38877 * leg_length_m - 0.19229
+    resid = close_linkage(m, d)
+    if resid > 1e-9:
+        raise RuntimeError(f"standing_qpos: linkage did not close (residual {resid:.3e} m)")
+    mujoco.mj_kinematics(m, d)
+    zmin = min(float(d.site_xpos[s][2]) for legc in idx.corner_sites for s in legc)
+    q[2] -= zmin + penetration_m
+    return q.copy()
+
+
+def wbc_model_arguments(m: "mujoco.MjModel") -> dict[str, Any]:
+    """The arguments of ``runsim._core.WbcModel`` for this MuJoCo model.
+
+    Returns nv, actuated_dofs, tau_max (from the actuators' ctrlrange), the corner offsets of
+    each foot relative to its foot point in the foot frame (2 x 3 x 4), the total mass and the
+    number of linkage constraints (the model's `connect` equalities).
+    """
+    import mujoco
+
+    idx = KangarooIndices.of(m)
+    corners = np.zeros((2, 3, 4))
+    for k in range(2):
+        body = idx.foot_bodies[k]
+        if m.site_bodyid[idx.foot_sites[k]] != body:
+            raise ValueError("model: foot site is not on the foot body")
+        p0 = m.site_pos[idx.foot_sites[k]]
+        for c, s in enumerate(idx.corner_sites[k]):
+            if m.site_bodyid[s] != body:
+                raise ValueError("model: corner site is not on the foot body")
+            # site frames are not rotated relative to the foot body here (checked in test_model)
+            corners[k, :, c] = m.site_pos[s] - p0
+    tau_max = np.minimum(-m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]).astype(float)
+    n_links = int(np.sum(m.eq_type == mujoco.mjtEq.mjEQ_CONNECT))
+    return {
+        "nv": int(m.nv),
+        "actuated_dofs": list(idx.actuated_dofs),
+        "tau_max": tau_max,
+        "corners": corners,
+        "mass": float(np.sum(m.body_mass)),
+        "n_links": n_links,
+    }
+
+
+class DynamicsGatherer:
+    """Preallocated buffers with the controller's inputs, refreshed by :meth:`gather`.
+
+    Call :meth:`gather` after ``mj_step1`` (or ``mj_forward``) so that ``qM``, ``qfrc_bias``,
+    ``qfrc_passive``, ``cvel`` and the kinematics describe the current state. The buffers are
+    C-order float64 arrays that the bindings read without copying:
+
+    * ``M`` (nv x nv), ``h = qfrc_bias - qfrc_passive`` (nv), ``qvel`` is ``d.qvel`` itself;
+    * ``J_feet`` (12 x nv, rows [lin; ang] per foot at the sole centre), ``dJqd_feet`` (12);
+    * ``foot_pos`` (2 x 3), ``foot_rot`` (6 x 3);
+    * ``J_torso`` (3 x nv), ``dJqd_torso`` (3), ``torso_rot`` (3 x 3): the free joint's angular
+      velocity is expressed in the base frame, so J_torso = [0, R, 0] and Jdot_torso qdot =
+      R (omega_b x omega_b) = 0 (checked against mj_jacBody/mj_jacDot in the tests);
+    * ``J_link`` (6 x nv) and ``dJqd_link`` (6): Jacobian of p_shank - p_ankle per leg.
+    """
+
+    def __init__(self, m: "mujoco.MjModel", d: "mujoco.MjData") -> None:
+        self.m = m
+        self.d = d
+        self.idx = KangarooIndices.of(m)
+        nv = m.nv
+        self.M = np.zeros((nv, nv))
+        self.h = np.zeros(nv)
+        self.J_feet = np.zeros((12, nv))
+        self.Jd_feet = np.zeros((12, nv))
+        self.dJqd_feet = np.zeros(12)
+        self.foot_pos = np.zeros((2, 3))
+        self.foot_rot = np.zeros((6, 3))
+        self.J_torso = np.zeros((3, nv))
+        self.dJqd_torso = np.zeros(3)
+        self.torso_rot = np.zeros((3, 3))
+        self.J_link = np.zeros((6, nv))
+        self.Jd_link = np.zeros((6, nv))
+        self.dJqd_link = np.zeros(6)
+        self._jb = np.zeros((6, nv))  # ankle-point Jacobians (translational), rows 3k..3k+2
+        self._jdb = np.zeros((6, nv))
+        self._tmp = np.zeros((6, nv))
+        self.com = np.zeros(3)
+        self.com_vel = np.zeros(3)
+
+    def gather(self) -> None:
+        """Refresh every buffer from the current MjData (see the class docstring)."""
+        import mujoco
+
+        m, d, idx = self.m, self.d, self.idx
+        mujoco.mj_fullM(m, self.M, d.qM)
+        np.subtract(d.qfrc_bias, d.qfrc_passive, out=self.h)
+        for k in range(2):
+            site, body = idx.foot_sites[k], idx.foot_bodies[k]
+            pt = d.site_xpos[site]
+            r0 = 6 * k
+            mujoco.mj_jac(m, d, self.J_feet[r0 : r0 + 3], self.J_feet[r0 + 3 : r0 + 6], pt, body)
+            mujoco.mj_jacDot(m, d, self.Jd_feet[r0 : r0 + 3], self.Jd_feet[r0 + 3 : r0 + 6], pt, body)
+            self.foot_pos[k] = pt
+            self.foot_rot[3 * k : 3 * k + 3] = d.site_xmat[site].reshape(3, 3)
+            # linkage: shank point on the knee body minus ankle point on the ankle-pitch body
+            pa = d.site_xpos[idx.link_shank_sites[k]]
+            pb = d.site_xpos[idx.link_ankle_sites[k]]
+            s3 = slice(3 * k, 3 * k + 3)
+            mujoco.mj_jac(m, d, self.J_link[s3], None, pa, idx.link_shank_bodies[k])
+            mujoco.mj_jac(m, d, self._jb[s3], None, pb, idx.link_ankle_bodies[k])
+            mujoco.mj_jacDot(m, d, self.Jd_link[s3], None, pa, idx.link_shank_bodies[k])
+            mujoco.mj_jacDot(m, d, self._jdb[s3], None, pb, idx.link_ankle_bodies[k])
+        np.subtract(self.J_link, self._jb, out=self.J_link)
+        np.subtract(self.Jd_link, self._jdb, out=self.Jd_link)
+        np.dot(self.Jd_feet, d.qvel, out=self.dJqd_feet)
+        np.dot(self.Jd_link, d.qvel, out=self.dJqd_link)
+        R = d.xmat[idx.base_body].reshape(3, 3)
+        self.torso_rot[:] = R
+        self.J_torso[:, 3:6] = R
+        # com and its velocity (for the stance/CoM stabiliser, not the controller's inputs)
+        self.com[:] = d.subtree_com[0]
+
+    def update_com_velocity(self) -> None:
+        """Whole-body CoM velocity into ``com_vel`` (one ``mj_subtreeVel``)."""
+        import mujoco
+
+        mujoco.mj_subtreeVel(self.m, self.d)
+        self.com_vel[:] = self.d.subtree_linvel[0]
+
+    def update_args(self) -> tuple[np.ndarray, ...]:
+        """The arguments of ``WholeBodyController.update`` in order (views, no copies)."""
+        return (self.M, self.h, self.d.qvel, self.J_feet, self.dJqd_feet, self.foot_pos, self.foot_rot,
+                self.J_torso, self.dJqd_torso, self.torso_rot, self.J_link, self.dJqd_link)

@@ -1,0 +1,132 @@
+"""The shipped Kangaroo-like MJCF against the public facts (/work/shared/kangaroo.md).
+
+Every expected number below is copied from kangaroo.md (the fact table), not from the model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from runsim import robot  # noqa: E402
+
+# fact table: per-body masses (kg); the model must carry them exactly (they are typed in)
+FACT_TOTAL_MASS_KG = 41.21  # printed with 2 decimals -> tolerance 0.005 kg
+MASS_TOL_KG = 0.005
+FACT_LEG_LENGTH_RANGE_M = (0.132, 0.714)
+FACT_FOOT_CONTACT_M = (0.21, 0.09)  # controller's contact rectangle (thesis Table A.4)
+FACT_HEIGHT_M = 1.45  # "about 1.45 m tall": accept +-5 cm
+HEIGHT_TOL_M = 0.05
+# actuator limits (N m, N for the leg length)
+FACT_LIMITS = {"hip_yaw": 80.0, "hip_pitch": 230.0, "hip_roll": 139.0, "leg_length": 1100.0,
+               "ankle_pitch": 140.0, "ankle_roll": 82.0}
+GEOM_TOL_M = 1e-9  # sites and sizes are typed in: exact up to float parsing
+
+
+@pytest.fixture(scope="module")
+def model():
+    return robot.load_model("kangaroo")
+
+
+def test_load_by_name_and_unknown_name():
+    m = robot.load_model("kangaroo")
+    assert m.nv == 22 and m.nu == 12 and m.neq == 2
+    with pytest.raises(ValueError, match="model name"):
+        robot.load_model("atlas")
+    with pytest.raises(ValueError, match="torque_limits"):
+        robot.load_model("kangaroo", torque_limits="huge")
+    with pytest.raises(ValueError, match="timestep_s"):
+        robot.load_model("kangaroo", timestep_s=0.0)
+
+
+def test_total_mass_matches_facts(model):
+    total = float(np.sum(model.body_mass))
+    assert abs(total - FACT_TOTAL_MASS_KG) < MASS_TOL_KG, f"mass {total} vs {FACT_TOTAL_MASS_KG}"
+    base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "base")
+    assert model.body_mass[base] == pytest.approx(16.768, abs=1e-12)
+    femur = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "leg_l_femur")
+    assert model.body_mass[femur] == pytest.approx(3.946, abs=1e-12)
+
+
+def test_leg_length_range_and_limits(model):
+    for side in ("l", "r"):
+        j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"leg_length_{side}")
+        assert model.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE
+        np.testing.assert_allclose(model.jnt_range[j], FACT_LEG_LENGTH_RANGE_M, atol=GEOM_TOL_M)
+        for joint, lim in FACT_LIMITS.items():
+            a = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{joint}_{side}")
+            np.testing.assert_allclose(model.actuator_ctrlrange[a], (-lim, lim), atol=0)
+    thesis = robot.load_model("kangaroo", torque_limits="thesis")
+    np.testing.assert_allclose(thesis.actuator_ctrlrange, np.tile([-1000.0, 1000.0], (12, 1)))
+
+
+def test_leg_length_is_hip_to_ankle_distance(model):
+    # the slide coordinate is the hip-to-ankle distance: moving it by dL moves the ankle by dL
+    q = robot.standing_qpos(model, leg_length_m=0.6)
+    d = mujoco.MjData(model)
+    d.qpos[:] = q
+    mujoco.mj_kinematics(model, d)
+    hip = d.xpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "leg_l_length")]
+    ankle = d.site_xpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "link_ankle_l")]
+    slide_origin_z = d.xpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "leg_l_3")][2] - 0.09
+    assert abs((slide_origin_z - ankle[2]) - 0.6) < 1e-9
+    assert np.linalg.norm(hip - ankle) < 1e-12  # the slide body sits at the ankle
+
+
+def test_foot_contact_rectangle(model):
+    idx = robot.KangarooIndices.of(model)
+    for k in range(2):
+        c = np.array([model.site_pos[s] for s in idx.corner_sites[k]])
+        assert np.all(model.site_quat[list(idx.corner_sites[k])] == np.array([1.0, 0, 0, 0]))
+        length = c[:, 0].max() - c[:, 0].min()
+        width = c[:, 1].max() - c[:, 1].min()
+        assert abs(length - FACT_FOOT_CONTACT_M[0]) < GEOM_TOL_M and abs(width - FACT_FOOT_CONTACT_M[1]) < GEOM_TOL_M
+        # the corners lie in the sole's bottom plane, and the collision box is that rectangle
+        g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{'lr'[k]}")
+        half = model.geom_size[g]
+        np.testing.assert_allclose(2 * half[:2], FACT_FOOT_CONTACT_M, atol=GEOM_TOL_M)
+        bottom = model.geom_pos[g][2] - half[2]
+        np.testing.assert_allclose(c[:, 2], bottom, atol=GEOM_TOL_M)
+        assert abs(bottom - (-0.042)) < GEOM_TOL_M  # sole 0.042 m below the ankle axis
+
+
+def test_standing_pose_closed_flat_and_height(model):
+    q = robot.standing_qpos(model, leg_length_m=0.69)
+    d = mujoco.MjData(model)
+    d.qpos[:] = q
+    mujoco.mj_forward(model, d)
+    idx = robot.KangarooIndices.of(model)
+    # linkage closed (connect residual), to the Newton tolerance
+    for k in range(2):
+        r = d.site_xpos[idx.link_shank_sites[k]] - d.site_xpos[idx.link_ankle_sites[k]]
+        assert np.linalg.norm(r) < 1e-9, f"linkage residual {np.linalg.norm(r)}"
+    # passive angles near the fact sheet's init keyframe (femur 1.14, knee 2.29 at L = 0.69);
+    # 0.05 rad: our closure is exact while the fact sheet's keyframe carries a 4 mm gap
+    for k in range(2):
+        fq, kq = idx.passive_qpos[k]
+        assert abs(d.qpos[fq] - 1.14) < 0.05 and abs(d.qpos[kq] - 2.29) < 0.05, (d.qpos[fq], d.qpos[kq])
+    # soles flat on the floor: all 8 corners at the same height, at the requested penetration
+    z = np.array([d.site_xpos[s][2] for c in idx.corner_sites for s in c])
+    np.testing.assert_allclose(z, -0.0005, atol=1e-9)
+    # height: top of the torso geom ~1.45 m with the leg at 0.69 and the feet on the floor
+    top = max(d.geom_xpos[g][2] + model.geom_size[g][2] for g in range(model.ngeom) if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX)
+    assert abs(top - FACT_HEIGHT_M) < HEIGHT_TOL_M, f"height {top}"
+    # whole-body CoM about 0.88 m above the floor when the soles are 2.5 cm up (fact sheet): here the
+    # soles touch the floor, so expect 0.88 - 0.025 within 3 cm (our link shapes are guesses)
+    assert abs(d.subtree_com[0][2] - (0.88 - 0.025)) < 0.03, d.subtree_com[0]
+    assert abs(d.subtree_com[0][1]) < 0.005
+
+
+def test_only_soles_touch_the_floor(model):
+    q = robot.standing_qpos(model)
+    d = mujoco.MjData(model)
+    d.qpos[:] = q
+    mujoco.mj_forward(model, d)
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    soles = {mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in ("sole_l", "sole_r")}
+    assert d.ncon == 8, d.ncon  # box-plane: the 4 sole corners per foot
+    for c in d.contact[: d.ncon]:
+        assert {c.geom1, c.geom2} - soles == {floor}
+
