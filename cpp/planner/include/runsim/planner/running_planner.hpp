@@ -1,22 +1,29 @@
 /// \file running_planner.hpp
 /// Online CoM running planner (thesis ch. 3): per-phase 4th-order vertical and 5th-order
 /// horizontal splines, ballistic flights, analytic solution over n preview phases, re-planned every
-/// tick from the measured CoM state, plus swing-foot splines.
+/// tick from the measured CoM state, plus swing-foot splines; optionally the footstep/CoP QP of
+/// thesis ch. 4.
 ///
 /// This header fixes the interface that the bindings and the Python front end use. Internals
 /// (spline algebra, per-phase matrices, footstep optimiser) live in their own headers.
+///
+/// Timing convention: phase i = flight T_f,i, then stance T_s,i (period T_p,i = T_f,i + T_s,i);
+/// every preview phase uses params.flight_time_s and params.stance_time_s. The phase time t_p,1 is
+/// 0 at the take-off that starts phase 1's flight. Phase i+1's stance foot is the other foot.
 #pragma once
 
 #include <array>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "runsim/common/fwd.hpp"
+#include "runsim/planner/horizon.hpp"
+#include "runsim/planner/phase.hpp"
+#include "runsim/planner/planner_types.hpp"
 
 namespace runsim::planner {
 
-/// Largest number of preview phases n supported by the fixed-size workspace.
-inline constexpr int kMaxPreview = 10;
-/// Largest number of force-focus sample points n_f.
-inline constexpr int kMaxFocusSamples = 64;
 
 enum class Foot : int { kLeft = 0, kRight = 1 };
 enum class Subphase : int { kFlight = 0, kStance = 1 };
@@ -30,13 +37,19 @@ enum class FootstepMode : int {
 /// How the desired footsteps are laid out (errata: "Desired footsteps").
 enum class DesiredPattern : int {
   kGrid = 0,      ///< fixed grid from the initial stance foot: step j at x0 + j v T_p, alternating W_nom
-  kReanchor = 1,  ///< re-anchored at the last placed foot each step
+  kReanchor = 1,  ///< re-anchored at the last placed (stance) foot each tick
+};
+
+/// Locomotion gait (thesis 4.3).
+enum class Gait : int {
+  kRunning = 0,  ///< single-stance footsteps, alternating feet
+  kHopping = 1,  ///< double-stance footsteps: both feet land together, W_nom apart around the hop centre
 };
 
 /// Outcome of RunningPlanner::update().
 enum class PlannerStatus : int {
   kOk = 0,
-  kInvalidInput = 1,   ///< NaN/Inf in the measured state
+  kInvalidInput = 1,   ///< NaN/Inf in the measured state, or time before the last update
   kSingular = 2,       ///< a per-phase boundary-value matrix was singular (e.g. zero stance time)
   kQpFailed = 3,       ///< footstep QP did not return kOptimal (the analytic targets are used)
 };
@@ -48,19 +61,39 @@ struct PlannerParams {
   double mass_kg = 40.0;              ///< m
   double gravity = kGravity;          ///< g in m s^-2 (g vector = [0, 0, -g])
   double dt_s = 1e-3;                 ///< planner sampling time; references are at t + dt
-  int n_preview = 5;                  ///< n >= 2
+  int n_preview = 5;                  ///< n, 2 <= n <= kMaxPreview
   double stance_time_s = 0.264;       ///< T_s of every preview phase
   double flight_time_s = 0.136;       ///< T_f of every preview phase (flight before its stance)
   double z_td_des_m = 0.83;           ///< desired touch-down height z_TD,des
   double z_floor_m = 0.0;             ///< floor height for the force focus point
-  int n_focus_samples = 10;           ///< n_f, interior midpoints of the stance
+  int n_focus_samples = 10;           ///< n_f, interior midpoints of the stance (1..kMaxFocusSamples)
   Vec3 v_ref = Vec3(0.5, 0.0, 0.0);   ///< commanded CoM velocity (z ignored)
-  Vec2 chidot_to_n_des = Vec2::Zero();   ///< desired final take-off velocity (x, y)
+  Vec2 chidot_to_n_des = Vec2::Zero();   ///< desired final take-off velocity (x, y) (QP cost)
   Vec2 chiddot_to_n_des = Vec2::Zero();  ///< final take-off acceleration (design input)
   double step_width_nominal_m = 0.25; ///< W_nom
-  double swing_apex_height_m = 0.10;  ///< apex of the swing-foot z spline above the start/target
+  double swing_apex_height_m = 0.10;  ///< apex of the swing-foot z spline above max(start, target)
+  /// Height of the foot reference point above the floor when the foot is on the ground (target z
+  /// of a landing foot = z_floor_m + foot_height_m). 0 for a sole-centred foot frame.
+  double foot_height_m = 0.0;
+  /// Re-planning guard near take-off: while the remaining stance time T_p,1 - t_p,1 is below this,
+  /// phase 1 is not re-planned and the last plan is evaluated (its boundary-value problem becomes
+  /// ill-conditioned as the remaining time -> 0). Must be in [0, stance_time_s).
+  double min_replan_stance_s = 0.01;
   FootstepMode footstep_mode = FootstepMode::kAnalytic;
   DesiredPattern desired_pattern = DesiredPattern::kGrid;
+  Gait gait = Gait::kRunning;
+
+  // ---- footstep QP (thesis ch. 4; Tables A.1/A.2 and errata) ----
+  double alpha_ft = 1e4;              ///< alpha_ft,i, footstep error weight (i > 1, and i = 1 in flight), m^-2
+  double alpha_ft_first_stance = 0.0; ///< alpha_ft,1 in stance (errata: 0 lets the CoP move)
+  double alpha_v = 1e3;               ///< alpha_chi_p,n, final take-off velocity weight, (m/s)^-2
+  double step_length_max_m = 0.8;     ///< L_max, ellipse semi-axis along x
+  double step_width_min_m = 0.12;     ///< W_min
+  double step_width_max_m = 0.55;     ///< W_max (ellipse lateral semi-axis W_max - W_min)
+  double foot_length_m = 0.21;        ///< support polygon length (CoP region, x)
+  double foot_width_m = 0.09;         ///< support polygon width (CoP region, y)
+  int region_polygon_edges = 16;      ///< edges of the inscribed polygon approximating the half-ellipse arc (>= 2)
+  bool cop_adaptation = true;         ///< in stance, footstep 1 free in the support polygon; off: fixed to the stance foot
 };
 
 /// Measured state at time t (world frame).
@@ -81,11 +114,14 @@ struct PlannerOutput {
   std::array<Vec3, 2> foot_vel{Vec3::Zero(), Vec3::Zero()};
   std::array<Vec3, 2> foot_acc{Vec3::Zero(), Vec3::Zero()};
   std::array<bool, 2> foot_contact{false, false};      ///< planned contact of each foot at t + dt
-  Subphase subphase = Subphase::kStance;               ///< of preview phase 1 at t + dt
-  Foot stance_foot = Foot::kLeft;                      ///< foot of preview phase 1
-  int phase_count = 0;                                 ///< completed phases since reset
-  double phase_time_s = 0.0;                           ///< t_p,1 (0 at the start of phase 1's flight)
+  Subphase subphase = Subphase::kStance;               ///< of the plan at t + dt
+  Foot stance_foot = Foot::kLeft;                      ///< foot of preview phase 1 (at time t)
+  int phase_count = 0;                                 ///< completed phases since reset (at time t)
+  double phase_time_s = 0.0;                           ///< t_p,1 at time t (0 at the start of phase 1's flight)
   Vec2 cop = Vec2::Zero();                             ///< force focus point of phase 1 = target footstep 1
+  PlannerStatus status = PlannerStatus::kOk;           ///< status of the update that produced this output
+  bool replanned = true;                               ///< false when the near-take-off guard froze the plan
+  int qp_iterations = 0;                               ///< active-set iterations of the footstep QP (0: analytic)
   int n = 0;                                           ///< preview phases in the arrays below
   Eigen::Matrix<double, 2, kMaxPreview> footstep_target = Eigen::Matrix<double, 2, kMaxPreview>::Zero();
   Eigen::Matrix<double, 2, kMaxPreview> footstep_desired = Eigen::Matrix<double, 2, kMaxPreview>::Zero();
@@ -98,24 +134,119 @@ struct PlannerOutput {
 class RunningPlanner {
  public:
   explicit RunningPlanner(const PlannerParams& params);
+  ~RunningPlanner();
+  RunningPlanner(const RunningPlanner&) = delete;
+  RunningPlanner& operator=(const RunningPlanner&) = delete;
 
   /// Start at the touch-down of `stance_foot` (phase 1 in stance, t_p,1 = T_f), the other foot
-  /// lifting at t0. Desired footsteps are laid out from the stance foot.
-  void reset(double t0, const PlannerInput& state, Foot stance_foot);
+  /// lifting at t0. Desired footsteps are laid out from the stance foot. Runs one update(t0, state).
+  /// \return the status of that first update.
+  PlannerStatus reset(double t0, const PlannerInput& state, Foot stance_foot);
 
   /// One tick: re-plan from the measured state at time t and evaluate the references at t + dt.
+  /// Re-planning cases (thesis 3.3.1): t_p,1 >= T_p,1 shifts the phases (take-off) first; in flight
+  /// the touch-down state is predicted ballistically (eq. 3.30, acceleration [0, 0, -g]); in stance
+  /// the measured state is the touch-down state with the remaining stance time T_p,1 - t_p,1.
+  /// On kInvalidInput/kSingular the previous plan is kept and evaluated at t + dt.
   PlannerStatus update(double t, const PlannerInput& state);
 
   const PlannerOutput& output() const { return out_; }
   const PlannerParams& params() const { return params_; }
 
-  /// Evaluate the current plan at `tau` seconds after the current time (0 <= tau < horizon).
-  void sample_plan(double tau, Vec3& pos, Vec3& vel, Vec3& acc) const;
+  /// Evaluate the current plan at `tau` seconds after the time of the last update (tau >= 0;
+  /// beyond the last take-off the plan continues ballistically).
+  /// \param[out] pos, vel, acc  CoM position (m), velocity (m/s), acceleration (m/s^2)
+  /// \return the subphase of the plan at that time.
+  Subphase sample_plan(double tau, Vec3& pos, Vec3& vel, Vec3& acc) const;
+
+  /// Time from the last update to the last take-off of the horizon, s.
+  double horizon_s() const;
+
+  /// Affine map S_TO = G X_ft + h of the last re-plan (per axis; see HorizonAffine).
+  const HorizonAffine& affine() const { return affine_; }
+  /// Boundary data of the last re-plan (S_TD,1, accelerations, flight times).
+  const HorizonInputs& horizon_inputs() const { return hin_; }
+  /// Per-phase horizontal matrices of the last re-plan (phase i at index i, i < n).
+  const HorizontalPhase& horizontal_phase(int i) const { return hphase_[i]; }
+  /// Vertical coefficients p_z of preview phase i (0-based) and horizontal p_x, p_y.
+  const PolyCoeffs<5>& pz(int i) const { return pz_[i]; }
+  const PolyCoeffs<6>& px(int i) const { return px_[i]; }
+  const PolyCoeffs<6>& py(int i) const { return py_[i]; }
+  /// Absolute time of preview phase i's touch-down and its stance duration in the plan, s.
+  double plan_touch_down_time(int i) const { return td_time_[i]; }
+  double plan_stance_time(int i) const { return ts_[i]; }
+
+  /// Number of values written by write_log_row(): 39 + 16 n.
+  int log_row_size() const;
+  /// Column names of write_log_row(), in order (allocates; call at set-up).
+  std::vector<std::string> log_row_names() const;
+  /// Write every per-tick output into a caller-allocated row (no allocation). Layout, in order:
+  /// com_pos(3) com_vel(3) com_acc(3) leg_force(3) foot_pos_l(3) foot_pos_r(3) foot_vel_l(3)
+  /// foot_vel_r(3) foot_acc_l(3) foot_acc_r(3) contact_l contact_r subphase stance_foot
+  /// phase_count phase_time cop(2) status, then for i = 1..n: target x,y; desired x,y; touch-down
+  /// [x y z xd yd zd]; take-off [x y z xd yd zd] (grouped by quantity, see log_row_names()).
+  /// \return false (and writes nothing) if out.size() != log_row_size().
+  bool write_log_row(Eigen::Ref<Vec> out) const;
 
  private:
+  struct FootState {
+    bool planted = true;  ///< on the ground, held at pos
+    Vec3 pos = Vec3::Zero(), vel = Vec3::Zero(), acc = Vec3::Zero();  ///< reference at t_ref
+    double t_ref = 0.0;   ///< time of the reference state above
+    double t_lo = 0.0;    ///< lift-off time of the current swing
+    double t_land = 0.0;  ///< planned landing time of the current swing
+    double z_lo = 0.0;    ///< height at lift-off
+  };
+
+  bool input_finite(const PlannerInput& s) const;
+  void shift_phase();
+  void desired_footsteps();
+  PlannerStatus replan(double t, const PlannerInput& state, bool stance);
+  PlannerStatus choose_targets(bool stance);
+  void evaluate_outputs(double t);
+  Subphase eval_plan(double t_abs, Vec3& pos, Vec3& vel, Vec3& acc) const;
+  void eval_foot(int f, double t_eval, const Vec2& target, Vec3& p, Vec3& v, Vec3& a) const;
+  Vec2 lateral_offset(Foot f) const;
+
   PlannerParams params_;
   PlannerOutput out_;
-  // workspace members follow: the implementation's choice (fixed-size where n <= kMaxPreview)
+  int n_ = 0;
+  double t_period_ = 0.0;      ///< T_p
+  double t_last_ = 0.0;        ///< time of the last update
+  bool started_ = false;
+  bool have_plan_ = false;     ///< a plan has been computed since reset
+  int plan_phase_count_ = 0;   ///< phase_count_ when the current plan was computed
+
+  // phase clock
+  double phase_start_t_ = 0.0; ///< absolute time of phase 1's flight start (t_p,1 = 0)
+  Foot stance_foot_ = Foot::kLeft;  ///< stance foot of phase 1 (running)
+  int phase_count_ = 0;
+  bool stance_captured_ = false;    ///< phase 1's stance foot position has been captured
+  Vec3 stance_pos_ = Vec3::Zero();  ///< physical position of the last stance foot (hopping: centre)
+  std::array<Vec3, 2> stance_feet_{Vec3::Zero(), Vec3::Zero()};  ///< captured feet of the last stance
+  Foot grid_foot0_ = Foot::kLeft;   ///< stance foot at reset (grid step 0)
+  Vec2 grid_origin_ = Vec2::Zero(); ///< xy of grid step 0 (running: that foot; hopping: centre)
+
+  // plan (absolute times)
+  double plan_t0_ = 0.0;       ///< time of the state the plan starts from
+  Vec3 plan_p0_ = Vec3::Zero(), plan_v0_ = Vec3::Zero();  ///< ballistic start (flight case)
+  std::array<double, kMaxPreview> td_time_{};  ///< touch-down time of phase i
+  std::array<double, kMaxPreview> ts_{};       ///< stance duration of phase i in the plan
+  std::array<PolyCoeffs<5>, kMaxPreview> pz_{};
+  std::array<PolyCoeffs<6>, kMaxPreview> px_{};
+  std::array<PolyCoeffs<6>, kMaxPreview> py_{};
+  std::array<Vec3, kMaxPreview> to_pos_{}, to_vel_{};
+  std::array<Vec3, kMaxPreview> td_pos_{}, td_vel_{};
+
+  // workspace
+  std::array<HorizontalPhase, kMaxPreview> hphase_{};
+  HorizonInputs hin_;
+  HorizonAffine affine_;
+  FootstepMat x_des_ = FootstepMat::Zero();   ///< desired footsteps (n x 2)
+  FootstepMat x_ft_ = FootstepMat::Zero();    ///< target footsteps (n x 2)
+  Eigen::Matrix<double, 2 * kMaxPreview, 2> s_to_ = Eigen::Matrix<double, 2 * kMaxPreview, 2>::Zero();
+  Eigen::Matrix<double, 2 * kMaxPreview, 2> s_td_ = Eigen::Matrix<double, 2 * kMaxPreview, 2>::Zero();
+  std::array<FootState, 2> feet_{};
 };
 
 }  // namespace runsim::planner

@@ -1,0 +1,29 @@
+# runsim::planner: online CoM running planner (thesis ch. 3) and footstep/CoP QP (ch. 4).
+set(RUNSIM_PLANNER_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/phase.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/horizon.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/running_planner.cpp)
+
+add_library(runsim_planner STATIC ${RUNSIM_PLANNER_SOURCES})
+add_library(runsim::planner ALIAS runsim_planner)
+target_include_directories(runsim_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(runsim_planner PUBLIC runsim::common)
+
+if(RUNSIM_BUILD_TESTS)
+  foreach(t phase_test horizon_test running_planner_test)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${t}.cpp)
+      add_executable(planner_${t} tests/${t}.cpp)
+      target_link_libraries(planner_${t} PRIVATE runsim::planner GTest::gtest_main)
+      gtest_discover_tests(planner_${t})
+    endif()
+  endforeach()
+  # no-allocation test: the planner sources recompiled with Eigen's malloc guard and assertions on
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/planner_no_alloc_test.cpp)
+    add_executable(planner_no_alloc_test tests/planner_no_alloc_test.cpp ${RUNSIM_PLANNER_SOURCES})
+    target_include_directories(planner_no_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(planner_no_alloc_test PRIVATE runsim::common GTest::gtest_main)
+    target_compile_definitions(planner_no_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+    target_compile_options(planner_no_alloc_test PRIVATE -UNDEBUG)
+    gtest_discover_tests(planner_no_alloc_test)
+  endif()
+endif()
