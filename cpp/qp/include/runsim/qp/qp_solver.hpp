@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "runsim/common/fwd.hpp"
 
@@ -28,7 +29,9 @@ enum class QpStatus : int {
   kOptimal = 0,             ///< KKT conditions hold within the tolerances; x() is the minimiser.
   kInfeasible = 1,          ///< The constraints conflict; conflicting() names the rows.
   kMaxIterations = 2,       ///< Iteration limit reached; x() is the last iterate (finite).
-  kInvalidInput = 3,        ///< NaN/Inf in H, f, A or b, l > u, lb > ub, or sizes above the maxima.
+  kInvalidInput = 3,        ///< NaN/Inf in H, f, A or b (NaN in l, u, lb, ub), l > u, lb > ub,
+                            ///< sizes that do not match or exceed the maxima, or a numerical
+                            ///< overflow to non-finite values during the solve; x() is then zero.
   kNotPositiveDefinite = 4, ///< H (plus settings.regularization * I) is not positive definite.
 };
 
@@ -49,10 +52,10 @@ struct ConstraintId {
 
 /// Solver settings. All tolerances are absolute, in the units of the problem data.
 struct QpSettings {
-  int max_iterations = 1000;      ///< Active-set changes allowed per solve.
+  int max_iterations = 1000;      ///< Active-set changes (adds + drops) allowed per solve.
   double feasibility_tol = 1e-9;  ///< Accepted constraint violation.
   double regularization = 0.0;    ///< Added to H's diagonal (for semi-definite H).
-  double infinity = 1e20;         ///< |l|, |u|, |lb|, |ub| >= infinity count as absent.
+  double infinity = 1e20;         ///< l, lb <= -infinity and u, ub >= +infinity count as absent.
   bool warm_start = true;         ///< Start solve() from the previous active set when sizes match.
 };
 
@@ -78,7 +81,8 @@ class QpSolver {
   QpSolver(int max_n, int max_eq, int max_in);
 
   /// Solve the QP above. Sizes are taken from the arguments and must not exceed the maxima.
-  /// \param[in] H     n x n, symmetric positive definite (only used through its factorisation)
+  /// \param[in] H     n x n, symmetric positive definite; only its upper triangle is read, so a
+  ///                  row-major (C-order) H may be passed as its transpose without a copy
   /// \param[in] f     n
   /// \param[in] A_eq  n_eq x n
   /// \param[in] b_eq  n_eq
@@ -123,12 +127,127 @@ class QpSolver {
   const ConstraintId* conflicting() const;
   int num_conflicting() const;
 
+  /// After kInfeasible: a Farkas certificate for conflicting(), one weight per entry.
+  ///
+  /// Write each conflicting constraint as n_k' x >= c_k: side kLower of a row or bound is
+  /// a' x >= l (n = a, c = l), side kUpper is -a' x >= -u (n = -a, c = -u), and side kBoth
+  /// (an equality, an l = u row or an lb = ub bound) is a' x = b (n = a, c = b). Then
+  ///   sum_k lambda_k n_k = 0,   sum_k lambda_k c_k > 0,   lambda_k >= 0 unless side kBoth,
+  /// which proves that no x satisfies them all (for such x, 0 = sum lambda_k n_k' x >= sum
+  /// lambda_k c_k > 0). Normalised so that max |lambda_k| = 1. Size num_conflicting().
+  Eigen::Ref<const Vec> infeasibility_certificate() const;
+
+  /// Set the active set the next solve() starts from (warm start), overriding the one kept
+  /// from the previous solve. Encoding as active_in()/active_box(): -1 lower side, +1 upper
+  /// side, 0 inactive (2, l = u, is accepted and ignored: such rows are always active).
+  /// The guess may be wrong (rows that are not active at the optimum, dependent rows, rows
+  /// that are now absent): solve() drops or skips what does not fit and still reaches the
+  /// optimum. Used only if settings().warm_start and the next problem has n_in rows and,
+  /// with bounds, n variables. Not a real-time call only in that it checks its arguments.
+  /// \param[in] active_in   n_in entries in {-1, 0, 1, 2}
+  /// \param[in] active_box  n entries in {-1, 0, 1, 2}, or empty for no bounds
+  /// \throws std::invalid_argument if a size exceeds the maxima or an entry is out of range.
+  void set_warm_start(const Eigen::Ref<const Eigen::VectorXi>& active_in,
+                      const Eigen::Ref<const Eigen::VectorXi>& active_box);
+
+  /// solve() with the constraint matrices in row-major storage (what a C-order numpy array
+  /// maps to without a copy). Same problem, semantics and results as solve(); H is read
+  /// through its lower triangle, so its storage order does not matter (it is symmetric).
+  QpStatus solve_row_major(const Eigen::Ref<const Mat>& H, const Eigen::Ref<const Vec>& f,
+                           const Eigen::Ref<const RowMat>& A_eq,
+                           const Eigen::Ref<const Vec>& b_eq, const Eigen::Ref<const RowMat>& A,
+                           const Eigen::Ref<const Vec>& l, const Eigen::Ref<const Vec>& u,
+                           const Eigen::Ref<const Vec>& lb, const Eigen::Ref<const Vec>& ub);
+
+  /// Sizes of the last solve.
+  int n() const { return n_; }
+  int n_eq() const { return n_eq_; }
+  int n_in() const { return n_in_; }
+  /// Maxima given to the constructor.
+  int max_n() const { return max_n_; }
+  int max_eq() const { return max_eq_; }
+  int max_in() const { return max_in_; }
+  /// Number of constraints in the final working set (equalities included).
+  int num_active() const { return q_; }
+
  private:
+  template <class MatA>
+  QpStatus solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<const Vec>& f,
+                      const MatA& A_eq, const Eigen::Ref<const Vec>& b_eq, const MatA& A,
+                      const Eigen::Ref<const Vec>& l, const Eigen::Ref<const Vec>& u,
+                      const Eigen::Ref<const Vec>& lb, const Eigen::Ref<const Vec>& ub);
+  template <class MatA>
+  struct Problem;
+  template <class MatA>
+  bool validate(const Problem<MatA>& p) const;
+  bool factorize(const Eigen::Ref<const Mat>& H);
+  template <class MatA>
+  void normal_times_j(const Problem<MatA>& p, int g, int sign);
+  void add_to_factorization();
+  void drop_from_factorization(int k);
+  template <class MatA>
+  void solve_working_set(const Problem<MatA>& p);
+  template <class MatA>
+  void finish(const Problem<MatA>& p);
+  template <class MatA>
+  void report_conflict(const Problem<MatA>& p, int g, int sign, double violation);
+  void clear_results();
+  ConstraintId id_of(int g, int sign, bool eq_type) const;
+
   QpSettings settings_;
   QpStatus status_ = QpStatus::kOptimal;
   int iterations_ = 0;
   KktResiduals kkt_;
-  // workspace members (sized in the constructor) follow: the implementation's choice
+
+  // sizes
+  int max_n_ = 0, max_eq_ = 0, max_in_ = 0, max_c_ = 0;
+  int n_ = 0, n_eq_ = 0, n_in_ = 0;
+  bool has_box_ = false;
+
+  // factorisation (Goldfarb-Idnani): H = L L', J = L^-T Q, J' N = [R; 0], N = active normals
+  Mat chol_;      ///< max_n x max_n: U = L' (upper) of the last H, column-major
+  Mat j0_;        ///< max_n x max_n: U^-1 = L^-T of the last H (cached while H is unchanged)
+  Mat j_;         ///< max_n x max_n: J, updated on every add and drop
+  Mat r_;         ///< max_n x max_n: R, upper triangular, q_ x q_ in use
+  Mat h_cache_;   ///< max_n x max_n: copy of the H that j0_ belongs to
+  double reg_cache_ = 0.0;
+  int n_cache_ = -1;
+  bool cache_valid_ = false;
+
+  // working set: q_ constraints, global index g (equalities, then rows, then bounds),
+  // orientation sign (+1: n = a, constraint a'x >= l or an equality; -1: n = -a, -a'x >= -u)
+  int q_ = 0;
+  Eigen::VectorXi ws_g_;     ///< max_n
+  Eigen::VectorXi ws_sign_;  ///< max_n
+  Eigen::VectorXi ws_eq_;    ///< max_n: 1 for equality-type members (free-sign multiplier)
+  Vec ws_u_;                 ///< max_n: multipliers u >= 0 (for n'x >= c), free for equalities
+  Eigen::VectorXi in_ws_;    ///< max_c: position + 1 in the working set, 0 if not in it
+
+  // vectors (max_n unless noted)
+  Vec x0_, x_, d_, z_, rvec_, w_, tmp_;
+  Vec ax_;         ///< max_in: A x
+  Vec row_inv_norm_;  ///< max_in: 1 / ||a_i|| (0 for zero rows)
+  Vec y_eq_, z_in_, z_box_;
+  Eigen::VectorXi active_in_, active_box_;
+  Vec b_ws_;       ///< max_n: right-hand sides c of the working set
+
+  // candidate constraint of an interrupted step (reported with its multiplier on kMaxIterations)
+  int pending_g_ = -1, pending_sign_ = 0;
+  double pending_u_ = 0.0;
+
+  // dependent equality-type constraints skipped during the equality phase
+  Eigen::VectorXi dep_g_;  ///< max_c
+  int num_dep_ = 0;
+
+  // infeasibility report
+  std::vector<ConstraintId> conflicting_;
+  Vec certificate_;
+  int num_conflicting_ = 0;
+
+  // warm start: the working set (inequality rows and bounds) to start from, as (kind, index, sign)
+  Eigen::VectorXi warm_kind_, warm_index_, warm_sign_;  ///< max_in + max_n
+  int num_warm_ = 0, warm_n_ = -1, warm_n_in_ = -1;
+  bool warm_valid_ = false;
 };
 
 }  // namespace runsim::qp

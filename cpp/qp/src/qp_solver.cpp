@@ -1,0 +1,792 @@
+/// \file qp_solver.cpp
+/// Goldfarb-Idnani dual active-set method with factorisation updates.
+///
+/// Reference: D. Goldfarb, A. Idnani, "A numerically stable dual method for solving strictly
+/// convex quadratic programs", Math. Programming 27 (1983) 1-33 (below: GI).
+///
+/// Every constraint is written as n' x >= c (the GI form): side "lower" of a row is a' x >= l
+/// (n = a), side "upper" is -a' x >= -u (n = -a), bounds use n = +-e_j, and equality-type
+/// constraints (A_eq rows, l = u rows, lb = ub bounds) use n = a, c = b with a free-sign
+/// multiplier. With the Lagrangian 1/2 x'Hx + f'x - sum u_k (n_k' x - c_k) the GI multipliers
+/// u_k >= 0 map to the header's convention (H x + f + A' z = 0) as z = -sign * u.
+///
+/// Factorisation (GI section 4): H = L L' once per solve (cached while H is unchanged),
+/// J = L^-T Q and J' N = [R; 0] for the working-set normals N (n x q). Adding a constraint
+/// applies one Householder reflection to the last n - q columns of J; dropping one restores
+/// the triangle of R with q - k - 1 Givens rotations. Nothing is refactorised per iteration.
+///
+/// The GI invariant ("S-pair"): x minimises the QP with the working set held as equalities,
+/// N is linearly independent and the inequality multipliers u are >= 0. Its start is the
+/// unconstrained minimiser plus the equality constraints (and, warm, a guessed working set
+/// whose negative multipliers are dropped one at a time), computed in closed form:
+///   w = R^-T (c - N' x0),   x = x0 + J1 w,   u = R^-1 w,   x0 = -H^-1 f.
+#include "runsim/qp/qp_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace runsim::qp {
+
+namespace {
+
+/// A new normal n_p counts as linearly dependent on the working set when the part of
+/// J' n_p outside the working set is below this fraction of the whole (||d2|| <= tol ||d||).
+/// 1e-10 sits well above the rounding level (~1e-15 for an exact duplicate row) and well below
+/// the independence of any meaningful constraint; truly near-parallel rows (angles < 1e-10 rad
+/// in the H^-1 metric) are treated as parallel.
+constexpr double kDependenceTol = 1e-10;
+/// A component r_k of the dual direction counts as positive (limits the partial step t1) when
+/// r_k > kRatioTol * max|r|: relative rounding level of the triangular solve.
+constexpr double kRatioTol = 1e-12;
+/// A working-set member belongs to an infeasibility ray when |r_k| > kConflictTol * max|r|.
+constexpr double kConflictTol = 1e-9;
+/// Cholesky pivots below kPivotTol * max_i H_ii mean "not positive definite" (cond(H) > ~1e13).
+constexpr double kPivotTol = 1e-13;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+const char* to_string(QpStatus status) {
+  switch (status) {
+    case QpStatus::kOptimal: return "optimal";
+    case QpStatus::kInfeasible: return "infeasible";
+    case QpStatus::kMaxIterations: return "max_iterations";
+    case QpStatus::kInvalidInput: return "invalid_input";
+    case QpStatus::kNotPositiveDefinite: return "not_positive_definite";
+  }
+  return "unknown";
+}
+
+/// The problem data of one solve with the conventions above; g is the global constraint index:
+/// [0, n_eq) equalities, [n_eq, n_eq + n_in) rows, [n_eq + n_in, n_eq + n_in + n) bounds.
+template <class MatA>
+struct QpSolver::Problem {
+  const Eigen::Ref<const Mat>& H;
+  const Eigen::Ref<const Vec>& f;
+  const MatA& A_eq;
+  const Eigen::Ref<const Vec>& b_eq;
+  const MatA& A;
+  const Eigen::Ref<const Vec>& l;
+  const Eigen::Ref<const Vec>& u;
+  const Eigen::Ref<const Vec>& lb;
+  const Eigen::Ref<const Vec>& ub;
+  int n, n_eq, n_in;
+  bool box;
+  double inf;
+
+  int first_row() const { return n_eq; }
+  int first_box() const { return n_eq + n_in; }
+  int num_constraints() const { return n_eq + n_in + (box ? n : 0); }
+
+  bool has_lower_row(int i) const { return l[i] > -inf; }
+  bool has_upper_row(int i) const { return u[i] < inf; }
+  bool has_lower_box(int j) const { return lb[j] > -inf; }
+  bool has_upper_box(int j) const { return ub[j] < inf; }
+  bool row_is_eq(int i) const { return l[i] == u[i] && has_lower_row(i) && has_upper_row(i); }
+  bool box_is_eq(int j) const { return lb[j] == ub[j] && has_lower_box(j) && has_upper_box(j); }
+
+  /// Whether constraint g is equality-type (free-sign multiplier, always in the working set).
+  bool is_eq(int g) const {
+    if (g < n_eq) return true;
+    if (g < first_box()) return row_is_eq(g - n_eq);
+    return box_is_eq(g - first_box());
+  }
+  /// Whether side sign (+1 lower, -1 upper) of constraint g exists.
+  bool side_exists(int g, int sign) const {
+    if (g < n_eq) return true;
+    if (g < first_box()) return sign > 0 ? has_lower_row(g - n_eq) : has_upper_row(g - n_eq);
+    return sign > 0 ? has_lower_box(g - first_box()) : has_upper_box(g - first_box());
+  }
+  /// n_g' v with n_g = sign * a_g.
+  template <class V>
+  double dot(int g, int sign, const V& v) const {
+    if (g < n_eq) return sign * A_eq.row(g).dot(v.head(n));
+    if (g < first_box()) return sign * A.row(g - n_eq).dot(v.head(n));
+    return sign * v[g - first_box()];
+  }
+  /// Right-hand side c of n_g' x >= c (or = c for equality-type constraints).
+  double rhs(int g, int sign) const {
+    if (g < n_eq) return b_eq[g];
+    if (g < first_box()) return sign > 0 ? l[g - n_eq] : -u[g - n_eq];
+    return sign > 0 ? lb[g - first_box()] : -ub[g - first_box()];
+  }
+};
+
+QpSolver::QpSolver(int max_n, int max_eq, int max_in) {
+  if (max_n < 1) throw std::invalid_argument("QpSolver: max_n must be >= 1, got " + std::to_string(max_n));
+  if (max_eq < 0) throw std::invalid_argument("QpSolver: max_eq must be >= 0, got " + std::to_string(max_eq));
+  if (max_in < 0) throw std::invalid_argument("QpSolver: max_in must be >= 0, got " + std::to_string(max_in));
+  max_n_ = max_n;
+  max_eq_ = max_eq;
+  max_in_ = max_in;
+  max_c_ = max_eq + max_in + max_n;
+
+  chol_.setZero(max_n, max_n);
+  j0_.setZero(max_n, max_n);
+  j_.setZero(max_n, max_n);
+  r_.setZero(max_n, max_n);
+  h_cache_.setZero(max_n, max_n);
+
+  ws_g_.setZero(max_n);
+  ws_sign_.setZero(max_n);
+  ws_eq_.setZero(max_n);
+  ws_u_.setZero(max_n);
+  b_ws_.setZero(max_n);
+  in_ws_.setZero(max_c_);
+
+  x0_.setZero(max_n);
+  x_.setZero(max_n);
+  d_.setZero(max_n);
+  z_.setZero(max_n);
+  rvec_.setZero(max_n);
+  w_.setZero(max_n);
+  tmp_.setZero(max_n);
+  ax_.setZero(max_in);
+  row_inv_norm_.setZero(max_in);
+  y_eq_.setZero(max_eq);
+  z_in_.setZero(max_in);
+  z_box_.setZero(max_n);
+  active_in_.setZero(max_in);
+  active_box_.setZero(max_n);
+
+  dep_g_.setZero(max_c_);
+  conflicting_.assign(static_cast<size_t>(max_c_), ConstraintId{ConstraintKind::kEquality, 0, ConstraintSide::kBoth});
+  certificate_.setZero(max_c_);
+
+  warm_kind_.setZero(max_in + max_n);
+  warm_index_.setZero(max_in + max_n);
+  warm_sign_.setZero(max_in + max_n);
+}
+
+void QpSolver::reset_warm_start() {
+  warm_valid_ = false;
+  num_warm_ = 0;
+}
+
+void QpSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXi>& active_in,
+                              const Eigen::Ref<const Eigen::VectorXi>& active_box) {
+  if (active_in.size() > max_in_)
+    throw std::invalid_argument("QpSolver::set_warm_start: active_in has more entries than max_in");
+  if (active_box.size() > max_n_)
+    throw std::invalid_argument("QpSolver::set_warm_start: active_box has more entries than max_n");
+  for (Eigen::Index i = 0; i < active_in.size(); ++i)
+    if (active_in[i] < -1 || active_in[i] > 2)
+      throw std::invalid_argument("QpSolver::set_warm_start: active_in entries must be in {-1, 0, 1, 2}");
+  for (Eigen::Index j = 0; j < active_box.size(); ++j)
+    if (active_box[j] < -1 || active_box[j] > 2)
+      throw std::invalid_argument("QpSolver::set_warm_start: active_box entries must be in {-1, 0, 1, 2}");
+  num_warm_ = 0;
+  for (Eigen::Index i = 0; i < active_in.size(); ++i) {
+    if (active_in[i] == -1 || active_in[i] == 1) {
+      warm_kind_[num_warm_] = 1;
+      warm_index_[num_warm_] = static_cast<int>(i);
+      warm_sign_[num_warm_] = active_in[i] == -1 ? 1 : -1;  // lower side: n = +a
+      ++num_warm_;
+    }
+  }
+  for (Eigen::Index j = 0; j < active_box.size(); ++j) {
+    if (active_box[j] == -1 || active_box[j] == 1) {
+      warm_kind_[num_warm_] = 2;
+      warm_index_[num_warm_] = static_cast<int>(j);
+      warm_sign_[num_warm_] = active_box[j] == -1 ? 1 : -1;
+      ++num_warm_;
+    }
+  }
+  warm_n_in_ = static_cast<int>(active_in.size());
+  warm_n_ = active_box.size() > 0 ? static_cast<int>(active_box.size()) : -1;
+  warm_valid_ = true;
+}
+
+Eigen::Ref<const Vec> QpSolver::x() const { return x_.head(n_); }
+Eigen::Ref<const Vec> QpSolver::y_eq() const { return y_eq_.head(n_eq_); }
+Eigen::Ref<const Vec> QpSolver::z_in() const { return z_in_.head(n_in_); }
+Eigen::Ref<const Vec> QpSolver::z_box() const { return z_box_.head(n_); }
+Eigen::Ref<const Eigen::VectorXi> QpSolver::active_in() const { return active_in_.head(n_in_); }
+Eigen::Ref<const Eigen::VectorXi> QpSolver::active_box() const { return active_box_.head(n_); }
+const ConstraintId* QpSolver::conflicting() const { return conflicting_.data(); }
+int QpSolver::num_conflicting() const { return num_conflicting_; }
+Eigen::Ref<const Vec> QpSolver::infeasibility_certificate() const {
+  return certificate_.head(num_conflicting_);
+}
+
+QpStatus QpSolver::solve(const Eigen::Ref<const Mat>& H, const Eigen::Ref<const Vec>& f,
+                         const Eigen::Ref<const Mat>& A_eq, const Eigen::Ref<const Vec>& b_eq,
+                         const Eigen::Ref<const Mat>& A, const Eigen::Ref<const Vec>& l,
+                         const Eigen::Ref<const Vec>& u, const Eigen::Ref<const Vec>& lb,
+                         const Eigen::Ref<const Vec>& ub) {
+  return solve_impl(H, f, A_eq, b_eq, A, l, u, lb, ub);
+}
+
+QpStatus QpSolver::solve_row_major(const Eigen::Ref<const Mat>& H, const Eigen::Ref<const Vec>& f,
+                                   const Eigen::Ref<const RowMat>& A_eq,
+                                   const Eigen::Ref<const Vec>& b_eq,
+                                   const Eigen::Ref<const RowMat>& A,
+                                   const Eigen::Ref<const Vec>& l, const Eigen::Ref<const Vec>& u,
+                                   const Eigen::Ref<const Vec>& lb,
+                                   const Eigen::Ref<const Vec>& ub) {
+  return solve_impl(H, f, A_eq, b_eq, A, l, u, lb, ub);
+}
+
+void QpSolver::clear_results() {
+  x_.head(n_).setZero();
+  y_eq_.head(n_eq_).setZero();
+  z_in_.head(n_in_).setZero();
+  z_box_.head(n_).setZero();
+  active_in_.head(n_in_).setZero();
+  active_box_.head(n_).setZero();
+  num_conflicting_ = 0;
+  q_ = 0;
+  kkt_ = KktResiduals{};
+}
+
+template <class MatA>
+bool QpSolver::validate(const Problem<MatA>& p) const {
+  // sizes
+  if (p.n < 1 || p.n > max_n_ || p.H.rows() != p.n || p.H.cols() != p.n) return false;
+  if (p.n_eq > max_eq_ || p.A_eq.rows() != p.n_eq || (p.n_eq > 0 && p.A_eq.cols() != p.n)) return false;
+  if (p.n_in > max_in_ || p.A.rows() != p.n_in || p.l.size() != p.n_in || p.u.size() != p.n_in ||
+      (p.n_in > 0 && p.A.cols() != p.n))
+    return false;
+  if (p.lb.size() != p.ub.size() || (p.lb.size() != 0 && p.lb.size() != p.n)) return false;
+  // finite data (l, u, lb, ub may be infinite, not NaN; lower <= upper)
+  if (!p.H.allFinite() || !p.f.allFinite() || !p.b_eq.allFinite()) return false;
+  if (p.n_eq > 0 && !p.A_eq.allFinite()) return false;
+  if (p.n_in > 0 && !p.A.allFinite()) return false;
+  for (int i = 0; i < p.n_in; ++i)
+    if (std::isnan(p.l[i]) || std::isnan(p.u[i]) || p.l[i] > p.u[i]) return false;
+  for (Eigen::Index j = 0; j < p.lb.size(); ++j)
+    if (std::isnan(p.lb[j]) || std::isnan(p.ub[j]) || p.lb[j] > p.ub[j]) return false;
+  return true;
+}
+
+bool QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
+  const int n = n_;
+  const double reg = settings_.regularization;
+  // reuse L^-T while H (and the regularisation) is unchanged: the footstep QP keeps its Hessian
+  if (cache_valid_ && n_cache_ == n && reg_cache_ == reg &&
+      (H.array() == h_cache_.topLeftCorner(n, n).array()).all())
+    return true;
+  cache_valid_ = false;
+  h_cache_.topLeftCorner(n, n) = H;
+  n_cache_ = n;
+  reg_cache_ = reg;
+
+  // Cholesky H + reg I = U' U with U = L' upper triangular, column by column (upper triangle of H)
+  double max_diag = 0.0;
+  for (int i = 0; i < n; ++i) max_diag = std::max(max_diag, std::abs(H(i, i) + reg));
+  if (!(max_diag > 0.0) || !std::isfinite(max_diag)) return false;
+  const double pivot_min = kPivotTol * max_diag;
+  auto U = chol_.topLeftCorner(n, n);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < j; ++i) {
+      const double s = H(i, j) - U.col(i).head(i).dot(U.col(j).head(i));
+      U(i, j) = s / U(i, i);
+    }
+    const double dj = H(j, j) + reg - U.col(j).head(j).squaredNorm();
+    if (!(dj > pivot_min)) return false;
+    U(j, j) = std::sqrt(dj);
+    U.col(j).tail(n - j - 1).setZero();
+  }
+  // J0 = U^-1 = L^-T, column j by back substitution (column-oriented: contiguous axpys)
+  auto J0 = j0_.topLeftCorner(n, n);
+  J0.setZero();
+  for (int j = 0; j < n; ++j) {
+    J0(j, j) = 1.0;
+    for (int m = j; m >= 0; --m) {
+      const double xm = J0(m, j) / U(m, m);
+      J0(m, j) = xm;
+      if (m > 0) J0.col(j).head(m).noalias() -= xm * U.col(m).head(m);
+    }
+  }
+  cache_valid_ = true;
+  return true;
+}
+
+template <class MatA>
+void QpSolver::normal_times_j(const Problem<MatA>& p, int g, int sign) {
+  // d = J' n_g
+  const int n = p.n;
+  const auto J = j_.topLeftCorner(n, n);
+  if (g < p.n_eq) {
+    d_.head(n).noalias() = J.transpose() * p.A_eq.row(g).transpose();
+  } else if (g < p.first_box()) {
+    d_.head(n).noalias() = J.transpose() * p.A.row(g - p.n_eq).transpose();
+  } else {
+    d_.head(n) = J.row(g - p.first_box()).transpose();
+  }
+  if (sign < 0) d_.head(n) = -d_.head(n);
+}
+
+void QpSolver::add_to_factorization() {
+  // GI 4.1: with d = J' n_p, reflect d2 = d(q:n) onto alpha e_1 by one Householder
+  // reflection P applied to the last n - q columns of J (J2 <- J2 P); R gains [d1; alpha].
+  const int n = n_;
+  const int q = q_;
+  const int m = n - q;
+  double alpha = d_[q];
+  if (m > 1) {
+    const double sigma = d_.segment(q, m).norm();
+    alpha = d_[q] >= 0.0 ? -sigma : sigma;
+    // v = d2 - alpha e1 (kept in tmp_), P = I - 2 v v' / (v'v)
+    tmp_.head(m) = d_.segment(q, m);
+    tmp_[0] -= alpha;
+    const double vtv = tmp_.head(m).squaredNorm();
+    if (vtv > 0.0) {
+      auto J2 = j_.block(0, q, n, m);
+      w_.head(n).noalias() = J2 * tmp_.head(m);
+      J2.noalias() -= (2.0 / vtv) * w_.head(n) * tmp_.head(m).transpose();
+    }
+  }
+  r_.col(q).head(q) = d_.head(q);
+  r_(q, q) = alpha;
+  ++q_;
+}
+
+void QpSolver::drop_from_factorization(int k) {
+  // GI 4.2: delete column k of R, then Givens rotations on rows (c, c+1) restore the triangle;
+  // J <- J G' keeps J' N = R.
+  const int n = n_;
+  const int q = q_;
+  for (int c = k; c < q - 1; ++c) r_.col(c).head(c + 2) = r_.col(c + 1).head(c + 2);
+  for (int c = k; c < q - 1; ++c) {
+    const double a = r_(c, c);
+    const double b = r_(c + 1, c);
+    if (b == 0.0) continue;
+    const double rho = std::hypot(a, b);
+    const double cs = a / rho;
+    const double sn = b / rho;
+    r_(c, c) = rho;
+    r_(c + 1, c) = 0.0;
+    for (int jj = c + 1; jj < q - 1; ++jj) {
+      const double r1 = r_(c, jj);
+      const double r2 = r_(c + 1, jj);
+      r_(c, jj) = cs * r1 + sn * r2;
+      r_(c + 1, jj) = -sn * r1 + cs * r2;
+    }
+    double* jc = j_.col(c).data();
+    double* jd = j_.col(c + 1).data();
+    for (int i = 0; i < n; ++i) {
+      const double v1 = jc[i];
+      const double v2 = jd[i];
+      jc[i] = cs * v1 + sn * v2;
+      jd[i] = -sn * v1 + cs * v2;
+    }
+  }
+  // shift the working-set bookkeeping
+  for (int c = k; c < q - 1; ++c) {
+    ws_g_[c] = ws_g_[c + 1];
+    ws_sign_[c] = ws_sign_[c + 1];
+    ws_eq_[c] = ws_eq_[c + 1];
+    ws_u_[c] = ws_u_[c + 1];
+    b_ws_[c] = b_ws_[c + 1];
+    in_ws_[ws_g_[c]] = c + 1;
+  }
+  --q_;
+}
+
+template <class MatA>
+void QpSolver::solve_working_set(const Problem<MatA>& p) {
+  // x = x0 + J1 w, u = R^-1 w with w = R^-T (c - N' x0): the minimiser on the working set
+  const int n = p.n;
+  const int q = q_;
+  if (q == 0) {
+    x_.head(n) = x0_.head(n);
+    return;
+  }
+  for (int k = 0; k < q; ++k) w_[k] = b_ws_[k] - p.dot(ws_g_[k], ws_sign_[k], x0_);
+  const auto R = r_.topLeftCorner(q, q);
+  R.transpose().triangularView<Eigen::Lower>().solveInPlace(w_.head(q));
+  x_.head(n) = x0_.head(n);
+  x_.head(n).noalias() += j_.topLeftCorner(n, q) * w_.head(q);
+  ws_u_.head(q) = w_.head(q);
+  R.triangularView<Eigen::Upper>().solveInPlace(ws_u_.head(q));
+}
+
+ConstraintId QpSolver::id_of(int g, int sign, bool eq_type) const {
+  ConstraintId id{ConstraintKind::kEquality, g, ConstraintSide::kBoth};
+  if (g >= n_eq_ + n_in_) {
+    id.kind = ConstraintKind::kBound;
+    id.index = g - n_eq_ - n_in_;
+  } else if (g >= n_eq_) {
+    id.kind = ConstraintKind::kInequality;
+    id.index = g - n_eq_;
+  }
+  if (!eq_type) id.side = sign > 0 ? ConstraintSide::kLower : ConstraintSide::kUpper;
+  return id;
+}
+
+template <class MatA>
+void QpSolver::report_conflict(const Problem<MatA>& p, int g, int sign, double violation) {
+  // the new normal is a combination of the working set, n_p = N r (z = 0), and no inequality
+  // member can give way (r_k <= 0): lambda = [1; -r] is a Farkas certificate,
+  // sum lambda n = 0 and sum lambda c = c_p - n_p' x = violation > 0 (GI step 2(c)(i)).
+  const int q = q_;
+  double rmax = 0.0;
+  for (int k = 0; k < q; ++k) rmax = std::max(rmax, std::abs(rvec_[k]));
+  const double flip = violation < 0.0 ? -1.0 : 1.0;  // only for an equality-type p
+  int m = 0;
+  conflicting_[m] = id_of(g, sign, p.is_eq(g));
+  certificate_[m] = flip;
+  ++m;
+  for (int k = 0; k < q; ++k) {
+    if (std::abs(rvec_[k]) > kConflictTol * rmax && rvec_[k] != 0.0) {
+      conflicting_[m] = id_of(ws_g_[k], ws_sign_[k], ws_eq_[k] != 0);
+      certificate_[m] = -flip * rvec_[k];
+      ++m;
+    }
+  }
+  double cmax = 0.0;
+  for (int k = 0; k < m; ++k) cmax = std::max(cmax, std::abs(certificate_[k]));
+  if (cmax > 0.0) certificate_.head(m) /= cmax;
+  num_conflicting_ = m;
+}
+
+template <class MatA>
+QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<const Vec>& f,
+                              const MatA& A_eq, const Eigen::Ref<const Vec>& b_eq, const MatA& A,
+                              const Eigen::Ref<const Vec>& l, const Eigen::Ref<const Vec>& u,
+                              const Eigen::Ref<const Vec>& lb, const Eigen::Ref<const Vec>& ub) {
+  const Problem<MatA> p{H, f, A_eq, b_eq, A, l, u, lb, ub,
+                        static_cast<int>(f.size()), static_cast<int>(b_eq.size()),
+                        static_cast<int>(l.size()), lb.size() > 0 && lb.size() == f.size(),
+                        settings_.infinity};
+  iterations_ = 0;
+  // sizes of this solve (clamped so that the result accessors stay inside the workspace)
+  n_ = std::min(std::max(p.n, 0), max_n_);
+  n_eq_ = std::min(std::max(p.n_eq, 0), max_eq_);
+  n_in_ = std::min(std::max(p.n_in, 0), max_in_);
+  has_box_ = p.box;
+  if (!validate(p)) {
+    clear_results();
+    status_ = QpStatus::kInvalidInput;
+    return status_;
+  }
+  if (!factorize(H)) {
+    clear_results();
+    status_ = QpStatus::kNotPositiveDefinite;
+    return status_;
+  }
+  const int n = p.n;
+  const int n_in = p.n_in;
+  const double tol = settings_.feasibility_tol;
+  num_conflicting_ = 0;
+  num_dep_ = 0;
+  q_ = 0;
+  in_ws_.head(p.num_constraints()).setZero();
+
+  // J = L^-T; unconstrained minimiser x0 = -H^-1 f = -J J' f
+  auto J = j_.topLeftCorner(n, n);
+  J = j0_.topLeftCorner(n, n);
+  tmp_.head(n).noalias() = J.transpose() * f;
+  x0_.head(n).noalias() = -J * tmp_.head(n);
+  // row scaling for choosing the most violated row (zero rows count unscaled)
+  for (int i = 0; i < n_in; ++i) {
+    const double nrm = A.row(i).norm();
+    row_inv_norm_[i] = nrm > 0.0 ? 1.0 / nrm : 1.0;
+  }
+
+  pending_g_ = -1;
+  auto add_member = [&](int g, int sign, bool eq_type, double mult) {
+    ws_g_[q_] = g;
+    ws_sign_[q_] = sign;
+    ws_eq_[q_] = eq_type ? 1 : 0;
+    ws_u_[q_] = mult;
+    b_ws_[q_] = p.rhs(g, sign);
+    in_ws_[g] = q_ + 1;
+    add_to_factorization();
+  };
+  auto is_dependent = [&]() {
+    if (q_ >= n) return true;
+    const double d2 = d_.segment(q_, n - q_).norm();
+    const double dn = d_.head(n).norm();
+    return !(d2 > kDependenceTol * dn);
+  };
+
+  // equality phase: A_eq rows, l = u rows and lb = ub bounds join the working set directly;
+  // the ones dependent on earlier ones are checked for consistency afterwards
+  const int nc = p.num_constraints();
+  for (int g = 0; g < nc; ++g) {
+    if (!p.is_eq(g)) continue;
+    normal_times_j(p, g, 1);
+    if (is_dependent()) {
+      dep_g_[num_dep_++] = g;
+    } else {
+      add_member(g, 1, true, 0.0);
+    }
+  }
+  solve_working_set(p);
+  for (int k = 0; k < num_dep_; ++k) {
+    const int g = dep_g_[k];
+    const double viol = p.rhs(g, 1) - p.dot(g, 1, x_);
+    if (std::abs(viol) > tol) {
+      normal_times_j(p, g, 1);
+      rvec_.head(q_) = d_.head(q_);
+      r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(rvec_.head(q_));
+      report_conflict(p, g, 1, viol);
+      status_ = QpStatus::kInfeasible;
+      finish(p);
+      return status_;
+    }
+  }
+
+  // warm start: add the guessed working set, then drop members with negative multipliers
+  // one at a time until (x, u) is an S-pair
+  if (settings_.warm_start && warm_valid_ && warm_n_in_ == n_in && (warm_n_ < 0 || warm_n_ == n)) {
+    bool added = false;
+    for (int k = 0; k < num_warm_; ++k) {
+      if (q_ >= n) break;
+      int g;
+      if (warm_kind_[k] == 1) {
+        g = p.first_row() + warm_index_[k];
+      } else {
+        if (!p.box) continue;
+        g = p.first_box() + warm_index_[k];
+      }
+      const int sign = warm_sign_[k];
+      if (in_ws_[g] != 0 || p.is_eq(g) || !p.side_exists(g, sign)) continue;
+      normal_times_j(p, g, sign);
+      if (is_dependent()) continue;
+      add_member(g, sign, false, 0.0);
+      added = true;
+    }
+    if (added) {
+      for (;;) {
+        solve_working_set(p);
+        int k_min = -1;
+        double u_min = 0.0;
+        for (int k = 0; k < q_; ++k) {
+          if (ws_eq_[k] == 0 && ws_u_[k] < u_min) {
+            u_min = ws_u_[k];
+            k_min = k;
+          }
+        }
+        if (k_min < 0) break;
+        in_ws_[ws_g_[k_min]] = 0;
+        drop_from_factorization(k_min);
+        ++iterations_;
+      }
+    }
+  }
+
+  // main loop (GI steps 1-3)
+  status_ = QpStatus::kOptimal;
+  for (;;) {
+    // step 1: the most violated constraint (violation scaled by the row norm) not in the set
+    int p_g = -1, p_sign = 0;
+    double best = 0.0;
+    if (n_in > 0) ax_.head(n_in).noalias() = A * x_.head(n);
+    for (int i = 0; i < n_in; ++i) {
+      const int g = p.first_row() + i;
+      if (in_ws_[g] != 0 || p.row_is_eq(i)) continue;
+      if (p.has_lower_row(i)) {
+        const double v = l[i] - ax_[i];
+        if (v > tol && v * row_inv_norm_[i] > best) {
+          best = v * row_inv_norm_[i];
+          p_g = g;
+          p_sign = 1;
+        }
+      }
+      if (p.has_upper_row(i)) {
+        const double v = ax_[i] - u[i];
+        if (v > tol && v * row_inv_norm_[i] > best) {
+          best = v * row_inv_norm_[i];
+          p_g = g;
+          p_sign = -1;
+        }
+      }
+    }
+    if (p.box) {
+      for (int j = 0; j < n; ++j) {
+        const int g = p.first_box() + j;
+        if (in_ws_[g] != 0 || p.box_is_eq(j)) continue;
+        if (p.has_lower_box(j)) {
+          const double v = lb[j] - x_[j];
+          if (v > tol && v > best) {
+            best = v;
+            p_g = g;
+            p_sign = 1;
+          }
+        }
+        if (p.has_upper_box(j)) {
+          const double v = x_[j] - ub[j];
+          if (v > tol && v > best) {
+            best = v;
+            p_g = g;
+            p_sign = -1;
+          }
+        }
+      }
+    }
+    if (p_g < 0) break;  // primal feasible: optimal
+
+    // step 2: move x and the multipliers until p is satisfied (full step) or a member's
+    // multiplier reaches zero (partial step, that member leaves)
+    double u_p = 0.0;
+    pending_g_ = p_g;
+    pending_sign_ = p_sign;
+    pending_u_ = 0.0;
+    for (;;) {
+      if (iterations_ >= settings_.max_iterations) {
+        status_ = QpStatus::kMaxIterations;
+        pending_u_ = u_p;
+        finish(p);
+        return status_;
+      }
+      ++iterations_;
+      // primal direction z = J2 J2' n_p, dual direction r = R^-1 J1' n_p (GI 2(a))
+      normal_times_j(p, p_g, p_sign);
+      const int q = q_;
+      const bool dependent = is_dependent();
+      double zn = 0.0;
+      if (!dependent) {
+        z_.head(n).noalias() = j_.block(0, q, n, n - q) * d_.segment(q, n - q);
+        zn = d_.segment(q, n - q).squaredNorm();  // z' n_p = ||J2' n_p||^2
+      }
+      rvec_.head(q) = d_.head(q);
+      if (q > 0) r_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(rvec_.head(q));
+      // partial step t1 (GI 2(b)): the first inequality member whose multiplier hits zero
+      double rmax = 0.0;
+      for (int k = 0; k < q; ++k) rmax = std::max(rmax, std::abs(rvec_[k]));
+      double t1 = kInf;
+      int k_drop = -1;
+      for (int k = 0; k < q; ++k) {
+        if (ws_eq_[k] != 0 || !(rvec_[k] > kRatioTol * rmax)) continue;
+        const double t = ws_u_[k] / rvec_[k];
+        if (t < t1) {
+          t1 = t;
+          k_drop = k;
+        }
+      }
+      // full step t2: makes p active
+      const double s_p = p.dot(p_g, p_sign, x_) - p.rhs(p_g, p_sign);
+      const double t2 = dependent ? kInf : std::max(0.0, -s_p / zn);
+      if (dependent && k_drop < 0) {
+        // no primal and no dual step: infeasible (GI 2(c)(i))
+        report_conflict(p, p_g, p_sign, -s_p);
+        status_ = QpStatus::kInfeasible;
+        pending_g_ = -1;
+        finish(p);
+        return status_;
+      }
+      const double t = std::min(t1, t2);
+      if (!dependent) x_.head(n).noalias() += t * z_.head(n);
+      for (int k = 0; k < q; ++k) ws_u_[k] -= t * rvec_[k];
+      u_p += t;
+      if (!dependent && t2 <= t1) {
+        add_member(p_g, p_sign, false, u_p);
+        pending_g_ = -1;
+        break;
+      }
+      ws_u_[k_drop] = 0.0;
+      in_ws_[ws_g_[k_drop]] = 0;
+      drop_from_factorization(k_drop);
+    }
+  }
+  finish(p);
+  return status_;
+}
+
+template <class MatA>
+void QpSolver::finish(const Problem<MatA>& p) {
+  const int n = p.n, n_eq = p.n_eq, n_in = p.n_in;
+  y_eq_.head(n_eq).setZero();
+  z_in_.head(n_in).setZero();
+  z_box_.head(n).setZero();
+  active_in_.head(n_in).setZero();
+  active_box_.head(n).setZero();
+  for (int i = 0; i < n_in; ++i)
+    if (p.row_is_eq(i)) active_in_[i] = 2;
+  if (p.box)
+    for (int j = 0; j < n; ++j)
+      if (p.box_is_eq(j)) active_box_[j] = 2;
+
+  // multipliers in the header's convention: z = -sign * u
+  auto put = [&](int g, int sign, bool eq_type, double mult, bool mark) {
+    const double zval = -sign * mult;
+    if (g < n_eq) {
+      y_eq_[g] += zval;
+    } else if (g < p.first_box()) {
+      z_in_[g - n_eq] += zval;
+      if (mark && !eq_type) active_in_[g - n_eq] = sign > 0 ? -1 : 1;
+    } else {
+      z_box_[g - p.first_box()] += zval;
+      if (mark && !eq_type) active_box_[g - p.first_box()] = sign > 0 ? -1 : 1;
+    }
+  };
+  if (status_ != QpStatus::kInfeasible) {
+    for (int k = 0; k < q_; ++k) put(ws_g_[k], ws_sign_[k], ws_eq_[k] != 0, ws_u_[k], true);
+    // the candidate of an interrupted step 2 carries a multiplier too (GI keeps
+    // H x + f = N u + u_p n_p during partial steps)
+    if (status_ == QpStatus::kMaxIterations && pending_g_ >= 0)
+      put(pending_g_, pending_sign_, false, pending_u_, false);
+  }
+
+  // KKT residuals at the returned point (infinity norms)
+  KktResiduals kkt;
+  tmp_.head(n).noalias() = p.H.template selfadjointView<Eigen::Upper>() * x_.head(n);
+  tmp_.head(n) += p.f;
+  if (n_eq > 0) tmp_.head(n).noalias() += p.A_eq.transpose() * y_eq_.head(n_eq);
+  if (n_in > 0) tmp_.head(n).noalias() += p.A.transpose() * z_in_.head(n_in);
+  if (p.box) tmp_.head(n) += z_box_.head(n);
+  kkt.stationarity = tmp_.head(n).lpNorm<Eigen::Infinity>();
+  for (int i = 0; i < n_eq; ++i)
+    kkt.primal = std::max(kkt.primal, std::abs(p.A_eq.row(i).dot(x_.head(n)) - p.b_eq[i]));
+  auto side_terms = [&](double v, double lo, double hi, bool has_lo, bool has_hi, double zv,
+                        bool eq_type) {
+    if (has_lo) kkt.primal = std::max(kkt.primal, lo - v);
+    if (has_hi) kkt.primal = std::max(kkt.primal, v - hi);
+    if (eq_type) return;
+    if (zv > 0.0) {
+      if (!has_hi) kkt.dual = std::max(kkt.dual, zv);
+      else kkt.complementarity = std::max(kkt.complementarity, zv * std::abs(hi - v));
+    } else if (zv < 0.0) {
+      if (!has_lo) kkt.dual = std::max(kkt.dual, -zv);
+      else kkt.complementarity = std::max(kkt.complementarity, -zv * std::abs(v - lo));
+    }
+  };
+  for (int i = 0; i < n_in; ++i) {
+    const double v = p.A.row(i).dot(x_.head(n));
+    side_terms(v, p.l[i], p.u[i], p.has_lower_row(i), p.has_upper_row(i), z_in_[i], p.row_is_eq(i));
+  }
+  if (p.box)
+    for (int j = 0; j < n; ++j)
+      side_terms(x_[j], p.lb[j], p.ub[j], p.has_lower_box(j), p.has_upper_box(j), z_box_[j],
+                 p.box_is_eq(j));
+  kkt_ = kkt;
+
+  // never hand out NaN/Inf: an overflow is reported as invalid input
+  if (!x_.head(n).allFinite() || !std::isfinite(kkt.stationarity) || !std::isfinite(kkt.primal)) {
+    const QpStatus keep = QpStatus::kInvalidInput;
+    clear_results();
+    status_ = keep;
+    return;
+  }
+
+  // remember the working set (rows and bounds) for the next warm start
+  if (status_ == QpStatus::kOptimal || status_ == QpStatus::kMaxIterations) {
+    num_warm_ = 0;
+    for (int k = 0; k < q_; ++k) {
+      if (ws_eq_[k] != 0) continue;
+      const int g = ws_g_[k];
+      if (g < n_eq) continue;
+      if (g < p.first_box()) {
+        warm_kind_[num_warm_] = 1;
+        warm_index_[num_warm_] = g - n_eq;
+      } else {
+        warm_kind_[num_warm_] = 2;
+        warm_index_[num_warm_] = g - p.first_box();
+      }
+      warm_sign_[num_warm_] = ws_sign_[k];
+      ++num_warm_;
+    }
+    warm_n_in_ = n_in;
+    warm_n_ = n;
+    warm_valid_ = true;
+  }
+}
+
+}  // namespace runsim::qp
