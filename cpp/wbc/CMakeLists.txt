@@ -1,0 +1,26 @@
+# runsim::wbc: the inverse-dynamics whole-body controller of thesis ch. 6 (tasks as weighted
+# least squares over u = [tau, contact forces, linkage forces], solved by runsim::qp).
+add_library(runsim_wbc
+  src/whole_body_controller.cpp
+)
+add_library(runsim::wbc ALIAS runsim_wbc)
+target_include_directories(runsim_wbc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(runsim_wbc PUBLIC runsim::qp runsim::common)
+
+if(RUNSIM_BUILD_TESTS)
+  add_executable(wbc_test tests/whole_body_controller_test.cpp)
+  target_link_libraries(wbc_test PRIVATE runsim::wbc GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(wbc_test)
+
+  # no-allocation proof: the controller's sources compiled with EIGEN_RUNTIME_NO_MALLOC and
+  # with eigen_assert enabled (no NDEBUG), so that a heap allocation inside Eigen aborts the
+  # test while set_is_malloc_allowed(false) is in force. A counting operator new catches
+  # allocations outside Eigen (std::vector, strings) as well.
+  add_executable(wbc_no_alloc_test tests/whole_body_controller_no_alloc_test.cpp
+                 src/whole_body_controller.cpp)
+  target_include_directories(wbc_no_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(wbc_no_alloc_test PRIVATE runsim::qp runsim::common GTest::gtest GTest::gtest_main)
+  target_compile_definitions(wbc_no_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(wbc_no_alloc_test PRIVATE -UNDEBUG)
+  gtest_discover_tests(wbc_no_alloc_test)
+endif()

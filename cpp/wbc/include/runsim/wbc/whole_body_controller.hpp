@@ -1,0 +1,290 @@
+/// \file whole_body_controller.hpp
+/// Inverse-dynamics whole-body controller of the thesis, chapter 6 (after Engelsberger [22]).
+///
+/// Decision vector (all world frame, SI units):
+///   u = [ tau (n_act, N m or N) ; F_c (3 n_c = 24, N) ; lambda (3 n_links, N) ]
+/// with tau the actuated joint torques, F_c the forces of the 4 corner points of each foot
+/// (eq. 6.3-6.5) and lambda the forces of the closed-linkage point constraints (the passive
+/// femur/knee linkage of each leg; MuJoCo's `connect`). Equation of motion (6.2, 6.5):
+///   M qdd + h = S' tau + sum_j Jc_j' f_j + J_link' lambda = A_u u,
+/// h = C qdot + tau_g - tau_passive (the caller folds joint damping etc. into h), so (6.6)
+///   qdd = qdd_MB + Q u,   qdd_MB = -M^-1 h,   Q = M^-1 A_u.
+/// Every task i is a weighted least-squares term (1/2)(D_i u - d_i)' W_i (D_i u - d_i) (6.8,
+/// 6.16); an acceleration task with Jacobian J and desired acceleration a has
+///   D = J Q,   d = a - Jdot qdot - J qdd_MB            (6.15, Table 6.1).
+/// Tasks: CoM through the sum of contact forces (6.9-6.10), foot stance (zero 6D acceleration),
+/// swing foot (task-space PD, 6.11-6.14, time-varying weight), torso orientation, closed
+/// linkage (zero constraint acceleration), and small regularisation of u.
+/// Constraints (6.16): |tau| <= tau_max; per contact point the friction pyramid
+/// |f_x| <= mu f_z, |f_y| <= mu f_z and 0 <= f_z <= s_k f_z,max, where s_k in [0, 1] is the
+/// foot's contact scale that ramps linearly at touch-down and lift-off; swing-foot forces are
+/// fixed to zero (s_k = 0).
+///
+/// Errata resolved here (the physically consistent reading, tested in wbc_test):
+///  * 6.11 prints xdd_des = xdd_ref + k_d (xd - xd_ref) + k_p (x - x_ref) with k_p, k_d > 0:
+///    positive feedback. We use xdd_des = xdd_ref + k_d (xd_ref - xd) + k_p (x_ref - x).
+///  * Table 6.1, "foot contact tracking": d = J_f qdot - J_f qdd_MB is missing the time
+///    derivative: d = 0 - Jdot_f qdot - J_f qdd_MB (zero foot acceleration, as the text says).
+///  * 6.10 writes -F_leg,des = J_com u; with the contact forces acting ON the robot (+J' F in
+///    6.5), Newton's law is sum_j f_j = m (xdd - g) with g = [0, 0, -9.81]', so we use
+///    D_com u = sum_j f_j and d_com = m (xdd_des + [0, 0, 9.81]') (the minus sign of 6.10 is
+///    the thesis's J_com = -[0 I ... I 0]; same solution).
+///
+/// Real-time contract: the constructor sizes every buffer; update() does not allocate, throw
+/// or print, and never leaves NaN in its outputs: on bad input or QP failure it reports a
+/// WbcStatus and outputs the fallback command (previous torques times fallback_decay).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "runsim/common/fwd.hpp"
+#include "runsim/qp/qp_solver.hpp"
+
+namespace runsim::wbc {
+
+/// Number of feet, contact points per foot, contact points in all.
+inline constexpr int kNumFeet = 2;
+inline constexpr int kCornersPerFoot = 4;
+inline constexpr int kNumContacts = kNumFeet * kCornersPerFoot;
+/// Friction-pyramid rows per contact point: f_x - mu f_z <= 0, -f_x - mu f_z <= 0, and the same
+/// for f_y (row 4c + 2a + s for contact c, axis a in {x, y}, s = 0 for +f_a, 1 for -f_a).
+inline constexpr int kFrictionRowsPerContact = 4;
+/// Number of task-error entries reported by task_errors().
+inline constexpr int kNumTaskErrors = 5;
+
+/// Index of a foot in every per-foot input (left = 0, right = 1).
+enum class Foot : int { kLeft = 0, kRight = 1 };
+
+/// What a foot is commanded to do; the contact scale s_k ramps towards 1 (stance) or 0 (swing).
+enum class FootMode : int { kStance = 0, kSwing = 1 };
+
+/// Outcome of WholeBodyController::update().
+enum class WbcStatus : int {
+  kOk = 0,                  ///< QP solved; tau() is the optimal command.
+  kInvalidInput = 1,        ///< NaN/Inf (or wrong size) in the measurements or references.
+  kMassMatrixNotPd = 2,     ///< M is not symmetric positive definite (Cholesky failed).
+  kQpInfeasible = 3,        ///< the constraints conflict; see conflicts().
+  kQpMaxIterations = 4,     ///< the QP hit its iteration limit.
+  kQpFailed = 5,            ///< any other QP failure (not positive definite, invalid data).
+};
+
+/// Human-readable name of a status ("ok", "invalid input", ...).
+const char* to_string(WbcStatus status);
+
+/// Immutable description of the robot as the controller sees it.
+struct WbcModel {
+  int nv = 0;                        ///< generalized velocities (6 free-floating + joints)
+  std::vector<int> actuated_dofs;    ///< n_act indices into qdot: the columns S selects (6.2)
+  Vec tau_max;                       ///< n_act actuator limits, N m (revolute) or N (prismatic)
+  /// Contact corners of each foot, 3 x 4, in the foot frame, relative to the foot point whose
+  /// Jacobian is passed to update(), metres.
+  std::array<Eigen::Matrix<double, 3, kCornersPerFoot>, kNumFeet> corners;
+  double mass = 0.0;                 ///< total mass used by the CoM task (6.9), kg
+  int n_links = 0;                   ///< closed-linkage point constraints (3 rows each), 0..2
+
+  /// Throws std::invalid_argument naming the offending field.
+  void validate() const;
+};
+
+/// Weights and gains (defaults: thesis Table A.5) and limits. SI units.
+struct WbcSettings {
+  Vec3 w_com{100.0, 100.0, 100.0};     ///< CoM (leg force) task weight per axis, 1/N^2
+  double w_torso = 220.0;              ///< torso orientation weight
+  Vec3 kp_torso{500.0, 800.0, 200.0};  ///< torso orientation stiffness per world axis, 1/s^2
+  Vec3 kd_torso{25.0, 25.0, 25.0};     ///< torso angular damping, 1/s
+  double w_stance = 1000.0;            ///< stance-foot (zero 6D acceleration) weight
+  double w_swing_max = 400.0;          ///< swing-foot position weight at the end of the swing
+  double w_swing_min = 40.0;           ///< ... at lift-off (thesis: "alpha_ft,min", unnumbered)
+  Vec3 kp_foot{2000.0, 2000.0, 4000.0};  ///< swing-foot position stiffness, 1/s^2
+  Vec3 kd_foot{70.0, 70.0, 150.0};       ///< swing-foot velocity gain, 1/s
+  double w_foot_rot_max = 150.0;       ///< swing-foot orientation weight (end of swing)
+  double w_foot_rot_min = 15.0;        ///< ... at lift-off
+  Vec3 kp_foot_rot{500.0, 500.0, 1500.0};  ///< swing-foot orientation stiffness, 1/s^2
+  Vec3 kd_foot_rot{80.0, 80.0, 200.0};     ///< swing-foot angular damping, 1/s
+  double w_link = 1000.0;              ///< closed-linkage task weight
+  double w_reg_tau = 1e-4;             ///< regularisation of tau (makes the QP strictly convex)
+  double w_reg_force = 1e-6;           ///< regularisation of contact forces
+  double w_reg_link = 1e-6;            ///< regularisation of linkage forces
+  double mu = 0.6;                     ///< friction coefficient of the pyramid (floor: 1)
+  double fz_max = 1000.0;              ///< max normal force per contact point, N
+  double ramp_time = 0.03;             ///< contact-scale ramp duration (0 -> 1 or 1 -> 0), s
+  double dt = 0.001;                   ///< control period (advances the ramp), s
+  double fallback_decay = 0.9;         ///< fallback torque = decay * previous torque
+  int qp_max_iterations = 200;         ///< active-set iteration limit per tick
+
+  /// Throws std::invalid_argument naming the offending field.
+  void validate() const;
+};
+
+/// A constraint that took part in a QP conflict, in the controller's terms.
+struct WbcConflict {
+  enum class Kind : int { kTorqueLimit = 0, kNormalForce = 1, kTangentForce = 2, kFriction = 3 };
+  Kind kind;
+  int index;   ///< actuated joint (kTorqueLimit) or contact point 0..7 (others)
+  int axis;    ///< 0 = x, 1 = y, 2 = z (forces), -1 otherwise
+  int side;    ///< -1 lower, +1 upper, 0 both
+};
+
+/// The whole-body controller: immutable model and settings plus a workspace sized once.
+class WholeBodyController {
+ public:
+  /// Size every buffer. \throws std::invalid_argument for an invalid model or settings.
+  WholeBodyController(const WbcModel& model, const WbcSettings& settings = WbcSettings());
+
+  /// Number of decision variables n_u = n_act + 24 + 3 n_links, and inequality rows (32).
+  int nu() const { return nu_; }
+  int n_in() const { return n_in_; }
+  int n_act() const { return n_act_; }
+  const WbcModel& model() const { return model_; }
+  const WbcSettings& settings() const { return settings_; }
+
+  // ---- references (real-time safe setters; NaN is caught by update()) ----
+
+  /// Desired CoM acceleration xdd_des (world, m s^-2), e.g. from the running planner.
+  void set_com_acceleration(const Eigen::Ref<const Vec3>& xdd_des);
+  /// Swing-foot reference: position of the foot point (m), velocity (m/s), acceleration
+  /// (m/s^2), orientation R_ref (3 x 3, world from foot) and the swing progress in [0, 1]
+  /// that sets the time-varying weight w_min + (w_max - w_min) progress.
+  void set_foot_reference(Foot foot, const Eigen::Ref<const Vec3>& pos,
+                          const Eigen::Ref<const Vec3>& vel, const Eigen::Ref<const Vec3>& acc,
+                          const Eigen::Ref<const Mat3>& rot, double swing_progress);
+  /// Torso orientation reference: R_ref (world from torso), angular velocity and acceleration.
+  void set_torso_reference(const Eigen::Ref<const Mat3>& rot, const Eigen::Ref<const Vec3>& omega,
+                           const Eigen::Ref<const Vec3>& domega);
+  /// Command a foot to stance or swing. The contact scale s_k then moves towards 1 or 0 by
+  /// dt / ramp_time per update() (immediate = true sets it at once, e.g. at start-up).
+  void set_foot_mode(Foot foot, FootMode mode, bool immediate = false);
+  FootMode foot_mode(Foot foot) const { return mode_[static_cast<int>(foot)]; }
+  /// Current contact scale s_k in [0, 1] (1: full stance, 0: swing, forces fixed to zero).
+  double contact_scale(Foot foot) const { return scale_[static_cast<int>(foot)]; }
+
+  /// One control tick: build the QP of (6.16) from the current dynamics and solve it.
+  /// \param[in] M          nv x nv joint-space inertia matrix (symmetric positive definite)
+  /// \param[in] h          nv, C qdot + tau_g - tau_passive, N m / N
+  /// \param[in] qdot       nv generalized velocities
+  /// \param[in] J_feet     12 x nv: rows 6k..6k+5 are foot k's hybrid Jacobian (6.12) at its
+  ///                       foot point, [linear; angular], world frame
+  /// \param[in] dJqd_feet  12: Jdot_f qdot for both feet, same layout, m/s^2 and rad/s^2
+  /// \param[in] foot_pos   2 x 3: world position of each foot point, m
+  /// \param[in] foot_rot   6 x 3: the two 3 x 3 rotations (world from foot), stacked
+  /// \param[in] J_torso    3 x nv angular Jacobian of the torso, world frame
+  /// \param[in] dJqd_torso 3: Jdot_torso qdot, rad/s^2
+  /// \param[in] torso_rot  3 x 3 rotation world from torso
+  /// \param[in] J_link     (3 n_links) x nv Jacobian of the linkage residuals p_a - p_b
+  /// \param[in] dJqd_link  3 n_links: Jdot_link qdot, m/s^2
+  /// \return the status; results in tau(), u(), qdd(), contact_forces(), link_forces().
+  WbcStatus update(const Eigen::Ref<const RowMat>& M, const Eigen::Ref<const Vec>& h,
+                   const Eigen::Ref<const Vec>& qdot, const Eigen::Ref<const RowMat>& J_feet,
+                   const Eigen::Ref<const Vec>& dJqd_feet, const Eigen::Ref<const RowMat>& foot_pos,
+                   const Eigen::Ref<const RowMat>& foot_rot, const Eigen::Ref<const RowMat>& J_torso,
+                   const Eigen::Ref<const Vec>& dJqd_torso,
+                   const Eigen::Ref<const RowMat>& torso_rot, const Eigen::Ref<const RowMat>& J_link,
+                   const Eigen::Ref<const Vec>& dJqd_link);
+
+  /// Forget the previous torques and the QP's warm start.
+  void reset();
+
+  // ---- results of the last update() (overwritten by the next one) ----
+  WbcStatus status() const { return status_; }
+  /// Torque command, n_act (the fallback command when status() != kOk).
+  const Vec& tau() const { return tau_; }
+  /// Full decision vector u, n_u (valid when status() == kOk).
+  const Vec& u() const { return u_; }
+  /// Predicted generalized acceleration qdd = qdd_MB + Q u (6.6), nv (zero if not kOk).
+  const Vec& qdd() const { return qdd_; }
+  /// Contact forces, 24 = 8 points x [f_x, f_y, f_z], left foot's corners first, world, N.
+  Eigen::Ref<const Vec> contact_forces() const { return u_.segment(n_act_, 3 * kNumContacts); }
+  /// Linkage constraint forces, 3 n_links, N.
+  Eigen::Ref<const Vec> link_forces() const { return u_.tail(3 * model_.n_links); }
+  /// World positions of the 8 contact points (3 x 8) computed in the last update().
+  const Eigen::Matrix<double, 3, kNumContacts>& contact_points() const { return corners_w_; }
+  /// QP status and iterations of the last update().
+  qp::QpStatus qp_status() const { return solver_.status(); }
+  int qp_iterations() const { return solver_.iterations(); }
+  /// Task errors of the last solve (infinity norms of predicted minus desired):
+  /// [CoM leg force sum_j f_j - m (xdd_des - g) (N), torso angular acceleration (rad/s^2),
+  ///  left foot 6D acceleration, right foot 6D acceleration (blend of stance and swing
+  ///  targets, m/s^2 and rad/s^2), linkage acceleration (m/s^2)].
+  const Eigen::Matrix<double, kNumTaskErrors, 1>& task_errors() const { return task_errors_; }
+
+  // ---- the QP of the last update(), for tests and diagnostics ----
+  const Mat& hessian() const { return H_; }
+  const Vec& gradient() const { return f_; }
+  const Mat& inequality_matrix() const { return A_in_; }
+  const Vec& inequality_lower() const { return l_in_; }
+  const Vec& inequality_upper() const { return u_in_; }
+  const Vec& lower_bounds() const { return lb_; }
+  const Vec& upper_bounds() const { return ub_; }
+  /// Q = M^-1 A_u (nv x n_u) and qdd_MB = -M^-1 h (nv) of the last update().
+  const Mat& Q() const { return Q_; }
+  const Vec& qdd_mb() const { return qdd_mb_; }
+
+  /// After kQpInfeasible: the conflicting constraints in the controller's terms.
+  int num_conflicts() const { return num_conflicts_; }
+  const WbcConflict& conflict(int i) const { return conflicts_[static_cast<std::size_t>(i)]; }
+  /// Text listing the conflicts (allocates; not for the real-time loop).
+  std::string describe_conflicts() const;
+
+  /// Direct access to the QP solver (settings, KKT residuals).
+  const qp::QpSolver& solver() const { return solver_; }
+
+ private:
+  // fallback command: previous torques, damped, within the limits
+  void fallback(WbcStatus status);
+  // add one acceleration task (6.15): rows of J (rows x nv), desired acceleration a, dJqd
+  void add_acceleration_task(const Eigen::Ref<const RowMat>& J, const Eigen::Ref<const Vec>& a,
+                             const Eigen::Ref<const Vec>& dJqd, const Eigen::Ref<const Vec>& w);
+  void translate_conflicts();
+
+  WbcModel model_;
+  WbcSettings settings_;
+  int nv_, n_act_, nu_, n_in_, n_link_rows_;
+  int off_f_, off_l_;   // offsets of F_c and lambda in u
+
+  // references
+  Vec3 com_acc_des_ = Vec3::Zero();
+  std::array<Vec3, kNumFeet> foot_pos_ref_, foot_vel_ref_, foot_acc_ref_;
+  std::array<Mat3, kNumFeet> foot_rot_ref_;
+  std::array<double, kNumFeet> swing_progress_{};
+  Mat3 torso_rot_ref_ = Mat3::Identity();
+  Vec3 torso_omega_ref_ = Vec3::Zero(), torso_domega_ref_ = Vec3::Zero();
+  std::array<FootMode, kNumFeet> mode_{FootMode::kStance, FootMode::kStance};
+  std::array<double, kNumFeet> scale_{1.0, 1.0};
+
+  // workspace (sized in the constructor)
+  Eigen::LLT<Mat> llt_;
+  Mat A_u_;          // nv x nu
+  Mat Q_;            // nv x nu
+  Vec qdd_mb_;       // nv
+  Mat D_;            // 6 x nu  (one task's D)
+  Mat WD_;           // 6 x nu
+  Vec d_;            // 6
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Jc_;  // 3 x nv, one contact point's Jacobian
+  Eigen::Matrix<double, 3, kNumContacts> corners_w_;
+  Mat H_;            // nu x nu
+  Vec f_;            // nu
+  Mat A_eq_;         // 0 x nu
+  Vec b_eq_;         // 0
+  Mat A_in_;         // n_in x nu
+  Vec l_in_, u_in_;  // n_in
+  Vec lb_, ub_;      // nu
+  Vec u_, tau_, tau_prev_, qdd_;
+  Eigen::Matrix<double, kNumTaskErrors, 1> task_errors_ =
+      Eigen::Matrix<double, kNumTaskErrors, 1>::Zero();
+  Vec w_buf_;        // 6 (task weights)
+  Vec a_buf_;        // 6 (desired accelerations)
+  Vec e_buf_;        // 6 (task error)
+  Vec3 a_torso_ = Vec3::Zero();                 // desired torso angular acceleration
+  std::array<Vec6, kNumFeet> a_foot_;           // blended desired foot accelerations
+  qp::QpSolver solver_;
+  WbcStatus status_ = WbcStatus::kOk;
+  std::vector<WbcConflict> conflicts_;
+  int num_conflicts_ = 0;
+};
+
+}  // namespace runsim::wbc

@@ -1,0 +1,507 @@
+/// \file whole_body_controller.cpp
+/// The inverse-dynamics QP of thesis ch. 6: see whole_body_controller.hpp for the maths.
+#include "runsim/wbc/whole_body_controller.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace runsim::wbc {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// skew-symmetric cross-product matrix of (6.4): skew(p) x = p x x
+Mat3 skew(const Vec3& p) {
+  Mat3 s;
+  s << 0.0, -p.z(), p.y(), p.z(), 0.0, -p.x(), -p.y(), p.x(), 0.0;
+  return s;
+}
+
+// rotation vector of R_ref R' (world frame): the orientation error for the PD laws
+Vec3 orientation_error(const Mat3& rot_ref, const Mat3& rot) {
+  const Eigen::AngleAxisd aa(Mat3(rot_ref * rot.transpose()));
+  return aa.angle() * aa.axis();
+}
+
+void require(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+bool finite3(const Vec3& v) { return v.allFinite(); }
+
+}  // namespace
+
+const char* to_string(WbcStatus status) {
+  switch (status) {
+    case WbcStatus::kOk: return "ok";
+    case WbcStatus::kInvalidInput: return "invalid input";
+    case WbcStatus::kMassMatrixNotPd: return "mass matrix not positive definite";
+    case WbcStatus::kQpInfeasible: return "QP infeasible";
+    case WbcStatus::kQpMaxIterations: return "QP iteration limit";
+    case WbcStatus::kQpFailed: return "QP failed";
+  }
+  return "unknown";
+}
+
+void WbcModel::validate() const {
+  require(nv > 6, "WbcModel.nv: must exceed 6 (free-floating base plus joints)");
+  require(!actuated_dofs.empty(), "WbcModel.actuated_dofs: must not be empty");
+  require(static_cast<int>(actuated_dofs.size()) <= nv - 6,
+          "WbcModel.actuated_dofs: more entries than joint dofs (nv - 6)");
+  for (std::size_t i = 0; i < actuated_dofs.size(); ++i) {
+    require(actuated_dofs[i] >= 6 && actuated_dofs[i] < nv,
+            "WbcModel.actuated_dofs: every index must be in [6, nv) (the base is unactuated)");
+    for (std::size_t j = 0; j < i; ++j)
+      require(actuated_dofs[i] != actuated_dofs[j], "WbcModel.actuated_dofs: duplicate index");
+  }
+  require(tau_max.size() == static_cast<Eigen::Index>(actuated_dofs.size()),
+          "WbcModel.tau_max: size must equal actuated_dofs.size()");
+  require(tau_max.allFinite() && (tau_max.array() > 0.0).all(),
+          "WbcModel.tau_max: every limit must be finite and > 0");
+  for (const auto& c : corners) require(c.allFinite(), "WbcModel.corners: must be finite");
+  require(std::isfinite(mass) && mass > 0.0, "WbcModel.mass: must be finite and > 0");
+  require(n_links >= 0 && n_links <= 2, "WbcModel.n_links: must be in [0, 2]");
+}
+
+void WbcSettings::validate() const {
+  auto nonneg3 = [](const Vec3& v) { return v.allFinite() && (v.array() >= 0.0).all(); };
+  auto nonneg = [](double x) { return std::isfinite(x) && x >= 0.0; };
+  require(nonneg3(w_com), "WbcSettings.w_com: must be finite and >= 0");
+  require(nonneg(w_torso), "WbcSettings.w_torso: must be finite and >= 0");
+  require(nonneg3(kp_torso), "WbcSettings.kp_torso: must be finite and >= 0");
+  require(nonneg3(kd_torso), "WbcSettings.kd_torso: must be finite and >= 0");
+  require(nonneg(w_stance), "WbcSettings.w_stance: must be finite and >= 0");
+  require(nonneg(w_swing_max), "WbcSettings.w_swing_max: must be finite and >= 0");
+  require(nonneg(w_swing_min) && w_swing_min <= w_swing_max,
+          "WbcSettings.w_swing_min: must be in [0, w_swing_max]");
+  require(nonneg3(kp_foot), "WbcSettings.kp_foot: must be finite and >= 0");
+  require(nonneg3(kd_foot), "WbcSettings.kd_foot: must be finite and >= 0");
+  require(nonneg(w_foot_rot_max), "WbcSettings.w_foot_rot_max: must be finite and >= 0");
+  require(nonneg(w_foot_rot_min) && w_foot_rot_min <= w_foot_rot_max,
+          "WbcSettings.w_foot_rot_min: must be in [0, w_foot_rot_max]");
+  require(nonneg3(kp_foot_rot), "WbcSettings.kp_foot_rot: must be finite and >= 0");
+  require(nonneg3(kd_foot_rot), "WbcSettings.kd_foot_rot: must be finite and >= 0");
+  require(nonneg(w_link), "WbcSettings.w_link: must be finite and >= 0");
+  require(std::isfinite(w_reg_tau) && w_reg_tau > 0.0, "WbcSettings.w_reg_tau: must be > 0");
+  require(std::isfinite(w_reg_force) && w_reg_force > 0.0,
+          "WbcSettings.w_reg_force: must be > 0");
+  require(std::isfinite(w_reg_link) && w_reg_link > 0.0, "WbcSettings.w_reg_link: must be > 0");
+  require(std::isfinite(mu) && mu > 0.0, "WbcSettings.mu: must be finite and > 0");
+  require(std::isfinite(fz_max) && fz_max > 0.0, "WbcSettings.fz_max: must be finite and > 0");
+  require(nonneg(ramp_time), "WbcSettings.ramp_time: must be finite and >= 0");
+  require(std::isfinite(dt) && dt > 0.0, "WbcSettings.dt: must be finite and > 0");
+  require(std::isfinite(fallback_decay) && fallback_decay >= 0.0 && fallback_decay <= 1.0,
+          "WbcSettings.fallback_decay: must be in [0, 1]");
+  require(qp_max_iterations > 0, "WbcSettings.qp_max_iterations: must be > 0");
+}
+
+WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSettings& settings)
+    : model_((model.validate(), model)),
+      settings_((settings.validate(), settings)),
+      nv_(model.nv),
+      n_act_(static_cast<int>(model.actuated_dofs.size())),
+      nu_(n_act_ + 3 * kNumContacts + 3 * model.n_links),
+      n_in_(kFrictionRowsPerContact * kNumContacts),
+      n_link_rows_(3 * model.n_links),
+      off_f_(n_act_),
+      off_l_(n_act_ + 3 * kNumContacts),
+      llt_(model.nv),
+      A_u_(Mat::Zero(model.nv, nu_)),
+      Q_(Mat::Zero(model.nv, nu_)),
+      qdd_mb_(Vec::Zero(model.nv)),
+      D_(Mat::Zero(6, nu_)),
+      WD_(Mat::Zero(6, nu_)),
+      d_(Vec::Zero(6)),
+      Jc_(3, model.nv),
+      H_(Mat::Zero(nu_, nu_)),
+      f_(Vec::Zero(nu_)),
+      A_eq_(Mat::Zero(0, nu_)),
+      b_eq_(Vec::Zero(0)),
+      A_in_(Mat::Zero(n_in_, nu_)),
+      l_in_(Vec::Zero(n_in_)),
+      u_in_(Vec::Zero(n_in_)),
+      lb_(Vec::Zero(nu_)),
+      ub_(Vec::Zero(nu_)),
+      u_(Vec::Zero(nu_)),
+      tau_(Vec::Zero(n_act_)),
+      tau_prev_(Vec::Zero(n_act_)),
+      qdd_(Vec::Zero(model.nv)),
+      w_buf_(Vec::Zero(6)),
+      a_buf_(Vec::Zero(6)),
+      e_buf_(Vec::Zero(6)),
+      solver_(nu_, 0, n_in_) {
+  // selection matrix S' (6.2): unit columns at the actuated dofs
+  for (int i = 0; i < n_act_; ++i) A_u_(model_.actuated_dofs[static_cast<std::size_t>(i)], i) = 1.0;
+  // friction pyramid rows (6.7): +-f_a - mu f_z <= 0, a in {x, y}; fixed structure
+  for (int c = 0; c < kNumContacts; ++c) {
+    const int fx = off_f_ + 3 * c;
+    for (int a = 0; a < 2; ++a) {
+      const int r = kFrictionRowsPerContact * c + 2 * a;
+      A_in_(r, fx + a) = 1.0;
+      A_in_(r, fx + 2) = -settings_.mu;
+      A_in_(r + 1, fx + a) = -1.0;
+      A_in_(r + 1, fx + 2) = -settings_.mu;
+    }
+  }
+  for (int k = 0; k < kNumFeet; ++k) {
+    foot_pos_ref_[k].setZero();
+    foot_vel_ref_[k].setZero();
+    foot_acc_ref_[k].setZero();
+    foot_rot_ref_[k].setIdentity();
+    a_foot_[k].setZero();
+  }
+  corners_w_.setZero();
+  solver_.settings().max_iterations = settings_.qp_max_iterations;
+  solver_.settings().warm_start = true;
+  conflicts_.resize(static_cast<std::size_t>(nu_ + n_in_));
+}
+
+void WholeBodyController::set_com_acceleration(const Eigen::Ref<const Vec3>& xdd_des) {
+  com_acc_des_ = xdd_des;
+}
+
+void WholeBodyController::set_foot_reference(Foot foot, const Eigen::Ref<const Vec3>& pos,
+                                             const Eigen::Ref<const Vec3>& vel,
+                                             const Eigen::Ref<const Vec3>& acc,
+                                             const Eigen::Ref<const Mat3>& rot,
+                                             double swing_progress) {
+  const int k = static_cast<int>(foot);
+  foot_pos_ref_[k] = pos;
+  foot_vel_ref_[k] = vel;
+  foot_acc_ref_[k] = acc;
+  foot_rot_ref_[k] = rot;
+  swing_progress_[k] = swing_progress;
+}
+
+void WholeBodyController::set_torso_reference(const Eigen::Ref<const Mat3>& rot,
+                                              const Eigen::Ref<const Vec3>& omega,
+                                              const Eigen::Ref<const Vec3>& domega) {
+  torso_rot_ref_ = rot;
+  torso_omega_ref_ = omega;
+  torso_domega_ref_ = domega;
+}
+
+void WholeBodyController::set_foot_mode(Foot foot, FootMode mode, bool immediate) {
+  const int k = static_cast<int>(foot);
+  mode_[k] = mode;
+  if (immediate) scale_[k] = (mode == FootMode::kStance) ? 1.0 : 0.0;
+}
+
+void WholeBodyController::reset() {
+  tau_prev_.setZero();
+  tau_.setZero();
+  u_.setZero();
+  qdd_.setZero();
+  solver_.reset_warm_start();
+  status_ = WbcStatus::kOk;
+  num_conflicts_ = 0;
+}
+
+void WholeBodyController::fallback(WbcStatus status) {
+  // previous torques, damped, inside the limits; forces unknown (zero); no prediction
+  status_ = status;
+  tau_ = (settings_.fallback_decay * tau_prev_).cwiseMax(-model_.tau_max).cwiseMin(model_.tau_max);
+  tau_prev_ = tau_;
+  u_.setZero();
+  u_.head(n_act_) = tau_;
+  qdd_.setZero();
+  task_errors_.setZero();
+}
+
+void WholeBodyController::add_acceleration_task(const Eigen::Ref<const RowMat>& J,
+                                                const Eigen::Ref<const Vec>& a,
+                                                const Eigen::Ref<const Vec>& dJqd,
+                                                const Eigen::Ref<const Vec>& w) {
+  // D = J Q, d = a - Jdot qdot - J qdd_MB (6.15); H += D' W D, f -= D' W d
+  const Eigen::Index r = J.rows();
+  D_.topRows(r).noalias() = J * Q_;
+  d_.head(r) = a - dJqd;
+  d_.head(r).noalias() -= J * qdd_mb_;
+  WD_.topRows(r).noalias() = w.asDiagonal() * D_.topRows(r);
+  H_.noalias() += D_.topRows(r).transpose() * WD_.topRows(r);
+  f_.noalias() -= WD_.topRows(r).transpose() * d_.head(r);
+}
+
+WbcStatus WholeBodyController::update(
+    const Eigen::Ref<const RowMat>& M, const Eigen::Ref<const Vec>& h,
+    const Eigen::Ref<const Vec>& qdot, const Eigen::Ref<const RowMat>& J_feet,
+    const Eigen::Ref<const Vec>& dJqd_feet, const Eigen::Ref<const RowMat>& foot_pos,
+    const Eigen::Ref<const RowMat>& foot_rot, const Eigen::Ref<const RowMat>& J_torso,
+    const Eigen::Ref<const Vec>& dJqd_torso, const Eigen::Ref<const RowMat>& torso_rot,
+    const Eigen::Ref<const RowMat>& J_link, const Eigen::Ref<const Vec>& dJqd_link) {
+  num_conflicts_ = 0;
+
+  // advance the contact-scale ramps (touch-down 0 -> 1, lift-off 1 -> 0)
+  const double step = settings_.ramp_time > 0.0 ? settings_.dt / settings_.ramp_time : 1.0;
+  for (int k = 0; k < kNumFeet; ++k) {
+    const double target = (mode_[k] == FootMode::kStance) ? 1.0 : 0.0;
+    scale_[k] = (scale_[k] < target) ? std::min(target, scale_[k] + step)
+                                     : std::max(target, scale_[k] - step);
+  }
+
+  // sizes, then NaN/Inf in measurements and references
+  const bool sizes_ok = M.rows() == nv_ && M.cols() == nv_ && h.size() == nv_ &&
+                        qdot.size() == nv_ && J_feet.rows() == 6 * kNumFeet &&
+                        J_feet.cols() == nv_ && dJqd_feet.size() == 6 * kNumFeet &&
+                        foot_pos.rows() == kNumFeet && foot_pos.cols() == 3 &&
+                        foot_rot.rows() == 3 * kNumFeet && foot_rot.cols() == 3 &&
+                        J_torso.rows() == 3 && J_torso.cols() == nv_ && dJqd_torso.size() == 3 &&
+                        torso_rot.rows() == 3 && torso_rot.cols() == 3 &&
+                        J_link.rows() == n_link_rows_ && (n_link_rows_ == 0 || J_link.cols() == nv_) &&
+                        dJqd_link.size() == n_link_rows_;
+  if (!sizes_ok) {
+    fallback(WbcStatus::kInvalidInput);
+    return status_;
+  }
+  bool finite = M.allFinite() && h.allFinite() && qdot.allFinite() && J_feet.allFinite() &&
+                dJqd_feet.allFinite() && foot_pos.allFinite() && foot_rot.allFinite() &&
+                J_torso.allFinite() && dJqd_torso.allFinite() && torso_rot.allFinite() &&
+                J_link.allFinite() && dJqd_link.allFinite() && finite3(com_acc_des_) &&
+                torso_rot_ref_.allFinite() && finite3(torso_omega_ref_) &&
+                finite3(torso_domega_ref_);
+  for (int k = 0; k < kNumFeet; ++k)
+    finite = finite && finite3(foot_pos_ref_[k]) && finite3(foot_vel_ref_[k]) &&
+             finite3(foot_acc_ref_[k]) && foot_rot_ref_[k].allFinite() &&
+             std::isfinite(swing_progress_[k]);
+  if (!finite) {
+    fallback(WbcStatus::kInvalidInput);
+    return status_;
+  }
+
+  // contact-point Jacobians Jc_j = J_p - skew(R c_j) J_r (6.3-6.5) into the columns of A_u
+  for (int k = 0; k < kNumFeet; ++k) {
+    const Mat3 R = foot_rot.middleRows<3>(3 * k);
+    const Vec3 p = foot_pos.row(k).transpose();
+    for (int j = 0; j < kCornersPerFoot; ++j) {
+      const int c = kCornersPerFoot * k + j;
+      const Vec3 r = R * model_.corners[k].col(j);
+      corners_w_.col(c) = p + r;
+      Jc_ = J_feet.middleRows<3>(6 * k);
+      Jc_.noalias() -= skew(r) * J_feet.middleRows<3>(6 * k + 3);
+      A_u_.middleCols<3>(off_f_ + 3 * c) = Jc_.transpose();
+    }
+  }
+  // linkage constraint forces enter through J_link' lambda
+  if (n_link_rows_ > 0) A_u_.middleCols(off_l_, n_link_rows_) = J_link.transpose();
+
+  // Cholesky of M; Q = M^-1 A_u and qdd_MB = -M^-1 h (6.6)
+  llt_.compute(M);
+  if (llt_.info() != Eigen::Success) {
+    fallback(WbcStatus::kMassMatrixNotPd);
+    return status_;
+  }
+  Q_ = A_u_;
+  llt_.solveInPlace(Q_);
+  qdd_mb_ = -h;
+  llt_.solveInPlace(qdd_mb_);
+
+  H_.setZero();
+  f_.setZero();
+
+  // CoM task (6.9-6.10): sum_j f_j = m (xdd_des + [0 0 g]') with weight w_com per axis
+  const Vec3 f_leg = model_.mass * (com_acc_des_ + Vec3(0.0, 0.0, kGravity));
+  for (int a = 0; a < 3; ++a) {
+    const double w = settings_.w_com(a);
+    for (int c = 0; c < kNumContacts; ++c) {
+      const int ic = off_f_ + 3 * c + a;
+      f_(ic) -= w * f_leg(a);
+      for (int c2 = 0; c2 < kNumContacts; ++c2) H_(ic, off_f_ + 3 * c2 + a) += w;
+    }
+  }
+
+  // torso orientation task: domega_des = domega_ref + kp o e_R + kd o (omega_ref - omega)
+  {
+    const Mat3 R = torso_rot;
+    const Vec3 omega = J_torso * qdot;
+    a_torso_ = torso_domega_ref_ +
+               settings_.kp_torso.cwiseProduct(orientation_error(torso_rot_ref_, R)) +
+               settings_.kd_torso.cwiseProduct(torso_omega_ref_ - omega);
+    w_buf_.head<3>().setConstant(settings_.w_torso);
+    add_acceleration_task(J_torso, a_torso_, dJqd_torso, w_buf_.head<3>());
+  }
+
+  // foot tasks: stance (zero 6D acceleration, weight s_k w_stance) blended with the swing
+  // PD law (6.11 with the sign erratum, 6.14 with omega_des = 0), weight (1 - s_k) w_swing(t)
+  for (int k = 0; k < kNumFeet; ++k) {
+    const auto Jf = J_feet.middleRows<6>(6 * k);
+    const Vec6 v = Jf * qdot;
+    const Mat3 R = foot_rot.middleRows<3>(3 * k);
+    const Vec3 p = foot_pos.row(k).transpose();
+    const double s = scale_[k];
+    const double prog = std::clamp(swing_progress_[k], 0.0, 1.0);
+    const double w_sw = (1.0 - s) * (settings_.w_swing_min +
+                                     (settings_.w_swing_max - settings_.w_swing_min) * prog);
+    const double w_swr = (1.0 - s) * (settings_.w_foot_rot_min +
+                                      (settings_.w_foot_rot_max - settings_.w_foot_rot_min) * prog);
+    const double w_st = s * settings_.w_stance;
+    Vec6 a_sw;
+    a_sw.head<3>() = foot_acc_ref_[k] + settings_.kd_foot.cwiseProduct(foot_vel_ref_[k] - v.head<3>()) +
+                     settings_.kp_foot.cwiseProduct(foot_pos_ref_[k] - p);
+    a_sw.tail<3>() = settings_.kp_foot_rot.cwiseProduct(orientation_error(foot_rot_ref_[k], R)) -
+                     settings_.kd_foot_rot.cwiseProduct(v.tail<3>());
+    // blended target: (W_st * 0 + W_sw a_sw) / (W_st + W_sw), weight W_st + W_sw
+    for (int i = 0; i < 6; ++i) {
+      const double wsw = i < 3 ? w_sw : w_swr;
+      const double wsum = w_st + wsw;
+      w_buf_(i) = wsum;
+      a_foot_[k](i) = wsum > 0.0 ? wsw * a_sw(i) / wsum : 0.0;
+    }
+    add_acceleration_task(Jf, a_foot_[k], dJqd_feet.segment<6>(6 * k), w_buf_);
+  }
+
+  // closed-linkage task: J_link qdd + Jdot_link qdot = 0, weight w_link
+  for (int l = 0; l < model_.n_links; ++l) {
+    a_buf_.head<3>().setZero();
+    w_buf_.head<3>().setConstant(settings_.w_link);
+    add_acceleration_task(J_link.middleRows<3>(3 * l), a_buf_.head<3>(),
+                          dJqd_link.segment<3>(3 * l), w_buf_.head<3>());
+  }
+
+  // regularisation of u (strict convexity)
+  H_.diagonal().head(n_act_).array() += settings_.w_reg_tau;
+  H_.diagonal().segment(off_f_, 3 * kNumContacts).array() += settings_.w_reg_force;
+  if (n_link_rows_ > 0) H_.diagonal().tail(n_link_rows_).array() += settings_.w_reg_link;
+
+  // bounds: torque limits; contact forces 0 <= f_z <= s_k f_z,max, swing feet fixed to zero
+  lb_.head(n_act_) = -model_.tau_max;
+  ub_.head(n_act_) = model_.tau_max;
+  for (int k = 0; k < kNumFeet; ++k) {
+    const bool swing = scale_[k] <= 0.0;
+    for (int j = 0; j < kCornersPerFoot; ++j) {
+      const int c = kCornersPerFoot * k + j;
+      const int i = off_f_ + 3 * c;
+      if (swing) {
+        // forces fixed by their bounds; the pyramid rows are dropped (no degenerate rows)
+        lb_.segment<3>(i).setZero();
+        ub_.segment<3>(i).setZero();
+        l_in_.segment<kFrictionRowsPerContact>(kFrictionRowsPerContact * c).setConstant(-kInf);
+        u_in_.segment<kFrictionRowsPerContact>(kFrictionRowsPerContact * c).setConstant(kInf);
+      } else {
+        lb_(i) = -kInf;
+        ub_(i) = kInf;
+        lb_(i + 1) = -kInf;
+        ub_(i + 1) = kInf;
+        lb_(i + 2) = 0.0;
+        ub_(i + 2) = scale_[k] * settings_.fz_max;
+        l_in_.segment<kFrictionRowsPerContact>(kFrictionRowsPerContact * c).setConstant(-kInf);
+        u_in_.segment<kFrictionRowsPerContact>(kFrictionRowsPerContact * c).setZero();
+      }
+    }
+  }
+  if (n_link_rows_ > 0) {
+    lb_.tail(n_link_rows_).setConstant(-kInf);
+    ub_.tail(n_link_rows_).setConstant(kInf);
+  }
+
+  // solve (warm-started from the previous tick's active set)
+  const qp::QpStatus qs = solver_.solve(H_, f_, A_eq_, b_eq_, A_in_, l_in_, u_in_, lb_, ub_);
+  if (qs != qp::QpStatus::kOptimal) {
+    if (qs == qp::QpStatus::kInfeasible) {
+      translate_conflicts();
+      const int n = num_conflicts_;
+      fallback(WbcStatus::kQpInfeasible);
+      num_conflicts_ = n;
+    } else {
+      fallback(qs == qp::QpStatus::kMaxIterations ? WbcStatus::kQpMaxIterations
+                                                  : WbcStatus::kQpFailed);
+    }
+    return status_;
+  }
+  u_ = solver_.x();
+  if (!u_.allFinite()) {
+    fallback(WbcStatus::kQpFailed);
+    return status_;
+  }
+  // swing-foot forces are fixed to zero by lb = ub = 0; remove the solver's round-off (~1e-11 N)
+  for (int k = 0; k < kNumFeet; ++k)
+    if (scale_[k] <= 0.0) u_.segment<3 * kCornersPerFoot>(off_f_ + 3 * kCornersPerFoot * k).setZero();
+  tau_ = u_.head(n_act_);
+  tau_prev_ = tau_;
+  status_ = WbcStatus::kOk;
+
+  // predicted acceleration (6.6) and task errors
+  qdd_ = qdd_mb_;
+  qdd_.noalias() += Q_ * u_;
+  Vec3 fsum = Vec3::Zero();
+  for (int c = 0; c < kNumContacts; ++c) fsum += u_.segment<3>(off_f_ + 3 * c);
+  task_errors_(0) = (fsum - f_leg).lpNorm<Eigen::Infinity>();
+  e_buf_.head<3>() = dJqd_torso - a_torso_;
+  e_buf_.head<3>().noalias() += J_torso * qdd_;
+  task_errors_(1) = e_buf_.head<3>().lpNorm<Eigen::Infinity>();
+  for (int k = 0; k < kNumFeet; ++k) {
+    e_buf_ = dJqd_feet.segment<6>(6 * k) - a_foot_[k];
+    e_buf_.noalias() += J_feet.middleRows<6>(6 * k) * qdd_;
+    task_errors_(2 + k) = e_buf_.lpNorm<Eigen::Infinity>();
+  }
+  task_errors_(4) = 0.0;
+  for (int l = 0; l < model_.n_links; ++l) {
+    e_buf_.head<3>() = dJqd_link.segment<3>(3 * l);
+    e_buf_.head<3>().noalias() += J_link.middleRows<3>(3 * l) * qdd_;
+    task_errors_(4) = std::max(task_errors_(4), e_buf_.head<3>().lpNorm<Eigen::Infinity>());
+  }
+  return status_;
+}
+
+void WholeBodyController::translate_conflicts() {
+  // map the QP's constraint ids to torque limits, force bounds and friction rows
+  num_conflicts_ = 0;
+  const int n = std::min<int>(solver_.num_conflicting(), static_cast<int>(conflicts_.size()));
+  const qp::ConstraintId* ids = solver_.conflicting();
+  for (int i = 0; i < n; ++i) {
+    const qp::ConstraintId& id = ids[i];
+    WbcConflict c{WbcConflict::Kind::kFriction, 0, -1, static_cast<int>(id.side)};
+    if (id.kind == qp::ConstraintKind::kBound) {
+      if (id.index < n_act_) {
+        c.kind = WbcConflict::Kind::kTorqueLimit;
+        c.index = id.index;
+      } else if (id.index < off_l_) {
+        const int rel = id.index - off_f_;
+        c.index = rel / 3;
+        c.axis = rel % 3;
+        c.kind = c.axis == 2 ? WbcConflict::Kind::kNormalForce : WbcConflict::Kind::kTangentForce;
+      } else {
+        continue;  // linkage forces carry no bounds
+      }
+    } else if (id.kind == qp::ConstraintKind::kInequality) {
+      c.kind = WbcConflict::Kind::kFriction;
+      c.index = id.index / kFrictionRowsPerContact;
+      c.axis = (id.index % kFrictionRowsPerContact) / 2;
+    } else {
+      continue;  // no equality rows in this QP
+    }
+    conflicts_[static_cast<std::size_t>(num_conflicts_++)] = c;
+  }
+}
+
+std::string WholeBodyController::describe_conflicts() const {
+  std::ostringstream os;
+  static const char* kAxis[] = {"x", "y", "z"};
+  for (int i = 0; i < num_conflicts_; ++i) {
+    const WbcConflict& c = conflicts_[static_cast<std::size_t>(i)];
+    if (i) os << "; ";
+    const char* side = c.side < 0 ? "lower" : (c.side > 0 ? "upper" : "both");
+    switch (c.kind) {
+      case WbcConflict::Kind::kTorqueLimit:
+        os << "torque limit of actuated joint " << c.index << " (" << side << ")";
+        break;
+      case WbcConflict::Kind::kNormalForce:
+        os << "normal-force bound of contact " << c.index << " (" << side << ")";
+        break;
+      case WbcConflict::Kind::kTangentForce:
+        os << "tangential force " << kAxis[c.axis] << " of contact " << c.index << " (" << side << ")";
+        break;
+      case WbcConflict::Kind::kFriction:
+        os << "friction pyramid " << kAxis[c.axis] << " of contact " << c.index;
+        break;
+    }
+  }
+  return os.str();
+}
+
+}  // namespace runsim::wbc

@@ -1,0 +1,385 @@
+/// \file whole_body_controller_test.cpp
+/// Tests of the whole-body controller's QP (thesis ch. 6) against independent computations:
+/// the equation of motion (6.5-6.6) rebuilt column by column, the cost (6.16) evaluated from
+/// the physical task definitions, KKT certificates of the solution, the constraints, the
+/// contact ramps and the fallback on bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+
+#include "runsim/wbc/whole_body_controller.hpp"
+#include "wbc_test_problem.hpp"
+
+namespace runsim::wbc {
+namespace {
+
+using test::kangaroo_like_model;
+using test::random_tick;
+using test::TickData;
+
+constexpr int kNv = 22;
+constexpr int kAct = 12;
+constexpr int kOffF = kAct;
+constexpr int kOffL = kAct + 24;
+constexpr int kNu = kAct + 24 + 6;
+
+// A_u = [S' | Jc' | J_link'] built independently: Jc columns from v_c = v + omega x r.
+Mat build_Au(const WbcModel& model, const TickData& t) {
+  Mat A = Mat::Zero(kNv, kNu);
+  for (int i = 0; i < kAct; ++i) A(model.actuated_dofs[static_cast<std::size_t>(i)], i) = 1.0;
+  for (int k = 0; k < 2; ++k) {
+    const Mat3 R = t.foot_rot.middleRows<3>(3 * k);
+    for (int j = 0; j < 4; ++j) {
+      const Vec3 r = R * model.corners[static_cast<std::size_t>(k)].col(j);
+      Eigen::Matrix<double, 3, Eigen::Dynamic> Jc(3, kNv);
+      for (int i = 0; i < kNv; ++i) {
+        const Vec3 v = t.J_feet.block<3, 1>(6 * k, i);
+        const Vec3 w = t.J_feet.block<3, 1>(6 * k + 3, i);
+        Jc.col(i) = v + w.cross(r);
+      }
+      A.middleCols<3>(kOffF + 3 * (4 * k + j)) = Jc.transpose();
+    }
+  }
+  A.rightCols(6) = t.J_link.transpose();
+  return A;
+}
+
+// rotation vector of R_ref R' through quaternions (independent of the AngleAxis path)
+Vec3 rotvec(const Mat3& R_ref, const Mat3& R) {
+  Eigen::Quaterniond q(Mat3(R_ref * R.transpose()));
+  if (q.w() < 0) q.coeffs() *= -1.0;
+  const double s = q.vec().norm();
+  if (s < 1e-15) return 2.0 * q.vec();
+  return 2.0 * std::atan2(s, q.w()) * q.vec() / s;
+}
+
+struct Refs {
+  Vec3 com_acc{0.3, -0.2, 0.5};
+  Mat3 torso_rot = Mat3(Eigen::AngleAxisd(0.05, Vec3(0.3, 1.0, -0.2).normalized()));
+  Vec3 torso_omega{0.1, 0.0, -0.1};
+  Vec3 torso_domega{0.5, -0.5, 0.2};
+  Vec3 foot_pos{0.05, -0.1, 0.08};
+  Vec3 foot_vel{0.4, 0.0, 0.3};
+  Vec3 foot_acc{1.0, 0.5, -2.0};
+  Mat3 foot_rot = Mat3(Eigen::AngleAxisd(0.03, Vec3(0.0, 0.0, 1.0)));
+  double progress = 0.25;
+
+  void apply(WholeBodyController& c) const {
+    c.set_com_acceleration(com_acc);
+    c.set_torso_reference(torso_rot, torso_omega, torso_domega);
+    c.set_foot_reference(Foot::kRight, foot_pos, foot_vel, foot_acc, foot_rot, progress);
+    c.set_foot_reference(Foot::kLeft, foot_pos, foot_vel, foot_acc, foot_rot, progress);
+  }
+};
+
+// the cost (6.16) of u from the task definitions of Table 6.1 (with the errata in the header)
+double cost(const WbcModel& model, const WbcSettings& s, const TickData& t, const Refs& ref,
+            const double scale[2], const Vec& u) {
+  const Mat A = build_Au(model, t);
+  const Vec qdd = Eigen::MatrixXd(t.M).ldlt().solve(A * u - t.h);
+  double G = 0.0;
+  // CoM: sum of contact forces against m (xdd_des - g), g = [0 0 -9.81]
+  Vec3 fsum = Vec3::Zero();
+  for (int c = 0; c < 8; ++c) fsum += u.segment<3>(kOffF + 3 * c);
+  const Vec3 e_com = fsum - model.mass * (ref.com_acc - Vec3(0, 0, -kGravity));
+  G += 0.5 * (s.w_com.array() * e_com.array().square()).sum();
+  // torso orientation
+  const Vec3 omega_t = t.J_torso * t.qdot;
+  const Vec3 a_t = ref.torso_domega + s.kp_torso.cwiseProduct(rotvec(ref.torso_rot, t.torso_rot)) +
+                   s.kd_torso.cwiseProduct(ref.torso_omega - omega_t);
+  G += 0.5 * s.w_torso * (t.J_torso * qdd + t.dJqd_torso - a_t).squaredNorm();
+  // feet: stance share s, swing share 1 - s with the PD law (sign erratum of 6.11)
+  for (int k = 0; k < 2; ++k) {
+    const RowMat Jf = t.J_feet.middleRows<6>(6 * k);
+    const Vec acc = Jf * qdd + t.dJqd_feet.segment<6>(6 * k);
+    const Vec v = Jf * t.qdot;
+    const Vec3 p = t.foot_pos.row(k).transpose();
+    const Mat3 R = t.foot_rot.middleRows<3>(3 * k);
+    const Vec3 a_lin = ref.foot_acc + s.kd_foot.cwiseProduct(ref.foot_vel - v.head<3>()) +
+                       s.kp_foot.cwiseProduct(ref.foot_pos - p);
+    const Vec3 a_ang = s.kp_foot_rot.cwiseProduct(rotvec(ref.foot_rot, R)) -
+                       s.kd_foot_rot.cwiseProduct(v.tail<3>());
+    const double w_lin = s.w_swing_min + (s.w_swing_max - s.w_swing_min) * ref.progress;
+    const double w_ang = s.w_foot_rot_min + (s.w_foot_rot_max - s.w_foot_rot_min) * ref.progress;
+    G += 0.5 * scale[k] * s.w_stance * acc.squaredNorm();
+    G += 0.5 * (1.0 - scale[k]) * (w_lin * (acc.head<3>() - a_lin).squaredNorm() +
+                                   w_ang * (acc.tail<3>() - a_ang).squaredNorm());
+  }
+  // closed linkage: zero constraint acceleration
+  G += 0.5 * s.w_link * (t.J_link * qdd + t.dJqd_link).squaredNorm();
+  // regularisation
+  G += 0.5 * s.w_reg_tau * u.head(kAct).squaredNorm();
+  G += 0.5 * s.w_reg_force * u.segment(kOffF, 24).squaredNorm();
+  G += 0.5 * s.w_reg_link * u.tail(6).squaredNorm();
+  return G;
+}
+
+TEST(WbcModel, InvalidParametersThrowNamingThem) {
+  auto expect_throw = [](WbcModel m, const std::string& name) {
+    try {
+      WholeBodyController c(m);
+      ADD_FAILURE() << "no throw for " << name;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  WbcModel m = kangaroo_like_model();
+  m.mass = -1.0;
+  expect_throw(m, "mass");
+  m = kangaroo_like_model();
+  m.tau_max.resize(3);
+  expect_throw(m, "tau_max");
+  m = kangaroo_like_model();
+  m.actuated_dofs[0] = 2;
+  expect_throw(m, "actuated_dofs");
+  m = kangaroo_like_model();
+  m.n_links = 3;
+  expect_throw(m, "n_links");
+
+  WbcSettings s;
+  s.mu = 0.0;
+  EXPECT_THROW(WholeBodyController(kangaroo_like_model(), s), std::invalid_argument);
+  s = WbcSettings();
+  s.w_swing_min = 1e4;
+  try {
+    WholeBodyController c(kangaroo_like_model(), s);
+    ADD_FAILURE();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("w_swing_min"), std::string::npos);
+  }
+}
+
+TEST(WholeBodyController, EquationOfMotionMapping) {
+  // M Q = A_u and M qdd_MB = -h (6.6), A_u rebuilt from v_c = v + omega x r
+  const WbcModel model = kangaroo_like_model();
+  WholeBodyController c(model);
+  const TickData t = random_tick(1);
+  Refs().apply(c);
+  ASSERT_EQ(t.run(c), WbcStatus::kOk) << to_string(c.status());
+  const Mat A = build_Au(model, t);
+  const double tol = 1e-10;  // double-precision Cholesky of a matrix with cond(M) ~ 1e3
+  const double err_Q = (Mat(t.M) * c.Q() - A).lpNorm<Eigen::Infinity>();
+  EXPECT_LT(err_Q, tol) << "||M Q - A_u|| = " << err_Q;
+  const double err_mb = (Mat(t.M) * c.qdd_mb() + t.h).lpNorm<Eigen::Infinity>();
+  EXPECT_LT(err_mb, tol * t.h.lpNorm<Eigen::Infinity>()) << err_mb;
+  // predicted acceleration: M qdd + h = A_u u
+  const double err_qdd = (Mat(t.M) * c.qdd() + t.h - A * c.u()).lpNorm<Eigen::Infinity>();
+  EXPECT_LT(err_qdd, tol * (1.0 + (A * c.u()).lpNorm<Eigen::Infinity>())) << err_qdd;
+  // the reported corner positions are p + R c
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 4; ++j) {
+      const Vec3 pc = t.foot_pos.row(k).transpose() +
+                      Mat3(t.foot_rot.middleRows<3>(3 * k)) * model.corners[static_cast<std::size_t>(k)].col(j);
+      EXPECT_LT((c.contact_points().col(4 * k + j) - pc).norm(), 1e-14);
+    }
+}
+
+void check_cost_matches(const double scale[2], unsigned seed) {
+  const WbcModel model = kangaroo_like_model();
+  WbcSettings s;
+  WholeBodyController c(model, s);
+  const TickData t = random_tick(seed);
+  const Refs ref;
+  ref.apply(c);
+  for (int k = 0; k < 2; ++k) {
+    if (scale[k] == 0.0) c.set_foot_mode(static_cast<Foot>(k), FootMode::kSwing, true);
+  }
+  ASSERT_EQ(t.run(c), WbcStatus::kOk);
+  ASSERT_EQ(c.contact_scale(Foot::kLeft), scale[0]);
+  ASSERT_EQ(c.contact_scale(Foot::kRight), scale[1]);
+  // G(u) - G(0) = 1/2 u'Hu + f'u for any u: the quadratic model is exactly the task cost
+  std::mt19937 gen(seed + 100);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double G0 = cost(model, s, t, ref, scale, Vec::Zero(kNu));
+  for (int trial = 0; trial < 5; ++trial) {
+    Vec u(kNu);
+    for (int i = 0; i < kNu; ++i) u(i) = (i < kAct ? 20.0 : 50.0) * n01(gen);
+    const double lhs = cost(model, s, t, ref, scale, u) - G0;
+    const double rhs = 0.5 * u.dot(c.hessian() * u) + c.gradient().dot(u);
+    // relative 1e-9: both sides are sums of ~1e6-1e9 sized terms in double precision
+    const double tol = 1e-9 * (std::abs(lhs) + std::abs(G0) + 1.0);
+    EXPECT_NEAR(lhs, rhs, tol) << "trial " << trial << " residual " << lhs - rhs << " tol " << tol;
+  }
+}
+
+TEST(WholeBodyController, CostMatchesTaskDefinitionsDoubleStance) {
+  const double scale[2] = {1.0, 1.0};
+  check_cost_matches(scale, 2);
+}
+
+TEST(WholeBodyController, CostMatchesTaskDefinitionsRightSwing) {
+  const double scale[2] = {1.0, 0.0};
+  check_cost_matches(scale, 3);
+}
+
+TEST(WholeBodyController, SwingPdLawPullsTowardsReference) {
+  // erratum of 6.11: a swing foot at rest 5 cm below (above) its reference must be accelerated
+  // up (down); with the printed sign it would be pushed away. The swing weight is raised so
+  // that the foot task dominates the random competing tasks.
+  const WbcModel model = kangaroo_like_model();
+  WbcSettings s;
+  s.w_swing_min = s.w_swing_max = 3000.0;
+  for (const double dz : {0.05, -0.05}) {
+    WholeBodyController c(model, s);
+    TickData t = random_tick(4);
+    t.qdot.setZero();
+    t.dJqd_feet.setZero();
+    Refs ref;
+    ref.foot_vel.setZero();
+    ref.foot_acc.setZero();
+    ref.foot_pos = Vec3(0.0, -0.1, dz);
+    ref.foot_rot = t.foot_rot.bottomRows<3>();
+    ref.apply(c);
+    c.set_foot_mode(Foot::kRight, FootMode::kSwing, true);
+    ASSERT_EQ(t.run(c), WbcStatus::kOk) << qp::to_string(c.qp_status());
+    const RowMat Jf = t.J_feet.middleRows<6>(6);
+    const Vec acc = Jf * c.qdd();
+    // expected kp_z * dz = +-200 m/s^2; the sign is the test, the size within a factor 2
+    const double expected = s.kp_foot.z() * dz;
+    EXPECT_GT(acc(2) * dz, 0.0) << "foot z-acceleration " << acc(2) << " for dz " << dz;
+    EXPECT_NEAR(acc(2), expected, 0.5 * std::abs(expected));
+  }
+}
+
+TEST(WholeBodyController, SolutionSatisfiesConstraintsAndKkt) {
+  const WbcModel model = kangaroo_like_model();
+  WbcSettings s;
+  s.mu = 0.4;
+  WholeBodyController c(model, s);
+  for (unsigned seed = 10; seed < 20; ++seed) {
+    const TickData t = random_tick(seed);
+    Refs().apply(c);
+    c.set_foot_mode(Foot::kRight, (seed % 2) ? FootMode::kSwing : FootMode::kStance, true);
+    ASSERT_EQ(t.run(c), WbcStatus::kOk) << seed;
+    const Vec& u = c.u();
+    const double tol = 1e-8;  // QP feasibility tolerance 1e-9 plus round-off on 1e3-sized forces
+    for (int i = 0; i < kAct; ++i) EXPECT_LE(std::abs(u(i)), model.tau_max(i) + tol);
+    for (int ct = 0; ct < 8; ++ct) {
+      const Vec3 f = u.segment<3>(kOffF + 3 * ct);
+      EXPECT_GE(f.z(), -tol);
+      EXPECT_LE(f.z(), s.fz_max + tol);
+      EXPECT_LE(std::abs(f.x()), s.mu * f.z() + tol) << "contact " << ct;
+      EXPECT_LE(std::abs(f.y()), s.mu * f.z() + tol) << "contact " << ct;
+      if (ct >= 4 && (seed % 2)) {
+        EXPECT_EQ(f.norm(), 0.0) << "swing force not zero";
+      }
+    }
+    // stationarity computed here from the solver's multipliers: H u + f + A' z + z_box = 0
+    const Vec grad = c.hessian() * u + c.gradient() + c.inequality_matrix().transpose() *
+                     c.solver().z_in() + c.solver().z_box();
+    const double scale = 1.0 + c.hessian().lpNorm<Eigen::Infinity>() * u.lpNorm<Eigen::Infinity>();
+    EXPECT_LT(grad.lpNorm<Eigen::Infinity>(), 1e-9 * scale) << "stationarity " << grad.lpNorm<Eigen::Infinity>();
+    // multiplier signs: z >= 0 on active upper sides, <= 0 on active lower sides
+    const Vec& A_u = c.inequality_upper();
+    for (int r = 0; r < c.n_in(); ++r) {
+      const double z = c.solver().z_in()(r);
+      EXPECT_GE(z, -1e-9);  // all pyramid rows are upper-sided (row <= 0)
+      if (z > 1e-9) {
+        EXPECT_NEAR((c.inequality_matrix().row(r) * u)(0), A_u(r), 1e-7);
+      }
+    }
+  }
+}
+
+TEST(WholeBodyController, ContactForcesRampAtLiftOffAndTouchDown) {
+  const WbcModel model = kangaroo_like_model();
+  WbcSettings s;
+  s.ramp_time = 0.02;
+  s.dt = 0.001;
+  s.fz_max = 300.0;  // small enough that the ramp bound binds
+  WholeBodyController c(model, s);
+  const TickData t = random_tick(5);
+  Refs ref;
+  ref.com_acc = Vec3(0, 0, 5.0);  // ask for a large leg force so that the bounds are active
+  ref.apply(c);
+  ASSERT_EQ(t.run(c), WbcStatus::kOk);
+  auto fz_right = [&]() {
+    double sz = 0.0;
+    for (int ct = 4; ct < 8; ++ct) sz += c.contact_forces()(3 * ct + 2);
+    return sz;
+  };
+  const int n_ramp = static_cast<int>(std::lround(s.ramp_time / s.dt));
+  // lift-off: s decreases by dt / ramp_time per tick, right forces bounded by 4 s fz_max
+  c.set_foot_mode(Foot::kRight, FootMode::kSwing);
+  for (int i = 1; i <= n_ramp + 2; ++i) {
+    ASSERT_EQ(t.run(c), WbcStatus::kOk);
+    const double sk = std::max(0.0, 1.0 - i * s.dt / s.ramp_time);
+    EXPECT_NEAR(c.contact_scale(Foot::kRight), sk, 1e-12);
+    EXPECT_LE(fz_right(), 4.0 * sk * s.fz_max + 1e-8) << "tick " << i;
+  }
+  EXPECT_EQ(c.contact_scale(Foot::kRight), 0.0);
+  EXPECT_EQ(fz_right(), 0.0);
+  // touch-down: the bound grows linearly from zero; no jump in the first tick
+  c.set_foot_mode(Foot::kRight, FootMode::kStance);
+  double prev = 0.0;
+  for (int i = 1; i <= n_ramp + 2; ++i) {
+    ASSERT_EQ(t.run(c), WbcStatus::kOk);
+    const double sk = std::min(1.0, i * s.dt / s.ramp_time);
+    EXPECT_NEAR(c.contact_scale(Foot::kRight), sk, 1e-12);
+    const double fz = fz_right();
+    EXPECT_LE(fz, 4.0 * sk * s.fz_max + 1e-8);
+    EXPECT_LE(fz - prev, 4.0 * s.fz_max * s.dt / s.ramp_time + 1e-8) << "jump at tick " << i;
+    prev = fz;
+  }
+}
+
+TEST(WholeBodyController, BadInputGivesStatusAndFiniteFallback) {
+  const WbcModel model = kangaroo_like_model();
+  WbcSettings s;
+  s.fallback_decay = 0.5;
+  WholeBodyController c(model, s);
+  const TickData good = random_tick(6);
+  Refs().apply(c);
+  ASSERT_EQ(good.run(c), WbcStatus::kOk);
+  const Vec tau0 = c.tau();
+  ASSERT_GT(tau0.norm(), 0.0);
+
+  TickData bad = good;
+  bad.h(3) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(bad.run(c), WbcStatus::kInvalidInput);
+  EXPECT_TRUE(c.tau().allFinite());
+  EXPECT_LT((c.tau() - 0.5 * tau0).norm(), 1e-12);
+  EXPECT_TRUE(c.qdd().allFinite());
+
+  bad = good;
+  bad.M(0, 0) = -100.0;  // not positive definite
+  EXPECT_EQ(bad.run(c), WbcStatus::kMassMatrixNotPd);
+  EXPECT_LT((c.tau() - 0.25 * tau0).norm(), 1e-12);
+
+  bad = good;
+  bad.J_link.resize(3, kNv);  // wrong size
+  bad.J_link.setZero();
+  EXPECT_EQ(bad.run(c), WbcStatus::kInvalidInput);
+
+  c.set_com_acceleration(Vec3(std::numeric_limits<double>::infinity(), 0, 0));
+  EXPECT_EQ(good.run(c), WbcStatus::kInvalidInput);
+  EXPECT_TRUE(c.tau().allFinite());
+  Refs().apply(c);
+  EXPECT_EQ(good.run(c), WbcStatus::kOk);  // recovers once the input is clean again
+}
+
+TEST(WholeBodyController, WarmStartNeedsNoMoreIterations) {
+  const WbcModel model = kangaroo_like_model();
+  WholeBodyController c(model);
+  const TickData t = random_tick(7);
+  Refs ref;
+  ref.com_acc = Vec3(1.0, 0.0, 4.0);
+  ref.apply(c);
+  ASSERT_EQ(t.run(c), WbcStatus::kOk);
+  const int cold = c.qp_iterations();
+  ASSERT_EQ(t.run(c), WbcStatus::kOk);
+  EXPECT_LE(c.qp_iterations(), cold);
+  const Vec u1 = c.u();
+  c.reset();
+  ASSERT_EQ(t.run(c), WbcStatus::kOk);
+  EXPECT_EQ(c.qp_iterations(), cold);
+  EXPECT_LT((c.u() - u1).lpNorm<Eigen::Infinity>(), 1e-8);  // same optimum, warm or cold
+}
+
+}  // namespace
+}  // namespace runsim::wbc
