@@ -1,0 +1,352 @@
+/// \file running_planner_test.cpp
+/// The online planner: plan continuity and ballistic flights, re-planning consistency, phase
+/// bookkeeping, desired footsteps, swing feet, outputs, bad input.
+#include "runsim/planner/running_planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+using namespace runsim;
+using namespace runsim::planner;
+
+namespace {
+
+constexpr double g = kGravity;
+/// Boundary conditions and exact identities: 1e-9 (the requirement).
+constexpr double kBcTol = 1e-9;
+
+PlannerInput initial_state(double vx = 0.5, double vy = 0.0) {
+  PlannerInput in;
+  in.com_pos = Vec3(0.0, 0.0, 0.85);  // Table A.2
+  in.com_vel = Vec3(vx, vy, 0.0);
+  in.foot_pos[0] = Vec3(0.0, 0.1, 0.0);
+  in.foot_pos[1] = Vec3(0.0, -0.1, 0.0);
+  return in;
+}
+
+/// Ideal tracking (thesis ch. 5): the reference at t + dt is the next measured state.
+PlannerInput feed_back(const PlannerOutput& o) {
+  PlannerInput in;
+  in.com_pos = o.com_pos;
+  in.com_vel = o.com_vel;
+  in.com_acc = o.com_acc;
+  in.foot_pos = o.foot_pos;
+  return in;
+}
+
+/// State of the plan tau after the last update, as a measured input (feet from the output).
+PlannerInput state_on_plan(const RunningPlanner& p, double tau) {
+  PlannerInput in = feed_back(p.output());
+  Vec3 a;
+  p.sample_plan(tau, in.com_pos, in.com_vel, a);
+  in.com_acc = a;
+  return in;
+}
+
+void expect_near3(const Vec3& a, const Vec3& b, double tol, const std::string& what) {
+  EXPECT_LE((a - b).lpNorm<Eigen::Infinity>(), tol)
+      << what << ": " << a.transpose() << " vs " << b.transpose() << " (tol " << tol << ")";
+}
+
+}  // namespace
+
+TEST(RunningPlanner, RejectsBadParametersByName) {
+  auto expect_throw = [](auto mutate, const std::string& name) {
+    PlannerParams p;
+    mutate(p);
+    try {
+      RunningPlanner planner(p);
+      ADD_FAILURE() << "no exception for " << name;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  };
+  expect_throw([](PlannerParams& p) { p.n_preview = 1; }, "n_preview");
+  expect_throw([](PlannerParams& p) { p.n_preview = kMaxPreview + 1; }, "n_preview");
+  expect_throw([](PlannerParams& p) { p.stance_time_s = 0.0; }, "stance_time_s");
+  expect_throw([](PlannerParams& p) { p.mass_kg = NAN; }, "mass_kg");
+  expect_throw([](PlannerParams& p) { p.n_focus_samples = 0; }, "n_focus_samples");
+  expect_throw([](PlannerParams& p) { p.min_replan_stance_s = 1.0; }, "min_replan_stance_s");
+  expect_throw([](PlannerParams& p) { p.step_width_max_m = 0.1; }, "step_width_max_m");
+  expect_throw([](PlannerParams& p) { p.v_ref.x() = INFINITY; }, "v_ref");
+}
+
+TEST(RunningPlanner, PlanIsContinuousAndFlightIsBallistic) {
+  PlannerParams params;
+  RunningPlanner p(params);
+  ASSERT_EQ(p.reset(0.0, initial_state(), Foot::kLeft), PlannerStatus::kOk);
+  const int n = params.n_preview;
+  const PlannerOutput& o = p.output();
+  const Vec3 gv(0, 0, -g);
+  for (int i = 0; i < n; ++i) {
+    const double ts = p.plan_stance_time(i);
+    // stance polynomials start at the touch-down waypoint and end at the take-off waypoint
+    double x, xd, xdd, y, yd, ydd, z, zd, zdd;
+    eval_poly<6>(p.px(i), 0.0, x, xd, xdd);
+    eval_poly<6>(p.py(i), 0.0, y, yd, ydd);
+    eval_poly<5>(p.pz(i), 0.0, z, zd, zdd);
+    expect_near3(Vec3(x, y, z), o.touch_down.col(i).head<3>(), kBcTol, "TD position " + std::to_string(i + 1));
+    expect_near3(Vec3(xd, yd, zd), o.touch_down.col(i).tail<3>(), kBcTol, "TD velocity " + std::to_string(i + 1));
+    // zero leg force at touch-down for i > 1 (errata 3.5 / 3.8): acceleration = g vector
+    if (i > 0) expect_near3(Vec3(xdd, ydd, zdd), gv, kBcTol, "TD acceleration " + std::to_string(i + 1));
+    eval_poly<6>(p.px(i), ts, x, xd, xdd);
+    eval_poly<6>(p.py(i), ts, y, yd, ydd);
+    eval_poly<5>(p.pz(i), ts, z, zd, zdd);
+    expect_near3(Vec3(x, y, z), o.take_off.col(i).head<3>(), kBcTol * std::max(1.0, std::abs(x)), "TO position " + std::to_string(i + 1));
+    expect_near3(Vec3(xd, yd, zd), o.take_off.col(i).tail<3>(), kBcTol * std::max(1.0, std::abs(xd)), "TO velocity " + std::to_string(i + 1));
+    // zero leg force at take-off, except the last phase's design input chiddot_TO,n (= 0 here)
+    expect_near3(Vec3(xdd, ydd, zdd), gv, kBcTol * std::max(1.0, std::abs(xd)), "TO acceleration " + std::to_string(i + 1));
+    if (i > 0) EXPECT_NEAR(o.touch_down(2, i), params.z_td_des_m, kBcTol) << "desired TD height";
+    // flight after take-off: exactly ballistic from the take-off waypoint (eq. 3.3)
+    const double to = p.plan_touch_down_time(i) + ts;
+    const Vec3 to_p = o.take_off.col(i).head<3>(), to_v = o.take_off.col(i).tail<3>();
+    for (double s : {0.01, 0.05, params.flight_time_s - 0.01}) {
+      Vec3 pos, vel, acc;
+      ASSERT_EQ(p.sample_plan(to + s, pos, vel, acc), Subphase::kFlight);
+      expect_near3(acc, gv, 0.0, "flight acceleration");
+      expect_near3(pos, to_p + to_v * s + 0.5 * gv * s * s, kBcTol, "flight position");
+      expect_near3(vel, to_v + gv * s, kBcTol, "flight velocity");
+    }
+    // the flight ends at the next touch-down waypoint, on time
+    if (i + 1 < n) {
+      const double tf = params.flight_time_s;
+      EXPECT_NEAR(p.plan_touch_down_time(i + 1), to + tf, 1e-12);
+      expect_near3(o.touch_down.col(i + 1).head<3>(), to_p + to_v * tf + 0.5 * gv * tf * tf,
+                   kBcTol * std::max(1.0, to_v.norm()), "touch-down waypoint");
+      expect_near3(o.touch_down.col(i + 1).tail<3>(), to_v + gv * tf, kBcTol, "touch-down velocity");
+    }
+  }
+}
+
+TEST(RunningPlanner, OutputIsThePlanAtNextTickAndLegForce) {
+  PlannerParams params;
+  RunningPlanner p(params);
+  p.reset(0.0, initial_state(), Foot::kLeft);
+  PlannerInput in = initial_state();
+  double t = 0.0;
+  for (int k = 0; k < 600; ++k) {
+    in = feed_back(p.output());
+    t += params.dt_s;
+    ASSERT_EQ(p.update(t, in), PlannerStatus::kOk) << "tick " << k;
+    const PlannerOutput& o = p.output();
+    if (!o.replanned) continue;  // the frozen plan is the earlier plan: compared the same way below
+    Vec3 pos, vel, acc;
+    p.sample_plan(params.dt_s, pos, vel, acc);
+    expect_near3(o.com_pos, pos, 1e-15, "output position");
+    expect_near3(o.com_acc, acc, 1e-15, "output acceleration");
+    expect_near3(o.leg_force, params.mass_kg * (acc + Vec3(0, 0, g)), 1e-9, "F = m (a + g)");
+  }
+}
+
+TEST(RunningPlanner, ReplanningFromStateOnPlanReproducesPlanInFlight) {
+  // flight case: the ballistic touch-down prediction (3.30) of a state on the plan is the plan's
+  // touch-down state, so the whole horizon is reproduced exactly
+  PlannerParams params;
+  RunningPlanner ref(params), p(params);
+  ref.reset(0.0, initial_state(), Foot::kLeft);
+  p.reset(0.0, initial_state(), Foot::kLeft);
+  const double t_flight = ref.plan_touch_down_time(0) + ref.plan_stance_time(0) + 0.03;  // mid flight
+  PlannerInput s1 = state_on_plan(ref, t_flight);
+  // bring both planners to the same phase clock, then re-plan from a state on ref's plan
+  ASSERT_EQ(p.update(t_flight, s1), PlannerStatus::kOk);
+  EXPECT_EQ(p.output().subphase, Subphase::kFlight);
+  // compare within ref's horizon (beyond it both extrapolate ballistically from different phases)
+  for (double tau = 0.0; tau < ref.horizon_s() - t_flight; tau += 0.0137) {
+    Vec3 pa, va, aa, pb, vb, ab;
+    ref.sample_plan(t_flight + tau, pa, va, aa);
+    p.sample_plan(tau, pb, vb, ab);
+    expect_near3(pa, pb, kBcTol, "position at tau " + std::to_string(tau));
+    expect_near3(va, vb, kBcTol, "velocity at tau " + std::to_string(tau));
+    expect_near3(aa, ab, 1e-8, "acceleration at tau " + std::to_string(tau));
+  }
+  // and re-planning again later in the same flight changes nothing either
+  const double t2 = t_flight + 0.05;
+  ASSERT_EQ(p.update(t2, state_on_plan(p, 0.05)), PlannerStatus::kOk);
+  Vec3 pa, va, aa, pb, vb, ab;
+  ref.sample_plan(t2 + 0.3, pa, va, aa);
+  p.sample_plan(0.3, pb, vb, ab);
+  expect_near3(pa, pb, kBcTol, "second re-plan");
+}
+
+TEST(RunningPlanner, ReplanningAtTouchDownReproducesPlanAndStanceKeepsVertical) {
+  PlannerParams params;
+  params.min_replan_stance_s = 0.0;
+  RunningPlanner ref(params), p(params);
+  ref.reset(0.0, initial_state(), Foot::kLeft);
+  // go to mid-flight of phase 2 so that ref's plan has a ballistic touch-down of phase 2
+  const double t_flight = ref.plan_touch_down_time(0) + ref.plan_stance_time(0) + 0.03;
+  p.reset(0.0, initial_state(), Foot::kLeft);
+  p.update(t_flight, state_on_plan(ref, t_flight));
+  ref.update(t_flight, state_on_plan(ref, t_flight));
+  // at the planned touch-down, the measured state = plan state (acceleration -g): same stance problem
+  const double t_td = ref.plan_touch_down_time(0);
+  PlannerInput s_td = state_on_plan(ref, t_td - t_flight);
+  s_td.com_acc = Vec3(0, 0, -g);  // the flight side of the touch-down (zero leg force)
+  // the landing foot is on its target footstep (ideal foot tracking)
+  const int sf = static_cast<int>(ref.output().stance_foot);
+  s_td.foot_pos[sf] << ref.output().footstep_target.col(0), params.foot_height_m;
+  ASSERT_EQ(p.update(t_td, s_td), PlannerStatus::kOk);
+  EXPECT_EQ(p.output().subphase, Subphase::kStance);
+  for (double tau = 0.0; tau < ref.horizon_s() - (t_td - t_flight); tau += 0.0131) {
+    Vec3 pa, va, aa, pb, vb, ab;
+    ref.sample_plan(t_td - t_flight + tau, pa, va, aa);
+    p.sample_plan(tau, pb, vb, ab);
+    expect_near3(pa, pb, 1e-8, "position at tau " + std::to_string(tau));
+    expect_near3(va, vb, 1e-7, "velocity at tau " + std::to_string(tau));
+  }
+  // mid-stance: the vertical polynomial (five conditions, unique) is reproduced exactly; the
+  // horizontal one is not, by design of 3.3.1: its focus-point mean is over the remaining stance
+  const double t_mid = t_td + 0.1;
+  PlannerInput s_mid = state_on_plan(p, 0.1);
+  RunningPlanner q(params);
+  q.reset(0.0, initial_state(), Foot::kLeft);
+  q.update(t_flight, state_on_plan(ref, t_flight));
+  q.update(t_td, s_td);
+  ASSERT_EQ(q.update(t_mid, s_mid), PlannerStatus::kOk);
+  for (double tau = 0.0; tau < p.horizon_s() - 0.1; tau += 0.0131) {
+    Vec3 pa, va, aa, pb, vb, ab;
+    p.sample_plan(0.1 + tau, pa, va, aa);
+    q.sample_plan(tau, pb, vb, ab);
+    EXPECT_NEAR(pa.z(), pb.z(), 1e-8) << "vertical position at tau " << tau;
+    EXPECT_NEAR(va.z(), vb.z(), 1e-7) << "vertical velocity at tau " << tau;
+  }
+}
+
+TEST(RunningPlanner, PhaseBookkeepingAndGridFootsteps) {
+  PlannerParams params;
+  RunningPlanner p(params);
+  p.reset(0.0, initial_state(), Foot::kLeft);
+  const double Tp = params.stance_time_s + params.flight_time_s, step = params.v_ref.x() * Tp;
+  // reset: phase 1 in stance on the left foot, t_p = T_f
+  EXPECT_EQ(p.output().stance_foot, Foot::kLeft);
+  EXPECT_EQ(p.output().subphase, Subphase::kStance);
+  EXPECT_NEAR(p.output().phase_time_s, params.flight_time_s, 1e-15);
+  EXPECT_TRUE(p.output().foot_contact[0]);
+  EXPECT_FALSE(p.output().foot_contact[1]);
+  double t = 0.0;
+  int shifts = 0;
+  Foot last = Foot::kLeft;
+  for (int k = 0; k < 2000; ++k) {
+    t = (k + 1) * params.dt_s;
+    ASSERT_EQ(p.update(t, feed_back(p.output())), PlannerStatus::kOk);
+    const PlannerOutput& o = p.output();
+    if (o.phase_count != shifts) {
+      ++shifts;
+      EXPECT_EQ(o.phase_count, shifts);
+      EXPECT_NE(o.stance_foot, last) << "stance foot alternates";
+      last = o.stance_foot;
+    }
+    // phase time and subphase agree
+    EXPECT_GE(o.phase_time_s, 0.0);
+    EXPECT_LT(o.phase_time_s, Tp);
+    // grid (errata): step j at x0 + j v T_p, left feet at y = 0.1, right feet at 0.1 - W_nom
+    for (int i = 0; i < o.n; ++i) {
+      const int j = o.phase_count + i;
+      const double y = (j % 2 == 0) ? 0.1 : 0.1 - params.step_width_nominal_m;
+      EXPECT_NEAR(o.footstep_desired(0, i), j * step, 1e-12);
+      EXPECT_NEAR(o.footstep_desired(1, i), y, 1e-12);
+    }
+  }
+  EXPECT_EQ(shifts, static_cast<int>(std::floor((t + params.flight_time_s) / Tp)));
+}
+
+TEST(RunningPlanner, SwingFootLandsOnTargetAtRest) {
+  PlannerParams params;
+  RunningPlanner p(params);
+  p.reset(0.0, initial_state(), Foot::kLeft);
+  // the right foot lifts at t0 and lands at the touch-down of phase 2 on target footstep 2
+  const Vec2 target2 = p.output().footstep_target.col(1);
+  const double t_land = params.stance_time_s + params.flight_time_s;
+  double max_z = -1.0, t = 0.0;
+  Vec3 last_pos = p.output().foot_pos[1];
+  for (int k = 0; t < t_land + 0.05; ++k) {
+    t = (k + 1) * params.dt_s;
+    p.update(t, feed_back(p.output()));
+    const PlannerOutput& o = p.output();
+    max_z = std::max(max_z, o.foot_pos[1].z());
+    // the reference moves continuously (no jumps): bounded by v_max dt with a generous v_max
+    EXPECT_LT((o.foot_pos[1] - last_pos).norm(), 10.0 * params.dt_s) << "t " << t;
+    last_pos = o.foot_pos[1];
+    // left (stance) foot held until its take-off
+    if (t + params.dt_s < params.stance_time_s) {
+      expect_near3(o.foot_pos[0], Vec3(0, 0.1, 0), 0.0, "stance foot held");
+      expect_near3(o.foot_vel[0], Vec3::Zero(), 0.0, "stance foot at rest");
+    }
+    if (t + params.dt_s >= t_land - 1e-12) {
+      expect_near3(o.foot_pos[1], Vec3(target2.x(), target2.y(), params.foot_height_m), kBcTol, "landed on target");
+      expect_near3(o.foot_vel[1], Vec3::Zero(), kBcTol, "landing velocity");
+      EXPECT_TRUE(o.foot_contact[1]);
+    }
+  }
+  EXPECT_NEAR(max_z, params.swing_apex_height_m, 1e-4) << "apex height (sampled at 1 ms)";
+}
+
+TEST(RunningPlanner, InvalidInputIsReportedAndPlanKept) {
+  PlannerParams params;
+  RunningPlanner p(params);
+  p.reset(0.0, initial_state(), Foot::kLeft);
+  const PlannerOutput before = p.output();
+  PlannerInput bad = feed_back(before);
+  bad.com_vel.y() = NAN;
+  EXPECT_EQ(p.update(0.001, bad), PlannerStatus::kInvalidInput);
+  EXPECT_EQ(p.output().status, PlannerStatus::kInvalidInput);
+  expect_near3(p.output().com_pos, before.com_pos, 0.0, "output unchanged");
+  EXPECT_TRUE(p.output().com_pos.allFinite());
+  // time going backwards is invalid too
+  EXPECT_EQ(p.update(-1.0, feed_back(before)), PlannerStatus::kInvalidInput);
+  // and the planner recovers on good input
+  EXPECT_EQ(p.update(0.001, feed_back(before)), PlannerStatus::kOk);
+}
+
+TEST(RunningPlanner, NearTakeOffGuardFreezesPlan) {
+  PlannerParams params;
+  params.min_replan_stance_s = 0.01;
+  RunningPlanner p(params);
+  p.reset(0.0, initial_state(), Foot::kLeft);
+  double t = 0.0;
+  int frozen = 0;
+  for (int k = 0; k < 400; ++k) {
+    t = (k + 1) * params.dt_s;
+    ASSERT_EQ(p.update(t, feed_back(p.output())), PlannerStatus::kOk);
+    const double remaining = params.stance_time_s + params.flight_time_s - p.output().phase_time_s;
+    const bool stance = p.output().phase_time_s >= params.flight_time_s;
+    EXPECT_EQ(p.output().replanned, !(stance && remaining < params.min_replan_stance_s)) << "t " << t;
+    frozen += !p.output().replanned;
+  }
+  EXPECT_GE(frozen, 9);
+}
+
+TEST(RunningPlanner, LogRowMatchesOutput) {
+  PlannerParams params;
+  RunningPlanner p(params);
+  p.reset(0.0, initial_state(), Foot::kLeft);
+  p.update(0.3, state_on_plan(p, 0.3));
+  const auto names = p.log_row_names();
+  ASSERT_EQ(static_cast<int>(names.size()), p.log_row_size());
+  Vec row(p.log_row_size());
+  ASSERT_TRUE(p.write_log_row(row));
+  Vec wrong(3);
+  EXPECT_FALSE(p.write_log_row(wrong));
+  auto col = [&](const std::string& name) {
+    for (size_t k = 0; k < names.size(); ++k)
+      if (names[k] == name) return row(static_cast<int>(k));
+    ADD_FAILURE() << "no column " << name;
+    return static_cast<double>(NAN);
+  };
+  const PlannerOutput& o = p.output();
+  EXPECT_EQ(col("com_pos_z"), o.com_pos.z());
+  EXPECT_EQ(col("leg_force_x"), o.leg_force.x());
+  EXPECT_EQ(col("foot_pos_r_y"), o.foot_pos[1].y());
+  EXPECT_EQ(col("foot_acc_l_z"), o.foot_acc[0].z());
+  EXPECT_EQ(col("contact_r"), o.foot_contact[1] ? 1.0 : 0.0);
+  EXPECT_EQ(col("subphase"), static_cast<double>(o.subphase));
+  EXPECT_EQ(col("phase_time"), o.phase_time_s);
+  EXPECT_EQ(col("cop_y"), o.cop.y());
+  EXPECT_EQ(col("target3_x"), o.footstep_target(0, 2));
+  EXPECT_EQ(col("desired5_y"), o.footstep_desired(1, 4));
+  EXPECT_EQ(col("td2_zd"), o.touch_down(5, 1));
+  EXPECT_EQ(col("to5_x"), o.take_off(0, 4));
+}
