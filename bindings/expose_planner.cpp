@@ -1,8 +1,10 @@
 /// \file expose_planner.cpp
 /// pybind11 bindings of runsim::planner (thin: no logic beyond argument shape checks).
 ///
-/// Copies: Vec2/Vec3 attributes and the 2 x 3 foot arrays are converted to/from new numpy arrays
-/// (they are 16-48 bytes); horizon matrices are returned as new arrays trimmed to n columns.
+/// Copies: PlannerParams/PlannerInput Vec2/Vec3 attributes and the 2 x 3 foot arrays are converted
+/// to/from new numpy arrays (16-48 bytes); PlannerOutput's Vec2/Vec3 members are read-only views
+/// into the planner's output (overwritten by the next update); horizon matrices are returned as
+/// new arrays trimmed to n columns.
 /// The per-tick fast path `log_row(out)` writes into a caller-allocated float64 row without copy.
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
@@ -116,8 +118,9 @@ void expose_planner(py::module_& m) {
           "foot positions (2, 3) [left; right], m (a copy: assign the whole array)");
 
   py::class_<PlannerOutput>(pm, "PlannerOutput",
-                            "Planner output of one tick; references at t + dt. Array attributes "
-                            "are copies.")
+                            "Planner output of one tick; references at t + dt. The (3,)/(2,) "
+                            "vectors are live read-only views that the next update overwrites "
+                            "(copy() to keep); foot arrays and horizon matrices are copies.")
       .def_readonly("com_pos", &PlannerOutput::com_pos, "reference CoM position (3,), m")
       .def_readonly("com_vel", &PlannerOutput::com_vel, "reference CoM velocity (3,), m/s")
       .def_readonly("com_acc", &PlannerOutput::com_acc, "reference CoM acceleration (3,), m/s^2")
