@@ -1,14 +1,13 @@
-# C++ benchmarks (Google Benchmark, Debian libbenchmark-dev). Built with -DRUNSIM_BUILD_BENCHMARKS=ON.
-# Each component's benchmark is added only when its source and target exist, so a component
-# being written does not break the others.
-find_package(benchmark REQUIRED)
+# C++ benchmark binaries (RUNSIM_BUILD_BENCHMARKS=ON). Each component's benchmark is added only
+# when its source exists, so a half-finished component never breaks the others.
+set(RUNSIM_BENCH_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
-if(TARGET runsim::qp AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/qp_bench.cpp)
+# QP solver: plain chrono timer (median / percentiles over slowly varying sequences)
+if(TARGET runsim::qp AND EXISTS ${RUNSIM_BENCH_DIR}/qp_bench.cpp)
   add_executable(qp_bench qp_bench.cpp)
-  target_link_libraries(qp_bench PRIVATE runsim::qp benchmark::benchmark)
+  target_include_directories(qp_bench PRIVATE ${RUNSIM_BENCH_DIR}/../../cpp/qp/tests)
+  target_link_libraries(qp_bench PRIVATE runsim::qp)
 endif()
 
-if(TARGET runsim::planner AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/planner_bench.cpp)
-  add_executable(planner_bench planner_bench.cpp)
-  target_link_libraries(planner_bench PRIVATE runsim::planner benchmark::benchmark)
-endif()
+# planner: add its benchmark here, guarded the same way, e.g.
+# if(TARGET runsim::planner AND EXISTS ${RUNSIM_BENCH_DIR}/planner_bench.cpp) ... endif()

@@ -22,8 +22,10 @@
 ///   w = R^-T (c - N' x0),   x = x0 + J1 w,   u = R^-1 w,   x0 = -H^-1 f.
 #include "runsim/qp/qp_solver.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -47,6 +49,14 @@ constexpr double kConflictTol = 1e-9;
 constexpr double kPivotTol = 1e-13;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// Whether every entry is finite: x * 0 is 0 for finite x and NaN for NaN/Inf, so the sum is 0
+/// exactly when all entries are finite (vectorised, unlike DenseBase::allFinite on a Ref).
+template <class M>
+bool all_finite(const M& m) {
+  if (m.size() == 0) return true;
+  return (m.array() * 0.0).sum() == 0.0;
+}
 
 }  // namespace
 
@@ -253,9 +263,9 @@ bool QpSolver::validate(const Problem<MatA>& p) const {
     return false;
   if (p.lb.size() != p.ub.size() || (p.lb.size() != 0 && p.lb.size() != p.n)) return false;
   // finite data (l, u, lb, ub may be infinite, not NaN; lower <= upper)
-  if (!p.H.allFinite() || !p.f.allFinite() || !p.b_eq.allFinite()) return false;
-  if (p.n_eq > 0 && !p.A_eq.allFinite()) return false;
-  if (p.n_in > 0 && !p.A.allFinite()) return false;
+  if (!all_finite(p.H) || !all_finite(p.f) || !all_finite(p.b_eq)) return false;
+  if (p.n_eq > 0 && !all_finite(p.A_eq)) return false;
+  if (p.n_in > 0 && !all_finite(p.A)) return false;
   for (int i = 0; i < p.n_in; ++i)
     if (std::isnan(p.l[i]) || std::isnan(p.u[i]) || p.l[i] > p.u[i]) return false;
   for (Eigen::Index j = 0; j < p.lb.size(); ++j)
@@ -267,31 +277,37 @@ bool QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   const int n = n_;
   const double reg = settings_.regularization;
   // reuse L^-T while H (and the regularisation) is unchanged: the footstep QP keeps its Hessian
-  if (cache_valid_ && n_cache_ == n && reg_cache_ == reg &&
-      (H.array() == h_cache_.topLeftCorner(n, n).array()).all())
-    return true;
+  if (cache_valid_ && n_cache_ == n && reg_cache_ == reg) {
+    bool same = true;
+    for (int j = 0; j < n && same; ++j)
+      same = std::memcmp(H.col(j).data(), h_cache_.col(j).data(), sizeof(double) * n) == 0;
+    if (same) return true;
+  }
   cache_valid_ = false;
   h_cache_.topLeftCorner(n, n) = H;
   n_cache_ = n;
   reg_cache_ = reg;
 
-  // Cholesky H + reg I = U' U with U = L' upper triangular, column by column (upper triangle of H)
+  // Cholesky H + reg I = L L' (Eigen's blocked in-place LLT on the workspace, lower triangle
+  // filled from H's upper triangle), then U = L' for column-oriented access
   double max_diag = 0.0;
   for (int i = 0; i < n; ++i) max_diag = std::max(max_diag, std::abs(H(i, i) + reg));
   if (!(max_diag > 0.0) || !std::isfinite(max_diag)) return false;
-  const double pivot_min = kPivotTol * max_diag;
+  const double pivot_min = std::sqrt(kPivotTol * max_diag);
   auto U = chol_.topLeftCorner(n, n);
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < j; ++i) {
-      const double s = H(i, j) - U.col(i).head(i).dot(U.col(j).head(i));
-      U(i, j) = s / U(i, i);
-    }
-    const double dj = H(j, j) + reg - U.col(j).head(j).squaredNorm();
-    if (!(dj > pivot_min)) return false;
-    U(j, j) = std::sqrt(dj);
-    U.col(j).tail(n - j - 1).setZero();
+  U.triangularView<Eigen::Lower>() = H.transpose();
+  U.diagonal().array() += reg;
+  {
+    Eigen::Ref<Mat> ref(U);
+    Eigen::LLT<Eigen::Ref<Mat>, Eigen::Lower> llt(ref);
+    if (llt.info() != Eigen::Success) return false;
   }
-  // J0 = U^-1 = L^-T, column j by back substitution (column-oriented: contiguous axpys)
+  for (int i = 0; i < n; ++i)
+    if (!(U(i, i) > pivot_min)) return false;
+  U.triangularView<Eigen::StrictlyUpper>() = U.transpose();
+  U.triangularView<Eigen::StrictlyLower>().setZero();
+  // J0 = U^-1 = L^-T, column j by back substitution (column-oriented: contiguous axpys;
+  // measured faster than Eigen's blocked triangular solve against I at these sizes)
   auto J0 = j0_.topLeftCorner(n, n);
   J0.setZero();
   for (int j = 0; j < n; ++j) {
