@@ -38,7 +38,7 @@ def _stats(ns: np.ndarray) -> dict[str, float]:
 
 
 def _time_mode(mode: str, ticks: int) -> dict[str, Any]:
-    from . import _core
+    from ._core import planner as _core
     from .config import from_dict
     from .planner_config import PointMassConfig, make_planner_params
 
@@ -49,7 +49,7 @@ def _time_mode(mode: str, ticks: int) -> dict[str, Any]:
     state.com_vel = np.array(cfg.sim.v_ini_mps)
     state.com_acc = np.zeros(3)
     state.foot_pos = np.array([cfg.sim.foot_left_m, cfg.sim.foot_right_m])
-    planner.reset(0.0, state, _core.Foot.kLeft)
+    planner.reset(0.0, state, _core.Foot.LEFT)
     update_ns = np.empty(ticks)
     empty_ns = np.empty(ticks)
     clock = time.perf_counter_ns

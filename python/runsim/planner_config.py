@@ -106,7 +106,7 @@ def make_planner_params(cfg: PlannerConfig, dt_s: float):  # -> runsim._core.Pla
     """Translate a PlannerConfig into the C++ PlannerParams."""
     import numpy as np
 
-    from . import _core
+    from ._core import planner as _core
 
     p = _core.PlannerParams()
     p.mass_kg = cfg.mass_kg
@@ -122,9 +122,10 @@ def make_planner_params(cfg: PlannerConfig, dt_s: float):  # -> runsim._core.Pla
     p.chiddot_to_n_des = np.array(cfg.chiddot_to_n_des_mps2, dtype=float)
     p.step_width_nominal_m = cfg.step_width_nominal_m
     p.swing_apex_height_m = cfg.swing_apex_height_m
-    p.footstep_mode = getattr(_core.FootstepMode, {"analytic": "kAnalytic", "optimal": "kOptimal"}[cfg.footstep_mode])
-    p.desired_pattern = getattr(_core.DesiredPattern, {"grid": "kGrid", "reanchor": "kReanchor"}[cfg.desired_pattern])
-    p.gait = getattr(_core.Gait, {"running": "kRunning", "hopping": "kHopping"}[cfg.gait])
+    # config strings name the enum members in lower case
+    p.footstep_mode = _core.FootstepMode.__members__[cfg.footstep_mode.upper()]
+    p.desired_pattern = _core.DesiredPattern.__members__[cfg.desired_pattern.upper()]
+    p.gait = _core.Gait.__members__[cfg.gait.upper()]
     p.cop_adaptation = cfg.cop_adaptation
     p.alpha_ft = cfg.alpha_ft
     p.alpha_ft_first_stance = cfg.alpha_ft_first_stance

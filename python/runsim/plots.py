@@ -78,9 +78,18 @@ def plot_pointmass(log_path: str | Path, out_dir: str | Path, title: str = "") -
         ax.plot(to[0], to[1], "^", color="0.4", ms=4, label="planned take-off")
     ax.plot([], [], "o", mfc="none", color="k", label="desired footstep")
     ax.plot([], [], "x", color="k", label="placed footstep")
+    # frame the travelled path and the placed footsteps: a diverging preview would dwarf them
+    xs = np.concatenate([pos[:, 0], [s["placed_m"][0] for s in steps]]) if len(t) else np.zeros(1)
+    ys = np.concatenate([pos[:, 1], [s["placed_m"][1] for s in steps]]) if len(t) else np.zeros(1)
+    if len(t):
+        tgt = data["footstep_target"][-1]
+        xs = np.concatenate([xs, tgt[:n][np.abs(tgt[:n] - xs.mean()) < 3.0]])
+    margin = 0.3
+    ax.set_xlim(xs.min() - margin, xs.max() + margin)
+    ax.set_ylim(ys.min() - margin, ys.max() + margin)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal", adjustable="box")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=3, loc="best")
     ax.set_title(f"{title} top view (stance solid, flight dashed)")
@@ -89,6 +98,8 @@ def plot_pointmass(log_path: str | Path, out_dir: str | Path, title: str = "") -
     # side view (Fig. 5.3): x-z with touch-down / take-off heights
     fig, ax = plt.subplots(figsize=(10, 3.2))
     _draw_com(ax, pos[:, 0], pos[:, 2], stance)
+    if len(t):
+        ax.set_xlim(pos[:, 0].min() - 0.2, pos[:, 0].max() + 0.2)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
     ax.grid(alpha=0.3)

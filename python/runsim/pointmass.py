@@ -86,7 +86,7 @@ def simulate(cfg: PointMassConfig, log: TickLog | None = None) -> PointMassResul
     Ticks are written into ``log`` (made by :func:`make_log` when None) as they happen, so a
     caller that saves it in a ``finally`` keeps every tick even if the run raises.
     """
-    from . import _core as core
+    from ._core import planner as core
 
     sim, pcfg = cfg.sim, cfg.planner
     dt = sim.dt_s
@@ -100,7 +100,7 @@ def simulate(cfg: PointMassConfig, log: TickLog | None = None) -> PointMassResul
     vel = np.array(sim.v_ini_mps, dtype=float)
     acc = np.array(sim.a_ini_mps2, dtype=float)
     feet = np.array([sim.foot_left_m, sim.foot_right_m], dtype=float)
-    start = core.Foot.kLeft if sim.start_foot == "left" else core.Foot.kRight
+    start = core.Foot.LEFT if sim.start_foot == "left" else core.Foot.RIGHT
     planner.reset(0.0, _make_input(core, pos, vel, acc, feet), start)
     detector = metrics.DivergenceDetector(cfg.divergence, np.array(pcfg.v_ref_mps[:2]))
 
@@ -118,7 +118,7 @@ def simulate(cfg: PointMassConfig, log: TickLog | None = None) -> PointMassResul
         d["ref_foot_vel"][k] = np.asarray(out.foot_vel).reshape(-1)
         d["ref_foot_acc"][k] = np.asarray(out.foot_acc).reshape(-1)
         d["foot_contact"][k] = out.foot_contact
-        stance = int(out.subphase) == int(core.Subphase.kStance)
+        stance = int(out.subphase) == int(core.Subphase.STANCE)
         d["subphase"][k, 0] = stance
         d["stance_foot"][k, 0] = int(out.stance_foot)
         d["phase_count"][k, 0] = out.phase_count
@@ -131,7 +131,7 @@ def simulate(cfg: PointMassConfig, log: TickLog | None = None) -> PointMassResul
         d["take_off"][k] = np.asarray(out.take_off).reshape(-1)
         log.rows = k + 1
 
-        if status != core.PlannerStatus.kOk and status != core.PlannerStatus.kQpFailed:
+        if status != core.PlannerStatus.OK and status != core.PlannerStatus.QP_FAILED:
             diverged, when, reason = True, t, f"planner status {status.name}"
             break
         stance_xy = np.asarray(out.foot_pos)[int(out.stance_foot), :2]
