@@ -9,5 +9,9 @@ if(TARGET runsim::qp AND EXISTS ${RUNSIM_BENCH_DIR}/qp_bench.cpp)
   target_link_libraries(qp_bench PRIVATE runsim::qp)
 endif()
 
-# planner: add its benchmark here, guarded the same way, e.g.
-# if(TARGET runsim::planner AND EXISTS ${RUNSIM_BENCH_DIR}/planner_bench.cpp) ... endif()
+# planner: one tick of RunningPlanner::update (Google Benchmark, Debian libbenchmark-dev)
+if(TARGET runsim::planner AND EXISTS ${RUNSIM_BENCH_DIR}/planner_bench.cpp)
+  find_package(benchmark REQUIRED)
+  add_executable(planner_bench planner_bench.cpp)
+  target_link_libraries(planner_bench PRIVATE runsim::planner benchmark::benchmark)
+endif()

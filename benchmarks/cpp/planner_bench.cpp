@@ -87,6 +87,24 @@ void BM_PlannerTickAnalytic(benchmark::State& state) {
 }
 BENCHMARK(BM_PlannerTickAnalytic)->Arg(5)->Arg(2)->Arg(10)->Unit(benchmark::kMicrosecond);
 
+void BM_PlannerTickOptimal(benchmark::State& state) {
+  // footstep/CoP QP (ch. 4) every tick; the run converges from v = 0.5 m/s, replay 10 phases
+  PlannerParams params;
+  params.footstep_mode = FootstepMode::kOptimal;
+  params.n_preview = static_cast<int>(state.range(0));
+  params.cop_adaptation = state.range(1) != 0;
+  run(state, params, 4000);
+}
+BENCHMARK(BM_PlannerTickOptimal)->Args({5, 1})->Args({5, 0})->Args({10, 1})->Unit(benchmark::kMicrosecond);
+
+void BM_PlannerTickHopping(benchmark::State& state) {
+  PlannerParams params;
+  params.footstep_mode = FootstepMode::kOptimal;
+  params.gait = Gait::kHopping;
+  run(state, params, 4000);
+}
+BENCHMARK(BM_PlannerTickHopping)->Unit(benchmark::kMicrosecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -2,15 +2,16 @@
 set(RUNSIM_PLANNER_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/phase.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/horizon.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/running_planner.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/running_planner.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/footstep_qp.cpp)
 
 add_library(runsim_planner STATIC ${RUNSIM_PLANNER_SOURCES})
 add_library(runsim::planner ALIAS runsim_planner)
 target_include_directories(runsim_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(runsim_planner PUBLIC runsim::common)
+target_link_libraries(runsim_planner PUBLIC runsim::common runsim::qp)
 
 if(RUNSIM_BUILD_TESTS)
-  foreach(t phase_test horizon_test running_planner_test)
+  foreach(t phase_test horizon_test running_planner_test footstep_qp_test)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${t}.cpp)
       add_executable(planner_${t} tests/${t}.cpp)
       target_link_libraries(planner_${t} PRIVATE runsim::planner GTest::gtest_main)
@@ -19,8 +20,11 @@ if(RUNSIM_BUILD_TESTS)
   endforeach()
   # no-allocation test: the planner sources recompiled with Eigen's malloc guard and assertions on
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/planner_no_alloc_test.cpp)
-    add_executable(planner_no_alloc_test tests/planner_no_alloc_test.cpp ${RUNSIM_PLANNER_SOURCES})
-    target_include_directories(planner_no_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    get_target_property(qp_include runsim::qp INTERFACE_INCLUDE_DIRECTORIES)
+    get_target_property(qp_dir runsim::qp SOURCE_DIR)
+    add_executable(planner_no_alloc_test tests/planner_no_alloc_test.cpp ${RUNSIM_PLANNER_SOURCES}
+                                         ${qp_dir}/src/qp_solver.cpp)
+    target_include_directories(planner_no_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${qp_include})
     target_link_libraries(planner_no_alloc_test PRIVATE runsim::common GTest::gtest_main)
     target_compile_definitions(planner_no_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
     target_compile_options(planner_no_alloc_test PRIVATE -UNDEBUG)

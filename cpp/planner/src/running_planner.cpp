@@ -3,6 +3,8 @@
 /// horizontal planning over n phases, evaluation at t + dt, desired footsteps, swing feet.
 #include "runsim/planner/running_planner.hpp"
 
+#include "runsim/planner/footstep_qp.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -90,6 +92,7 @@ RunningPlanner::RunningPlanner(const PlannerParams& p) : params_(p) {
   n_ = p.n_preview;
   t_period_ = p.stance_time_s + p.flight_time_s;
   out_.n = n_;
+  qp_ = std::make_unique<FootstepQp>(p);
 }
 
 RunningPlanner::~RunningPlanner() = default;
@@ -208,10 +211,36 @@ void RunningPlanner::desired_footsteps() {
   }
 }
 
-PlannerStatus RunningPlanner::choose_targets(bool stance) {
+PlannerStatus RunningPlanner::choose_targets(bool stance, const PlannerInput& state) {
   // analytic targets: the desired footsteps; in stance footstep 1 is the physical stance foot
   x_ft_.topRows(n_) = x_des_.topRows(n_);
   if (stance) x_ft_.row(0) = stance_pos_.head<2>().transpose();
+  out_.qp_iterations = 0;
+  if (params_.footstep_mode != FootstepMode::kOptimal) return PlannerStatus::kOk;
+  // footstep/CoP QP (thesis ch. 4) through S_TO = G X + h
+  FootstepQpInputs in;
+  in.n = n_;
+  in.stance = stance;
+  in.hopping = params_.gait == Gait::kHopping;
+  in.right_first = stance_foot_ == Foot::kRight;
+  in.prev = stance_pos_.head<2>();
+  const Vec2 half(0.5 * params_.foot_length_m, 0.5 * params_.foot_width_m);
+  if (in.hopping) {
+    // both feet: the box spanned by the outer contact points of the two feet
+    in.support_lo = stance_feet_[0].head<2>().cwiseMin(stance_feet_[1].head<2>()) - half;
+    in.support_hi = stance_feet_[0].head<2>().cwiseMax(stance_feet_[1].head<2>()) + half;
+  } else {
+    in.support_lo = stance_pos_.head<2>() - half;
+    in.support_hi = stance_pos_.head<2>() + half;
+  }
+  in.flight_shift = params_.flight_time_s * state.com_vel.head<2>();
+  in.tf = params_.flight_time_s;
+  in.x_des.topRows(n_) = x_des_.topRows(n_);
+  in.v_des = params_.chidot_to_n_des;
+  const qp::QpStatus st = qp_->solve(affine_, in);
+  out_.qp_iterations = qp_->iterations();
+  if (st != qp::QpStatus::kOptimal) return PlannerStatus::kQpFailed;  // analytic targets kept
+  x_ft_.topRows(n_) = qp_->x().topRows(n_);
   return PlannerStatus::kOk;
 }
 
@@ -325,7 +354,7 @@ PlannerStatus RunningPlanner::replan(double t, const PlannerInput& state, bool s
   horizon_affine(hphase_.data(), hin_, affine_);
   // footsteps: desired pattern, then targets (analytic or QP)
   desired_footsteps();
-  PlannerStatus status = choose_targets(stance);
+  PlannerStatus status = choose_targets(stance, state);
   // waypoints by forward propagation, then the horizontal coefficients p = E H (eq. 3.16)
   horizon_propagate(hphase_.data(), hin_, x_ft_.topRows(n_), s_to_.topRows(2 * n_),
                     s_td_.topRows(2 * n_));

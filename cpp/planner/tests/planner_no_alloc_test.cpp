@@ -86,6 +86,20 @@ TEST(PlannerNoAlloc, MaxPreviewAndSamplesDoNotAllocate) {
   run_closed_loop(params, 500);
 }
 
+TEST(PlannerNoAlloc, FootstepQpUpdateDoesNotAllocate) {
+  // the QP solver source is compiled into this test too (same guard)
+  for (bool cop : {true, false}) {
+    PlannerParams params;
+    params.footstep_mode = FootstepMode::kOptimal;
+    params.cop_adaptation = cop;
+    run_closed_loop(params, 1200);
+  }
+  PlannerParams hop;
+  hop.footstep_mode = FootstepMode::kOptimal;
+  hop.gait = Gait::kHopping;
+  run_closed_loop(hop, 800);
+}
+
 TEST(PlannerNoAlloc, GuardIsActive) {
   // the Eigen guard really is on in this build: a dynamic allocation would assert; check the flag
   Eigen::internal::set_is_malloc_allowed(false);

@@ -24,6 +24,7 @@
 
 namespace runsim::planner {
 
+class FootstepQp;  // footstep_qp.hpp (thesis ch. 4)
 
 enum class Foot : int { kLeft = 0, kRight = 1 };
 enum class Subphase : int { kFlight = 0, kStance = 1 };
@@ -202,7 +203,7 @@ class RunningPlanner {
   void shift_phase();
   void desired_footsteps();
   PlannerStatus replan(double t, const PlannerInput& state, bool stance);
-  PlannerStatus choose_targets(bool stance);
+  PlannerStatus choose_targets(bool stance, const PlannerInput& state);
   void evaluate_outputs(double t);
   Subphase eval_plan(double t_abs, Vec3& pos, Vec3& vel, Vec3& acc) const;
   void eval_foot(int f, double t_eval, const Vec2& target, Vec3& p, Vec3& v, Vec3& a) const;
@@ -247,6 +248,7 @@ class RunningPlanner {
   Eigen::Matrix<double, 2 * kMaxPreview, 2> s_to_ = Eigen::Matrix<double, 2 * kMaxPreview, 2>::Zero();
   Eigen::Matrix<double, 2 * kMaxPreview, 2> s_td_ = Eigen::Matrix<double, 2 * kMaxPreview, 2>::Zero();
   std::array<FootState, 2> feet_{};
+  std::unique_ptr<FootstepQp> qp_;  ///< footstep/CoP QP workspace (created in the constructor)
 };
 
 }  // namespace runsim::planner
