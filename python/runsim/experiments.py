@@ -80,7 +80,7 @@ def standstill(out: Path | None = None, quick: bool = False) -> int:
              ["time to converge [s]", _fmt(r["time_to_converge_s"]), "-"],
              ["first-step adjustment [mm]", _fmt(r["adjustment_per_step_mm"][1] if r["steps"] > 1 else None), "-"],
              ["final adjustment [mm]", _fmt(1e3 * r["final_adjustment_m"] if r["final_adjustment_m"] is not None else None), "about 1.8"],
-             ["mean v over last phase [m/s]", _fmt(r.get("mean_velocity_last_phase_mps", [None])[0]), "0.5 (commanded)"],
+             ["mean v_x over last stride [m/s]", _fmt(r.get("mean_velocity_last_stride_mps", [None])[0]), "0.5 (commanded)"],
              ["peak F_leg,z [N]", _fmt(r["peak_leg_force_z_n"]), "-"]]
     _finish(out, "Experiment (a): standstill start, optimal planner", {"optimal-standstill": r}, table,
             ["metric", "runsim", "thesis"],

@@ -15,8 +15,9 @@ Definitions (also in docs/metrics.md):
 * **Converged**: the run did not diverge, it has at least 4 steps, the footstep adjustments of
   its last 3 steps differ from each other by less than ``CONVERGED_ADJ_SPREAD_M`` (a steady
   state; without CoP adaptation the steady adjustment is not zero, thesis: about 9 mm), and the
-  mean horizontal velocity over its last full phase is within ``CONVERGED_SPEED_TOL_MPS`` of the
-  commanded one. *Time to converge* is the touch-down time of the first step from which the
+  mean horizontal velocity over its last stride (two phases: the lateral velocity alternates with
+  the stance foot, so only a whole stride averages it out) is within ``CONVERGED_SPEED_TOL_MPS``
+  of the commanded one. *Time to converge* is the touch-down time of the first step from which the
   adjustment stays within that spread of its final value for every later step.
 * **Fell** (robot): the base height drops below the configured ``fall_height_m`` or the torso
   tilts more than ``fall_tilt_deg``; defined with the MuJoCo runs (runsim.wbc_sim).
@@ -37,7 +38,7 @@ __all__ = ["CONVERGED_ADJ_SPREAD_M", "CONVERGED_SPEED_TOL_MPS", "DivergenceDetec
 
 #: Steady state of the footstep adjustment: spread of the last 3 steps (1 mm).
 CONVERGED_ADJ_SPREAD_M = 1e-3
-#: Steady state of the speed: mean velocity of the last full phase vs the command (5 cm/s).
+#: Steady state of the speed: mean velocity of the last stride (2 phases) vs the command (5 cm/s).
 CONVERGED_SPEED_TOL_MPS = 0.05
 
 
@@ -104,11 +105,12 @@ def convergence(steps: list[dict[str, Any]], data: dict[str, np.ndarray], v_ref_
     out: dict[str, Any] = {"converged": False, "time_to_converge_s": None,
                            "final_adjustment_m": float(adj[-1]) if adj.size else None}
     t = data["t"][:, 0]
+    stride = 2.0 * phase_time_s
     if t.size:
-        last = t >= t[-1] - phase_time_s
+        last = t > t[-1] - stride
         mean_v = np.mean(data["com_vel"][last, :2], axis=0)
-        out["mean_velocity_last_phase_mps"] = [float(v) for v in mean_v]
-    if diverged or adj.size < 4 or t.size == 0 or t[-1] < phase_time_s:
+        out["mean_velocity_last_stride_mps"] = [float(v) for v in mean_v]
+    if diverged or adj.size < 4 or t.size == 0 or t[-1] < stride:
         return out
     steady = np.ptp(adj[-3:]) < CONVERGED_ADJ_SPREAD_M
     speed_ok = float(np.linalg.norm(mean_v - v_ref_xy)) < CONVERGED_SPEED_TOL_MPS
