@@ -377,7 +377,7 @@ class Osqp:
             self.prob.update(q=p.f, l=lo, u=hi, Px=Hu[self.pidx], Ax=Ast[self.aidx])
             t_up = time.perf_counter_ns() - t0
         t0 = time.perf_counter_ns()
-        r = self.prob.solve()
+        r = self.prob.solve(raise_error=False)
         t1 = time.perf_counter_ns()
         ok = r.info.status == "solved"
         y = np.asarray(r.y)
