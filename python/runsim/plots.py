@@ -91,7 +91,7 @@ def plot_pointmass(log_path: str | Path, out_dir: str | Path, title: str = "") -
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="box")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=3, loc="best")
+    ax.legend(fontsize=7, ncol=6, loc="upper center", bbox_to_anchor=(0.5, -0.22))
     ax.set_title(f"{title} top view (stance solid, flight dashed)")
     written.append(_save(fig, out / "topview.png"))
 
