@@ -290,7 +290,7 @@ class DynamicsGatherer:
         import mujoco
 
         m, d, idx = self.m, self.d, self.idx
-        mujoco.mj_fullM(m, self.M, d.qM)
+        mujoco.mj_fullM(m, d, self.M)  # MuJoCo 4.0 signature: (m, d, dst)
         np.subtract(d.qfrc_bias, d.qfrc_passive, out=self.h)
         for k in range(2):
             site, body = idx.foot_sites[k], idx.foot_bodies[k]

@@ -77,6 +77,8 @@ void WbcSettings::validate() const {
   require(nonneg3(kp_torso), "WbcSettings.kp_torso: must be finite and >= 0");
   require(nonneg3(kd_torso), "WbcSettings.kd_torso: must be finite and >= 0");
   require(nonneg(w_stance), "WbcSettings.w_stance: must be finite and >= 0");
+  require(nonneg(kd_stance), "WbcSettings.kd_stance: must be finite and >= 0");
+  require(nonneg(kp_stance_rot), "WbcSettings.kp_stance_rot: must be finite and >= 0");
   require(nonneg(w_swing_max), "WbcSettings.w_swing_max: must be finite and >= 0");
   require(nonneg(w_swing_min) && w_swing_min <= w_swing_max,
           "WbcSettings.w_swing_min: must be in [0, w_swing_max]");
@@ -94,6 +96,8 @@ void WbcSettings::validate() const {
   require(std::isfinite(w_reg_link) && w_reg_link > 0.0, "WbcSettings.w_reg_link: must be > 0");
   require(std::isfinite(mu) && mu > 0.0, "WbcSettings.mu: must be finite and > 0");
   require(std::isfinite(fz_max) && fz_max > 0.0, "WbcSettings.fz_max: must be finite and > 0");
+  require(std::isfinite(fz_min) && fz_min >= 0.0 && fz_min <= fz_max,
+          "WbcSettings.fz_min: must be in [0, fz_max]");
   require(nonneg(ramp_time), "WbcSettings.ramp_time: must be finite and >= 0");
   require(std::isfinite(dt) && dt > 0.0, "WbcSettings.dt: must be finite and > 0");
   require(std::isfinite(fallback_decay) && fallback_decay >= 0.0 && fallback_decay <= 1.0,
@@ -345,12 +349,17 @@ WbcStatus WholeBodyController::update(
                      settings_.kp_foot.cwiseProduct(foot_pos_ref_[k] - p);
     a_sw.tail<3>() = settings_.kp_foot_rot.cwiseProduct(orientation_error(foot_rot_ref_[k], R)) -
                      settings_.kd_foot_rot.cwiseProduct(v.tail<3>());
-    // blended target: (W_st * 0 + W_sw a_sw) / (W_st + W_sw), weight W_st + W_sw
+    // stance target: zero acceleration plus optional drift feedback (kd_stance, kp_stance_rot)
+    Vec6 a_st;
+    a_st.head<3>() = -settings_.kd_stance * v.head<3>();
+    a_st.tail<3>() = settings_.kp_stance_rot * orientation_error(foot_rot_ref_[k], R) -
+                     settings_.kd_stance * v.tail<3>();
+    // blended target: (W_st a_st + W_sw a_sw) / (W_st + W_sw), weight W_st + W_sw
     for (int i = 0; i < 6; ++i) {
       const double wsw = i < 3 ? w_sw : w_swr;
       const double wsum = w_st + wsw;
       w_buf_(i) = wsum;
-      a_foot_[k](i) = wsum > 0.0 ? wsw * a_sw(i) / wsum : 0.0;
+      a_foot_[k](i) = wsum > 0.0 ? (w_st * a_st(i) + wsw * a_sw(i)) / wsum : 0.0;
     }
     add_acceleration_task(Jf, a_foot_[k], dJqd_feet.segment<6>(6 * k), w_buf_);
   }
@@ -368,7 +377,7 @@ WbcStatus WholeBodyController::update(
   H_.diagonal().segment(off_f_, 3 * kNumContacts).array() += settings_.w_reg_force;
   if (n_link_rows_ > 0) H_.diagonal().tail(n_link_rows_).array() += settings_.w_reg_link;
 
-  // bounds: torque limits; contact forces 0 <= f_z <= s_k f_z,max, swing feet fixed to zero
+  // bounds: torque limits; s_k f_z,min <= f_z <= s_k f_z,max, swing feet fixed to zero
   lb_.head(n_act_) = -model_.tau_max;
   ub_.head(n_act_) = model_.tau_max;
   for (int k = 0; k < kNumFeet; ++k) {
@@ -387,7 +396,7 @@ WbcStatus WholeBodyController::update(
         ub_(i) = kInf;
         lb_(i + 1) = -kInf;
         ub_(i + 1) = kInf;
-        lb_(i + 2) = 0.0;
+        lb_(i + 2) = scale_[k] * settings_.fz_min;
         ub_(i + 2) = scale_[k] * settings_.fz_max;
         l_in_.segment<kFrictionRowsPerContact>(kFrictionRowsPerContact * c).setConstant(-kInf);
         u_in_.segment<kFrictionRowsPerContact>(kFrictionRowsPerContact * c).setZero();

@@ -16,7 +16,7 @@
 /// swing foot (task-space PD, 6.11-6.14, time-varying weight), torso orientation, closed
 /// linkage (zero constraint acceleration), and small regularisation of u.
 /// Constraints (6.16): |tau| <= tau_max; per contact point the friction pyramid
-/// |f_x| <= mu f_z, |f_y| <= mu f_z and 0 <= f_z <= s_k f_z,max, where s_k in [0, 1] is the
+/// |f_x| <= mu f_z, |f_y| <= mu f_z and s_k f_z,min <= f_z <= s_k f_z,max (thesis: f_z,min = 0), where s_k in [0, 1] is the
 /// foot's contact scale that ramps linearly at touch-down and lift-off; swing-foot forces are
 /// fixed to zero (s_k = 0).
 ///
@@ -98,6 +98,12 @@ struct WbcSettings {
   Vec3 kp_torso{500.0, 800.0, 200.0};  ///< torso orientation stiffness per world axis, 1/s^2
   Vec3 kd_torso{25.0, 25.0, 25.0};     ///< torso angular damping, 1/s
   double w_stance = 1000.0;            ///< stance-foot (zero 6D acceleration) weight
+  /// Stance-foot drift feedback (ours; the thesis's stance task is a bare zero acceleration):
+  /// a_stance = [-kd_stance v ; kp_stance_rot o e_R(R_ref, R) - kd_stance omega]. Without it
+  /// any mismatch between the QP's rigid contacts and the simulator's soft ones integrates
+  /// into foot drift; 0 restores the thesis's task exactly.
+  double kd_stance = 0.0;              ///< 1/s
+  double kp_stance_rot = 0.0;          ///< 1/s^2
   double w_swing_max = 400.0;          ///< swing-foot position weight at the end of the swing
   double w_swing_min = 40.0;           ///< ... at lift-off (thesis: "alpha_ft,min", unnumbered)
   Vec3 kp_foot{2000.0, 2000.0, 4000.0};  ///< swing-foot position stiffness, 1/s^2
@@ -112,6 +118,12 @@ struct WbcSettings {
   double w_reg_link = 1e-6;            ///< regularisation of linkage forces
   double mu = 0.6;                     ///< friction coefficient of the pyramid (floor: 1)
   double fz_max = 1000.0;              ///< max normal force per contact point, N
+  /// Min normal force per contact point in stance, N (scaled by s_k like fz_max). The thesis
+  /// has 0; a small positive floor keeps the CoP strictly inside the sole, so that the soft,
+  /// unilateral simulator contact does not roll the foot about an edge that the QP left at
+  /// f_z = 0 (observed with 0: both feet rolled ~1 cm onto their edges while the CoM moved
+  /// over one foot). Must be <= fz_max.
+  double fz_min = 0.0;
   double ramp_time = 0.03;             ///< contact-scale ramp duration (0 -> 1 or 1 -> 0), s
   double dt = 0.001;                   ///< control period (advances the ramp), s
   double fallback_decay = 0.9;         ///< fallback torque = decay * previous torque

@@ -1,0 +1,176 @@
+/// \file expose_wbc.cpp
+/// Thin pybind11 bindings of runsim::wbc::WholeBodyController (thesis ch. 6).
+///
+/// numpy in: vectors as Eigen::Ref<const Vec> (1-D float64, no copy); matrices as
+/// Eigen::Ref<const RowMat> (C-order float64, no copy; MuJoCo's and runsim.robot's buffers are
+/// C-order). Other dtypes/orders are converted by pybind11 (a copy).
+/// numpy out: read-only views into the controller's workspace (overwritten by the next update:
+/// call .copy() to keep a result).
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <stdexcept>
+
+#include "runsim/wbc/whole_body_controller.hpp"
+
+namespace py = pybind11;
+
+namespace runsim::bindings {
+
+namespace {
+using wbc::Foot;
+using wbc::FootMode;
+using wbc::WbcModel;
+using wbc::WbcSettings;
+using wbc::WbcStatus;
+using wbc::WholeBodyController;
+using RefRow = Eigen::Ref<const RowMat>;
+using RefV = Eigen::Ref<const Vec>;
+
+WbcModel make_model(int nv, const std::vector<int>& actuated_dofs, const Vec& tau_max,
+                    const py::array_t<double, py::array::c_style | py::array::forcecast>& corners,
+                    double mass, int n_links) {
+  if (corners.ndim() != 3 || corners.shape(0) != wbc::kNumFeet || corners.shape(1) != 3 ||
+      corners.shape(2) != wbc::kCornersPerFoot)
+    throw std::invalid_argument("WbcModel.corners: must have shape (2, 3, 4)");
+  WbcModel m;
+  m.nv = nv;
+  m.actuated_dofs = actuated_dofs;
+  m.tau_max = tau_max;
+  const auto c = corners.unchecked<3>();
+  for (int k = 0; k < wbc::kNumFeet; ++k)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < wbc::kCornersPerFoot; ++j) m.corners[static_cast<std::size_t>(k)](i, j) = c(k, i, j);
+  m.mass = mass;
+  m.n_links = n_links;
+  m.validate();
+  return m;
+}
+
+const char* kUpdateDoc = R"doc(One control tick: build and solve the QP of thesis eq. 6.16.
+
+M (nv, nv) mass matrix; h (nv,) = C qdot + gravity - passive forces; qdot (nv,);
+J_feet (12, nv) hybrid foot Jacobians at the foot points, rows [lin; ang] per foot, world;
+dJqd_feet (12,) Jdot qdot; foot_pos (2, 3); foot_rot (6, 3) the two world-from-foot rotations;
+J_torso (3, nv) torso angular Jacobian; dJqd_torso (3,); torso_rot (3, 3);
+J_link (3 n_links, nv) Jacobian of the linkage residuals; dJqd_link (3 n_links,).
+C-order float64 arrays are read without copies. Releases the GIL. Returns a WbcStatus; the
+command is in tau (the damped previous torques when the status is not OK).)doc";
+}  // namespace
+
+void expose_wbc(py::module_& m) {
+  py::enum_<Foot>(m, "Foot", "Foot index of the whole-body controller.")
+      .value("LEFT", Foot::kLeft)
+      .value("RIGHT", Foot::kRight);
+  py::enum_<FootMode>(m, "FootMode", "Commanded foot mode; the contact scale ramps towards it.")
+      .value("STANCE", FootMode::kStance, "foot in contact: contact scale -> 1")
+      .value("SWING", FootMode::kSwing, "foot in the air: contact scale -> 0, forces fixed to zero");
+  py::enum_<WbcStatus>(m, "WbcStatus", "Outcome of WholeBodyController.update().")
+      .value("OK", WbcStatus::kOk, "QP solved; tau is optimal")
+      .value("INVALID_INPUT", WbcStatus::kInvalidInput, "NaN/Inf or wrong sizes in the inputs")
+      .value("MASS_MATRIX_NOT_PD", WbcStatus::kMassMatrixNotPd, "M is not positive definite")
+      .value("QP_INFEASIBLE", WbcStatus::kQpInfeasible, "constraints conflict; see describe_conflicts()")
+      .value("QP_MAX_ITERATIONS", WbcStatus::kQpMaxIterations, "QP iteration limit reached")
+      .value("QP_FAILED", WbcStatus::kQpFailed, "other QP failure");
+
+  py::class_<WbcModel>(m, "WbcModel", "Robot description for the whole-body controller.")
+      .def(py::init(&make_model), py::arg("nv"), py::arg("actuated_dofs"), py::arg("tau_max"),
+           py::arg("corners"), py::arg("mass"), py::arg("n_links"),
+           "nv generalized velocities; actuated_dofs (n_act,) dof indices S selects; tau_max "
+           "(n_act,) limits (N m / N); corners (2, 3, 4) contact corners in the foot frame "
+           "relative to the foot point (m); mass (kg); n_links linkage point constraints. "
+           "Raises ValueError naming a bad parameter.")
+      .def_readonly("nv", &WbcModel::nv)
+      .def_readonly("actuated_dofs", &WbcModel::actuated_dofs)
+      .def_readonly("tau_max", &WbcModel::tau_max)
+      .def_readonly("mass", &WbcModel::mass)
+      .def_readonly("n_links", &WbcModel::n_links);
+
+  py::class_<WbcSettings>(m, "WbcSettings",
+                          "Weights, gains and limits of the controller (defaults: thesis Table A.5).")
+      .def(py::init<>())
+      .def_readwrite("w_com", &WbcSettings::w_com, "CoM task weight per axis (3,)")
+      .def_readwrite("w_torso", &WbcSettings::w_torso)
+      .def_readwrite("kp_torso", &WbcSettings::kp_torso)
+      .def_readwrite("kd_torso", &WbcSettings::kd_torso)
+      .def_readwrite("w_stance", &WbcSettings::w_stance)
+      .def_readwrite("kd_stance", &WbcSettings::kd_stance, "stance drift damping (1/s), 0 = thesis")
+      .def_readwrite("kp_stance_rot", &WbcSettings::kp_stance_rot, "stance tilt stiffness (1/s^2), 0 = thesis")
+      .def_readwrite("w_swing_max", &WbcSettings::w_swing_max)
+      .def_readwrite("w_swing_min", &WbcSettings::w_swing_min)
+      .def_readwrite("kp_foot", &WbcSettings::kp_foot)
+      .def_readwrite("kd_foot", &WbcSettings::kd_foot)
+      .def_readwrite("w_foot_rot_max", &WbcSettings::w_foot_rot_max)
+      .def_readwrite("w_foot_rot_min", &WbcSettings::w_foot_rot_min)
+      .def_readwrite("kp_foot_rot", &WbcSettings::kp_foot_rot)
+      .def_readwrite("kd_foot_rot", &WbcSettings::kd_foot_rot)
+      .def_readwrite("w_link", &WbcSettings::w_link)
+      .def_readwrite("w_reg_tau", &WbcSettings::w_reg_tau)
+      .def_readwrite("w_reg_force", &WbcSettings::w_reg_force)
+      .def_readwrite("w_reg_link", &WbcSettings::w_reg_link)
+      .def_readwrite("mu", &WbcSettings::mu, "friction coefficient of the pyramid")
+      .def_readwrite("fz_max", &WbcSettings::fz_max, "max normal force per contact point (N)")
+      .def_readwrite("fz_min", &WbcSettings::fz_min, "min normal force per contact point in stance (N)")
+      .def_readwrite("ramp_time", &WbcSettings::ramp_time, "contact-scale ramp duration (s)")
+      .def_readwrite("dt", &WbcSettings::dt, "control period (s)")
+      .def_readwrite("fallback_decay", &WbcSettings::fallback_decay)
+      .def_readwrite("qp_max_iterations", &WbcSettings::qp_max_iterations)
+      .def("validate", &WbcSettings::validate, "Raise ValueError naming a bad field.");
+
+  constexpr auto ref = py::return_value_policy::reference_internal;
+  py::class_<WholeBodyController>(m, "WholeBodyController",
+                                  "Inverse-dynamics whole-body controller (thesis ch. 6).")
+      .def(py::init<const WbcModel&, const WbcSettings&>(), py::arg("model"),
+           py::arg("settings") = WbcSettings(), "Size every buffer; ValueError for bad parameters.")
+      .def_property_readonly("nu", &WholeBodyController::nu, "number of decision variables")
+      .def_property_readonly("n_in", &WholeBodyController::n_in, "friction rows")
+      .def_property_readonly("n_act", &WholeBodyController::n_act)
+      .def("set_com_acceleration", &WholeBodyController::set_com_acceleration, py::arg("xdd_des"),
+           "Desired CoM acceleration (3,), world, m/s^2.")
+      .def("set_foot_reference", &WholeBodyController::set_foot_reference, py::arg("foot"),
+           py::arg("pos"), py::arg("vel"), py::arg("acc"), py::arg("rot"), py::arg("swing_progress"),
+           "Swing-foot reference: pos, vel, acc (3,) of the foot point, rot (3, 3) world from "
+           "foot, swing_progress in [0, 1] (time-varying weight).")
+      .def("set_torso_reference", &WholeBodyController::set_torso_reference, py::arg("rot"),
+           py::arg("omega"), py::arg("domega"), "Torso orientation reference.")
+      .def("set_foot_mode", &WholeBodyController::set_foot_mode, py::arg("foot"), py::arg("mode"),
+           py::arg("immediate") = false,
+           "Command STANCE or SWING; the contact scale ramps (immediate=True jumps).")
+      .def("foot_mode", &WholeBodyController::foot_mode, py::arg("foot"))
+      .def("contact_scale", &WholeBodyController::contact_scale, py::arg("foot"),
+           "Contact scale in [0, 1] (force bound factor).")
+      .def("update", &WholeBodyController::update, py::arg("M"), py::arg("h"), py::arg("qdot"),
+           py::arg("J_feet"), py::arg("dJqd_feet"), py::arg("foot_pos"), py::arg("foot_rot"),
+           py::arg("J_torso"), py::arg("dJqd_torso"), py::arg("torso_rot"), py::arg("J_link"),
+           py::arg("dJqd_link"), kUpdateDoc, py::call_guard<py::gil_scoped_release>())
+      .def("reset", &WholeBodyController::reset, "Forget previous torques and the warm start.")
+      .def_property_readonly("status", &WholeBodyController::status)
+      .def_property_readonly("tau", &WholeBodyController::tau, ref, "torque command (n_act,), view")
+      .def_property_readonly("u", &WholeBodyController::u, ref, "decision vector (nu,), view")
+      .def_property_readonly("qdd", &WholeBodyController::qdd, ref, "predicted qdd (nv,), view")
+      .def_property_readonly(
+          "contact_forces", [](const WholeBodyController& c) { return Vec(c.contact_forces()); },
+          "contact forces (24,) = 8 points x [fx, fy, fz], left foot first, world, N (copy)")
+      .def_property_readonly(
+          "link_forces", [](const WholeBodyController& c) { return Vec(c.link_forces()); },
+          "linkage constraint forces (3 n_links,) (copy)")
+      .def_property_readonly("contact_points", &WholeBodyController::contact_points, ref,
+                             "contact point positions (3, 8), world, view")
+      .def_property_readonly("task_errors", &WholeBodyController::task_errors, ref,
+                             "[com N, torso, foot L, foot R, linkage] infinity norms, view")
+      .def_property_readonly("qp_status", &WholeBodyController::qp_status)
+      .def_property_readonly("qp_iterations", &WholeBodyController::qp_iterations)
+      .def_property_readonly("hessian", &WholeBodyController::hessian, ref)
+      .def_property_readonly("gradient", &WholeBodyController::gradient, ref)
+      .def_property_readonly("lower_bounds", &WholeBodyController::lower_bounds, ref)
+      .def_property_readonly("upper_bounds", &WholeBodyController::upper_bounds, ref)
+      .def_property_readonly("inequality_matrix", &WholeBodyController::inequality_matrix, ref)
+      .def_property_readonly("inequality_upper", &WholeBodyController::inequality_upper, ref)
+      .def_property_readonly("num_conflicts", &WholeBodyController::num_conflicts)
+      .def("describe_conflicts", &WholeBodyController::describe_conflicts,
+           "Text naming the conflicting constraints after QP_INFEASIBLE.");
+}
+
+}  // namespace runsim::bindings
