@@ -89,3 +89,16 @@ def test_affine_map_reproduces_take_off_states() -> None:
         s_to = G_ @ o.footstep_target[axis] + h[:, axis]
         np.testing.assert_allclose(s_to[0::2], o.take_off[axis], atol=1e-9)
         np.testing.assert_allclose(s_to[1::2], o.take_off[3 + axis], atol=1e-9)
+
+
+def test_footstep_qp_mode_keeps_cop_in_foot() -> None:
+    params = P.PlannerParams()
+    params.footstep_mode = P.FootstepMode.OPTIMAL
+    pl = P.RunningPlanner(params)
+    assert pl.reset(0.0, make_state(vx=0.0), P.Foot.LEFT) == P.PlannerStatus.OK
+    o = pl.output
+    assert o.qp_iterations >= 0
+    # standstill start: the CoP moves inside the left foot's 0.21 x 0.09 support rectangle
+    half = np.array([params.foot_length_m, params.foot_width_m]) / 2
+    assert np.all(np.abs(o.cop - [0.0, 0.1]) <= half + 1e-9)
+    assert np.linalg.norm(o.cop - [0.0, 0.1]) > 1e-3

@@ -99,7 +99,9 @@ TEST(RunningPlanner, PlanIsContinuousAndFlightIsBallistic) {
     expect_near3(Vec3(xd, yd, zd), o.take_off.col(i).tail<3>(), kBcTol * std::max(1.0, std::abs(xd)), "TO velocity " + std::to_string(i + 1));
     // zero leg force at take-off, except the last phase's design input chiddot_TO,n (= 0 here)
     expect_near3(Vec3(xdd, ydd, zdd), gv, kBcTol * std::max(1.0, std::abs(xd)), "TO acceleration " + std::to_string(i + 1));
-    if (i > 0) EXPECT_NEAR(o.touch_down(2, i), params.z_td_des_m, kBcTol) << "desired TD height";
+    if (i > 0) {
+      EXPECT_NEAR(o.touch_down(2, i), params.z_td_des_m, kBcTol) << "desired TD height";
+    }
     // flight after take-off: exactly ballistic from the take-off waypoint (eq. 3.3)
     const double to = p.plan_touch_down_time(i) + ts;
     const Vec3 to_p = o.take_off.col(i).head<3>(), to_v = o.take_off.col(i).tail<3>();
