@@ -39,7 +39,7 @@ class WbcConfig:
     kd_foot_rot: Vec3 = spec((80.0, 80.0, 200.0), min=0.0, length=3, doc="Table A.5")
     w_link: float = spec(1000.0, min=0.0, doc="closed-linkage weight (Table A.5)")
     w_reg_tau: float = spec(1e-4, gt=0.0, doc="torque regularisation (our choice)")
-    w_reg_force: float = spec(1e-6, gt=0.0, doc="contact-force regularisation (our choice)")
+    w_reg_force: float = spec(1e-3, gt=0.0, doc="contact-force regularisation (our choice: spreads the load over the corners, keeps the CoP off the sole edges)")
     w_reg_link: float = spec(1e-6, gt=0.0, doc="linkage-force regularisation (our choice)")
     mu: float = spec(0.6, gt=0.0, max=2.0, doc="friction coefficient of the pyramid (our choice; floor has 1)")
     fz_max_n: float = spec(1000.0, gt=0.0, doc="max normal force per contact point (our choice)")

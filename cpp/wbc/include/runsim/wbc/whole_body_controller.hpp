@@ -114,7 +114,11 @@ struct WbcSettings {
   Vec3 kd_foot_rot{80.0, 80.0, 200.0};     ///< swing-foot angular damping, 1/s
   double w_link = 1000.0;              ///< closed-linkage task weight
   double w_reg_tau = 1e-4;             ///< regularisation of tau (makes the QP strictly convex)
-  double w_reg_force = 1e-6;           ///< regularisation of contact forces
+  /// Regularisation of contact forces, 1/N^2. It also picks the distribution over the corners
+  /// (the QP alone leaves it free): 1e-3 spreads the load evenly and keeps the CoP inside the
+  /// soles; 1e-6 let the QP load sole edges, which the simulator then rolled (qacc mismatch
+  /// up to 50 rad/s^2 at the ankle-roll joints vs 0.035 with 1e-3, tests/python/test_wbc_dynamics.py).
+  double w_reg_force = 1e-3;
   double w_reg_link = 1e-6;            ///< regularisation of linkage forces
   double mu = 0.6;                     ///< friction coefficient of the pyramid (floor: 1)
   double fz_max = 1000.0;              ///< max normal force per contact point, N

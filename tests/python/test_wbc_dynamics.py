@@ -1,0 +1,133 @@
+"""The controller's inputs gathered from MuJoCo, and dynamics consistency in stance.
+
+Truths: MuJoCo's own Jacobian routines and finite differences of its kinematics for the
+gathered matrices; MuJoCo's forward dynamics (qacc after mj_step2 for the applied torques) for
+the controller's predicted acceleration qdd = qdd_MB + Q u (thesis eq. 6.6).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+_core = pytest.importorskip("runsim._core")
+
+from runsim import robot, wbc_sim  # noqa: E402
+from runsim.wbc_config import StandConfig, WbcConfig  # noqa: E402
+
+
+def _perturbed_state(seed: int = 0):
+    m = robot.load_model()
+    d = mujoco.MjData(m)
+    d.qpos[:] = robot.standing_qpos(m)
+    rng = np.random.default_rng(seed)
+    d.qvel[:] = 0.3 * rng.standard_normal(m.nv)
+    mujoco.mj_forward(m, d)
+    return m, d
+
+
+def test_gathered_jacobians_match_mujoco():
+    m, d = _perturbed_state(1)
+    g = robot.DynamicsGatherer(m, d)
+    g.gather()
+    idx = g.idx
+    # mass matrix and h
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    np.testing.assert_allclose(g.M, M, atol=0)
+    np.testing.assert_allclose(g.h, d.qfrc_bias - d.qfrc_passive, atol=0)
+    # torso: the analytic [0, R, 0] equals MuJoCo's body rotation Jacobian, and Jdot qdot = 0
+    jr = np.zeros((3, m.nv))
+    mujoco.mj_jacBody(m, d, None, jr, idx.base_body)
+    np.testing.assert_allclose(g.J_torso, jr, atol=1e-14)
+    jdr = np.zeros((3, m.nv))
+    mujoco.mj_jacDot(m, d, None, jdr, d.xpos[idx.base_body], idx.base_body)
+    np.testing.assert_allclose(jdr @ d.qvel, g.dJqd_torso, atol=1e-12)
+    # linkage Jacobian: MuJoCo's own equality rows (efc_J, dense) for the two connects
+    eq_rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+    assert len(eq_rows) == 6
+    efc_J = d.efc_J[: d.nefc * m.nv].reshape(d.nefc, m.nv)
+    np.testing.assert_allclose(g.J_link, efc_J[eq_rows], atol=1e-12)
+
+
+def test_jdot_qdot_matches_finite_differences():
+    # (J(q + qdot h) - J(q - qdot h)) / 2h qdot  ~  Jdot qdot; central differences, O(h^2)
+    m, d = _perturbed_state(2)
+    g = robot.DynamicsGatherer(m, d)
+    g.gather()
+    dJ_feet, dJ_link = g.dJqd_feet.copy(), g.dJqd_link.copy()
+    h = 1e-6
+    q0 = d.qpos.copy()
+    Js = []
+    for sgn in (+1.0, -1.0):
+        d.qpos[:] = q0
+        mujoco.mj_integratePos(m, d.qpos, d.qvel, sgn * h)
+        mujoco.mj_forward(m, d)
+        g.gather()
+        Js.append((g.J_feet.copy(), g.J_link.copy()))
+    fd_feet = (Js[0][0] - Js[1][0]) / (2 * h) @ d.qvel
+    fd_link = (Js[0][1] - Js[1][1]) / (2 * h) @ d.qvel
+    # tolerance: O(h^2) truncation is ~1e-12; round-off of J/2h is ~1e-16/1e-6 * |qdot| ~ 1e-9
+    tol = 1e-7
+    err_f = np.abs(fd_feet - dJ_feet).max()
+    err_l = np.abs(fd_link - dJ_link).max()
+    assert err_f < tol, f"feet Jdot qdot residual {err_f:.3e} > {tol}"
+    assert err_l < tol, f"link Jdot qdot residual {err_l:.3e} > {tol}"
+
+
+# Dynamics consistency. The controller assumes rigid contacts and a rigid linkage; MuJoCo's are
+# soft: each constraint's acceleration is a blend of its reference acceleration
+# aref = -b v - k r (penetration and velocity of the constraint) and the unconstrained
+# acceleration, weighted by the impedance d = 0.95..0.99 (contacts) and 0.99..0.999 (connect).
+# The mismatch is therefore a few per cent of the accelerations involved plus the Baumgarte
+# terms of the residual penetration velocity. Measured over 1.5 s of swaying stance with the
+# default settings: max |qacc - qdd| = 0.035 (rad/s^2 or m/s^2) for max |qdd| = 1.7, median
+# relative error 2 %, 95th percentile 16 %. Thresholds: about 3x those numbers.
+CONSISTENCY_ABS_TOL = 0.1  # rad/s^2 or m/s^2, infinity norm, every tick
+CONSISTENCY_REL_MEDIAN_TOL = 0.06  # ||qacc - qdd|| / ||qdd||, median over ticks
+
+
+def _sway_run(wbc: WbcConfig, n_ticks: int = 2000, settle: int = 500):
+    cfg = StandConfig(wbc=wbc)
+    loop = wbc_sim.ClosedLoop(cfg.wbc, cfg.sim)
+    c0 = loop.com0.copy()
+    c0[:2] = 0.5 * (loop.foot0[0, :2] + loop.foot0[1, :2])
+    w, A = 2 * np.pi, 0.01  # 1 Hz, 1 cm sway in x and y, 0.5 cm in z
+    shape = np.array([1.0, 1.0, 0.5])
+    err, qdd = [], []
+    t = 0.0
+
+    def refs(lp):
+        s, c = np.sin(w * t), np.cos(w * t)
+        cr = c0 + A * s * shape
+        lp.gather.update_com_velocity()
+        xdd = -w * w * A * s * shape + 60 * (cr - lp.gather.com) + 15 * (A * w * c * shape - lp.gather.com_vel)
+        lp.ctrl.set_com_acceleration(xdd)
+
+    for i in range(n_ticks):
+        t = i * cfg.sim.control_dt_s
+        st = loop.tick(refs)
+        assert st == _core.WbcStatus.OK, (i, st)
+        if i >= settle:
+            err.append(loop.d.qacc - loop.ctrl.qdd)
+            qdd.append(loop.ctrl.qdd.copy())
+    return np.array(err), np.array(qdd)
+
+
+def test_dynamics_consistency_in_stance():
+    err, qdd = _sway_run(WbcConfig())
+    worst = np.abs(err).max()
+    rel = np.linalg.norm(err, axis=1) / np.linalg.norm(qdd, axis=1)
+    assert np.abs(qdd).max() > 0.5, "the sway must produce accelerations worth comparing"
+    assert worst < CONSISTENCY_ABS_TOL, f"max |qacc - qdd| = {worst:.4f} > {CONSISTENCY_ABS_TOL}"
+    med = float(np.median(rel))
+    assert med < CONSISTENCY_REL_MEDIAN_TOL, f"median relative error {med:.4f} > {CONSISTENCY_REL_MEDIAN_TOL}"
+
+
+def test_without_linkage_forces_the_prediction_is_wrong():
+    # the closed linkage's constraint forces belong in the EoM: a controller that ignores them
+    # (weight 0 and strong regularisation of lambda, i.e. lambda ~ 0) mispredicts by far more
+    err_ok, _ = _sway_run(WbcConfig(), n_ticks=700, settle=500)
+    err_bad, _ = _sway_run(WbcConfig(w_link=0.0, w_reg_link=1e6), n_ticks=700, settle=500)
+    assert np.abs(err_bad).max() > 10 * np.abs(err_ok).max(), (np.abs(err_bad).max(), np.abs(err_ok).max())
