@@ -71,8 +71,11 @@ class DivergenceDetector:
         return ""
 
 
-def steps_from_log(data: dict[str, np.ndarray], n: int) -> list[dict[str, Any]]:
-    """One record per step (touch-down): time, foot, placed, desired and adjustment (see module doc)."""
+def steps_from_log(data: dict[str, np.ndarray], n: int, gait: str = "running") -> list[dict[str, Any]]:
+    """One record per step (touch-down): time, foot, placed, desired and adjustment (see module doc).
+
+    In hopping (double stance, thesis 4.3) a footstep is the centre between both feet.
+    """
     stance = data["subphase"][:, 0] > 0.5
     if stance.size == 0:
         return []
@@ -80,7 +83,8 @@ def steps_from_log(data: dict[str, np.ndarray], n: int) -> list[dict[str, Any]]:
     steps = []
     for k in td:
         foot = int(data["stance_foot"][k, 0])
-        placed = data["ref_foot_pos"][k, 3 * foot: 3 * foot + 2]
+        feet = data["ref_foot_pos"][k].reshape(2, 3)[:, :2]
+        placed = feet.mean(axis=0) if gait == "hopping" else feet[foot]
         desired = np.array([data["footstep_desired"][k, 0], data["footstep_desired"][k, n]])
         # stance ticks of this step: until the next take-off
         end = k
@@ -89,7 +93,8 @@ def steps_from_log(data: dict[str, np.ndarray], n: int) -> list[dict[str, Any]]:
         cop = data["cop"][k: end + 1]
         steps.append({
             "t_td_s": float(data["t"][k, 0]),
-            "foot": "right" if foot == 1 else "left",
+            "foot": "both" if gait == "hopping" else ("right" if foot == 1 else "left"),
+            "feet_m": feet.tolist() if gait == "hopping" else [feet[foot].tolist()],
             "placed_m": [float(placed[0]), float(placed[1])],
             "desired_m": [float(desired[0]), float(desired[1])],
             "adjustment_m": float(np.linalg.norm(placed - desired)),
@@ -130,13 +135,15 @@ def pointmass_results(log: TickLog, cfg: PointMassConfig, diverged: bool, diverg
     rows = log.rows
     data = {k: v[:rows] for k, v in log.data.items()}
     n = cfg.planner.n_preview
-    steps = steps_from_log(data, n)
+    steps = steps_from_log(data, n, cfg.planner.gait)
     v_ref = np.array(cfg.planner.v_ref_mps[:2])
     conv = convergence(steps, data, v_ref, cfg.planner.phase_time_s, diverged)
     force = data["leg_force"]
     results: dict[str, Any] = {
         "name": cfg.name,
         "footstep_mode": cfg.planner.footstep_mode,
+        "gait": cfg.planner.gait,
+        "cop_adaptation": cfg.planner.cop_adaptation,
         "outcome": "diverged" if diverged else "completed",
         "reason": reason,
         "diverged_at_s": diverged_at_s,

@@ -14,7 +14,7 @@ __all__ = ["plot_pointmass", "plot_adjustment_comparison", "FOOT_LENGTH_M", "FOO
 #: Foot contact rectangle of the thesis (Table A.2), used to draw footsteps.
 FOOT_LENGTH_M = 0.21
 FOOT_WIDTH_M = 0.09
-_FOOT_COLORS = {"left": "tab:blue", "right": "tab:orange"}
+_FOOT_COLORS = {"left": "tab:blue", "right": "tab:orange", "both": "tab:green"}
 
 
 def _plt() -> Any:
@@ -55,7 +55,7 @@ def plot_pointmass(log_path: str | Path, out_dir: str | Path, title: str = "") -
     t = data["t"][:, 0]
     pos = data["com_pos"]
     stance = data["subphase"][:, 0] > 0.5
-    steps = metrics.steps_from_log(data, n)
+    steps = metrics.steps_from_log(data, n, str(schema["attrs"].get("gait", "running")))
     written: list[Path] = []
 
     # top view (Fig. 5.2): CoM, placed footsteps, desired (o) and target (x) footsteps, final preview
@@ -63,9 +63,10 @@ def plot_pointmass(log_path: str | Path, out_dir: str | Path, title: str = "") -
     _draw_com(ax, pos[:, 0], pos[:, 1], stance)
     for s in steps:
         x, y = s["placed_m"]
-        rect = plt.Rectangle((x - FOOT_LENGTH_M / 2, y - FOOT_WIDTH_M / 2), FOOT_LENGTH_M, FOOT_WIDTH_M,
-                             color=_FOOT_COLORS[s["foot"]], alpha=0.35)
-        ax.add_patch(rect)
+        for fx, fy in s["feet_m"]:
+            rect = plt.Rectangle((fx - FOOT_LENGTH_M / 2, fy - FOOT_WIDTH_M / 2), FOOT_LENGTH_M, FOOT_WIDTH_M,
+                                 color=_FOOT_COLORS[s["foot"]], alpha=0.35)
+            ax.add_patch(rect)
         ax.plot(*s["desired_m"], "o", mfc="none", color="k", ms=6)
         ax.plot(x, y, "x", color="k", ms=6)
     if len(t):

@@ -76,7 +76,8 @@ def make_log(cfg: PointMassConfig) -> TickLog:
     """The preallocated log of a run of cfg (every tick of cfg.sim.duration_s)."""
     n_steps = int(round(cfg.sim.duration_s / cfg.sim.dt_s))
     n = cfg.planner.n_preview
-    attrs = {"dt_s": cfg.sim.dt_s, "n_preview": n, "kind": "pointmass", "v_ref_mps": list(cfg.planner.v_ref_mps)}
+    attrs = {"dt_s": cfg.sim.dt_s, "n_preview": n, "kind": "pointmass", "v_ref_mps": list(cfg.planner.v_ref_mps),
+             "gait": cfg.planner.gait}
     return TickLog(n_steps, log_channels(n), attrs=attrs)
 
 
