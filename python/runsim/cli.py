@@ -73,7 +73,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     if args.what == "qp":
         from . import bench_qp
 
-        bench_qp.run(args.out or "runs/bench-qp", quick=args.quick)
+        print(bench_qp.markdown(bench_qp.run(args.out or "runs/bench-qp", quick=args.quick)))
         return EXIT_OK
     from . import bench
 
