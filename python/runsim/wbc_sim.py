@@ -384,12 +384,22 @@ def _write(res: RunResult, out_dir: Path, video: bool) -> dict[str, Any]:
 
 
 def stand_main(out_dir: str | Path, cfg: StandConfig = StandConfig(), *, video: bool = True) -> dict[str, Any]:
-    """Run :func:`run_stand`, write log.npz, metrics.json, plots/ and video/stand.mp4 into out_dir."""
+    """Run :func:`run_stand`, write log.npz, metrics.json, plots/ and video/stand.mp4 into out_dir.
+
+    Sets MUJOCO_GL=egl unless set (effective only if MuJoCo is not imported yet: the CLI should
+    call :func:`runsim.video.select_gl_backend` first).
+    """
+    from runsim import video as vid
+
+    vid.select_gl_backend()
     res = run_stand(cfg)
     return {"metrics": res.metrics, **_write(res, Path(out_dir), video)}
 
 
 def swing_main(out_dir: str | Path, cfg: SwingConfig = SwingConfig(), *, video: bool = True) -> dict[str, Any]:
     """Run :func:`run_swing` and write its outputs into out_dir (as :func:`stand_main`)."""
+    from runsim import video as vid
+
+    vid.select_gl_backend()
     res = run_swing(cfg)
     return {"metrics": res.metrics, **_write(res, Path(out_dir), video)}

@@ -157,6 +157,10 @@ def test_nan_input_gives_status_and_finite_fallback():
     np.testing.assert_allclose(c.tau, 0.9 * tau0, rtol=1e-12)
 
 
+# imageio-ffmpeg leaves the ffmpeg subprocess's pipe file objects to the garbage collector;
+# collect them inside this test and ignore exactly those ResourceWarnings
+@pytest.mark.filterwarnings("ignore::ResourceWarning")
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
 def test_video_renders_offscreen(tmp_path):
     ok, why = video.gl_available()
     if not ok:
@@ -171,3 +175,6 @@ def test_video_renders_offscreen(tmp_path):
     assert frames[0].shape == (240, 320, 3)
     # the robot (orange torso) is in the picture: a frame is not a uniform sky/floor
     assert frames[0].std() > 10.0
+    import gc
+
+    gc.collect()
