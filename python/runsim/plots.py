@@ -145,10 +145,18 @@ def plot_pointmass(log_path: str | Path, out_dir: str | Path, title: str = "") -
 def plot_adjustment_comparison(series: dict[str, list[float]], path: str | Path, title: str) -> Path:
     """Fig. 5.12: footstep adjustment per step (mm) for several runs, one line each."""
     plt = _plt()
+    from matplotlib.ticker import MaxNLocator
+
     fig, ax = plt.subplots(figsize=(8, 4))
+    # as the thesis: one colour per start, solid line and filled marker with CoP adaptation
+    groups: dict[str, str] = {}
     for label, adj_mm in series.items():
-        style = "o-" if "with CoP" in label else "s--"
-        ax.plot(range(1, len(adj_mm) + 1), adj_mm, style, label=label, ms=4)
+        group = label.replace(" without CoP", "").replace(" with CoP", "")
+        color = groups.setdefault(group, f"C{len(groups)}")
+        with_cop = "with CoP" in label
+        ax.plot(range(1, len(adj_mm) + 1), adj_mm, "o-" if with_cop else "o--", color=color,
+                mfc=color if with_cop else "none", label=label, ms=4)
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("step")
     ax.set_ylabel("||x_ft - x_ft,des|| [mm]")
     ax.set_yscale("symlog", linthresh=1.0)
