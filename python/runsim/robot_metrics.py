@@ -1,0 +1,116 @@
+"""Results of a closed-loop MuJoCo run (``runsim mujoco run``), from its log only.
+
+Uses the shared definitions of :mod:`runsim.metrics` (step, footstep adjustment, converged, time
+to converge) and adds the robot's own (docs/metrics.md, "MuJoCo running runs"):
+
+* **placement error** of a step: horizontal distance between the measured foot point at the
+  step's touch-down tick (what the planner captures as footstep 1) and the target footstep 1
+  the planner had at the tick before (the point the swing foot was sent to);
+* **touch-down height error** of a step: measured CoM height at the touch-down tick minus
+  z_TD,des (thesis ch. 7: mean 5 mm); the initial standstill "step" at t = 0 is excluded;
+* **peak torques** per actuator against its limit; **friction ratio** of the controller's corner
+  forces, max(|f_x|, |f_y|) / (mu f_z) over loaded corners (<= 1 by the QP's constraints);
+* **mean speed**: mean measured horizontal CoM velocity over the last ``MEAN_SPEED_WINDOW_S``
+  of the run (a whole number of strides), and over the last stride;
+* **fell** (see docs/metrics.md): the run's stop reason from runsim.mujoco_run.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from . import metrics
+
+__all__ = ["MEAN_SPEED_WINDOW_S", "ACTUATORS", "robot_steps", "run_results"]
+
+#: Window of the reported mean speed: the last 4 s (8 strides at 2 Hz, 5 at 2.5 Hz).
+MEAN_SPEED_WINDOW_S = 4.0
+ACTUATORS = tuple(f"{j}_{s}" for s in ("l", "r") for j in ("hip_yaw", "hip_pitch", "hip_roll", "leg_length",
+                                                             "ankle_pitch", "ankle_roll"))
+
+
+def robot_steps(data: dict[str, np.ndarray], n: int, z_td_des_m: float) -> list[dict[str, Any]]:
+    """metrics.steps_from_log plus placement and touch-down height errors per step."""
+    steps = metrics.steps_from_log(data, n)
+    t = data["t"][:, 0]
+    for s in steps:
+        k = int(np.searchsorted(t, s["t_td_s"] - 1e-9))
+        foot = 1 if s["foot"] == "right" else 0
+        measured = data["foot_pos"][k, 3 * foot: 3 * foot + 2]
+        s["measured_foot_m"] = [float(v) for v in measured]
+        s["measured_foot_z_m"] = float(data["foot_pos"][k, 3 * foot + 2])
+        if k > 0:
+            tgt = np.array([data["footstep_target"][k - 1, 0], data["footstep_target"][k - 1, n]])
+            s["target_before_m"] = [float(v) for v in tgt]
+            s["placement_error_m"] = float(np.linalg.norm(measured - tgt))
+        else:
+            s["target_before_m"] = None
+            s["placement_error_m"] = None
+        s["com_z_td_m"] = float(data["com_pos"][k, 2])
+        s["td_height_error_m"] = float(data["com_pos"][k, 2] - z_td_des_m) if k > 0 else None
+    return steps
+
+
+def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_time_s: float, mu: float,
+                tau_max: np.ndarray, fell: bool, fell_at_s: float | None, reason: str,
+                wall_s: float, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The results.json of a MuJoCo run (module docstring)."""
+    n = int(attrs["n_preview"])
+    dt = float(attrs["dt_s"])
+    rows = data["t"].shape[0]
+    t = data["t"][:, 0]
+    v_ref = np.asarray(attrs["v_ref_mps"], dtype=float)[:2]
+    steps = robot_steps(data, n, float(attrs["z_td_des_m"]))
+    conv = metrics.convergence(steps, data, v_ref, phase_time_s, fell)
+    td_err = np.array([s["td_height_error_m"] for s in steps if s["td_height_error_m"] is not None])
+    place = np.array([s["placement_error_m"] for s in steps if s["placement_error_m"] is not None])
+    tau = data["torques"]
+    peak = np.max(np.abs(tau), axis=0) if rows else np.zeros(len(tau_max))
+    f = data["contact_forces"].reshape(rows, 8, 3)
+    fz, ft = f[..., 2], np.maximum(np.abs(f[..., 0]), np.abs(f[..., 1]))
+    loaded = fz > 1e-6
+    ratio = np.where(loaded, ft / np.where(loaded, mu * fz, 1.0), 0.0)
+    win = t > t[-1] - MEAN_SPEED_WINDOW_S if rows else np.zeros(0, dtype=bool)
+    mean_v = np.mean(data["com_vel"][win, :2], axis=0) if rows else np.full(2, math.nan)
+    out: dict[str, Any] = {
+        "outcome": "fell" if fell else "completed",
+        "fell": bool(fell),
+        "fell_at_s": fell_at_s,
+        "reason": reason,
+        "simulated_s": float(rows * dt),
+        "torque_limits": attrs.get("torque_limits"),
+        "v_ref_mps": list(attrs["v_ref_mps"]),
+        "z_td_des_m": float(attrs["z_td_des_m"]),
+        "steps": len(steps),
+        **conv,
+        "adjustment_per_step_mm": [round(1e3 * s["adjustment_m"], 3) for s in steps],
+        "placement_error_per_step_mm": [None if s["placement_error_m"] is None else round(1e3 * s["placement_error_m"], 3)
+                                        for s in steps],
+        "placement_error_max_mm": float(1e3 * place.max()) if place.size else None,
+        "td_height_error_per_step_mm": [None if s["td_height_error_m"] is None else round(1e3 * s["td_height_error_m"], 2)
+                                        for s in steps],
+        "mean_td_height_error_mm": float(1e3 * np.mean(np.abs(td_err))) if td_err.size else None,
+        "mean_td_height_error_signed_mm": float(1e3 * np.mean(td_err)) if td_err.size else None,
+        "mean_speed_window_s": MEAN_SPEED_WINDOW_S,
+        "mean_velocity_mps": [float(v) for v in mean_v],
+        "mean_speed_x_mps": float(mean_v[0]),
+        "peak_torques": {a: float(p) for a, p in zip(ACTUATORS, peak)},
+        "torque_limits_values": {a: float(m) for a, m in zip(ACTUATORS, tau_max)},
+        "max_torque_ratio": float(np.max(peak / tau_max)) if rows else None,
+        "peak_leg_length_force_n": float(max(peak[3], peak[9])) if rows else None,
+        "peak_planned_leg_force_z_n": float(np.max(data["leg_force"][:, 2])) if rows else None,
+        "max_friction_ratio": float(np.max(ratio)) if rows else None,
+        "min_corner_fz_n": float(np.min(fz)) if rows else None,
+        "wbc_not_ok_ticks": int(np.sum(data["wbc_status"][:, 0] != 0)),
+        "planner_not_ok_ticks": int(np.sum(data["status"][:, 0] != 0)),
+        "max_torso_tilt_deg": float(np.degrees(np.max(data["torso_tilt"][:, 0]))) if rows else None,
+        "min_base_height_m": float(np.min(data["base_pos"][:, 2])) if rows else None,
+        "wall_s": float(wall_s),
+        "real_time_factor": float(rows * dt / wall_s) if wall_s > 0 else None,
+        "step_records": steps,
+    }
+    out.update(extra or {})
+    return out
