@@ -31,6 +31,9 @@ class PlannerConfig:
                                                     doc="final take-off acceleration")
     step_width_nominal_m: float = spec(0.25, min=0.0, max=1.0, doc="W_nom")
     swing_apex_height_m: float = spec(0.10, min=0.0, max=0.5, doc="swing-foot apex height")
+    foot_height_m: float = spec(0.0, min=0.0, max=0.5, doc="height of the foot reference point above the floor in contact")
+    min_replan_stance_s: float = spec(0.01, min=0.0, max=0.2,
+                                      doc="below this remaining stance time the plan is held, not re-planned")
     footstep_mode: str = spec("optimal", choices=("analytic", "optimal"), doc="targets = desired, or footstep QP")
     desired_pattern: str = spec("grid", choices=("grid", "reanchor"), doc="desired-footstep layout (errata)")
     gait: str = spec("running", choices=("running", "hopping"), doc="single- or double-stance footsteps (sec. 4.3)")
@@ -50,6 +53,9 @@ class PlannerConfig:
         if self.step_width_max_m <= self.step_width_min_m:
             raise ConfigError(f"{dot}step_width_max_m: must be above step_width_min_m ({self.step_width_min_m}), "
                               f"got {self.step_width_max_m}")
+        if self.min_replan_stance_s >= self.stance_time_s:
+            raise ConfigError(f"{dot}min_replan_stance_s: must be below the stance time ({self.stance_time_s:.3f} s), "
+                              f"got {self.min_replan_stance_s}")
         if self.z_td_des_m <= self.z_floor_m:
             raise ConfigError(f"{dot}z_td_des_m: must be above z_floor_m ({self.z_floor_m}), got {self.z_td_des_m}")
 
@@ -102,6 +108,15 @@ class PointMassConfig:
     divergence: DivergenceConfig = spec(DivergenceConfig())
 
 
+#: PlannerConfig keys that are PlannerParams fields of the same name, unit and meaning.
+_SAME_NAME = (
+    "mass_kg", "n_preview", "z_td_des_m", "z_floor_m", "n_focus_samples", "step_width_nominal_m",
+    "swing_apex_height_m", "foot_height_m", "min_replan_stance_s", "cop_adaptation", "alpha_ft",
+    "alpha_ft_first_stance", "alpha_v", "step_length_max_m", "step_width_min_m", "step_width_max_m",
+    "foot_length_m", "foot_width_m", "region_polygon_edges",
+)
+
+
 def make_planner_params(cfg: PlannerConfig, dt_s: float):  # -> runsim._core.PlannerParams
     """Translate a PlannerConfig into the C++ PlannerParams."""
     import numpy as np
@@ -109,31 +124,16 @@ def make_planner_params(cfg: PlannerConfig, dt_s: float):  # -> runsim._core.Pla
     from ._core import planner as _core
 
     p = _core.PlannerParams()
-    p.mass_kg = cfg.mass_kg
     p.dt_s = dt_s
-    p.n_preview = cfg.n_preview
+    for name in _SAME_NAME:
+        setattr(p, name, getattr(cfg, name))
     p.stance_time_s = cfg.stance_time_s
     p.flight_time_s = cfg.flight_time_s
-    p.z_td_des_m = cfg.z_td_des_m
-    p.z_floor_m = cfg.z_floor_m
-    p.n_focus_samples = cfg.n_focus_samples
     p.v_ref = np.array(cfg.v_ref_mps, dtype=float)
     p.chidot_to_n_des = np.array(cfg.chidot_to_n_des_mps, dtype=float)
     p.chiddot_to_n_des = np.array(cfg.chiddot_to_n_des_mps2, dtype=float)
-    p.step_width_nominal_m = cfg.step_width_nominal_m
-    p.swing_apex_height_m = cfg.swing_apex_height_m
     # config strings name the enum members in lower case
     p.footstep_mode = _core.FootstepMode.__members__[cfg.footstep_mode.upper()]
     p.desired_pattern = _core.DesiredPattern.__members__[cfg.desired_pattern.upper()]
     p.gait = _core.Gait.__members__[cfg.gait.upper()]
-    p.cop_adaptation = cfg.cop_adaptation
-    p.alpha_ft = cfg.alpha_ft
-    p.alpha_ft_first_stance = cfg.alpha_ft_first_stance
-    p.alpha_v = cfg.alpha_v
-    p.step_length_max_m = cfg.step_length_max_m
-    p.step_width_min_m = cfg.step_width_min_m
-    p.step_width_max_m = cfg.step_width_max_m
-    p.foot_length_m = cfg.foot_length_m
-    p.foot_width_m = cfg.foot_width_m
-    p.region_polygon_edges = cfg.region_polygon_edges
     return p
