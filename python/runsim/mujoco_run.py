@@ -55,7 +55,7 @@ from .planner_config import PlannerConfig, make_planner_params
 from .wbc_config import SimConfig, WbcConfig
 
 __all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "MujocoRunConfig", "ContactSwitch", "RunLoop",
-           "simulate", "run_channels", "RunOutcome", "plot_run", "run_main"]
+           "simulate", "run_channels", "RunOutcome", "plot_run", "run_main", "view"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -612,3 +612,36 @@ def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dic
         m = robot.load_model(cfg.sim.model)
         files["video"] = str(vid.render_mp4(m, out.frames, run_dir / "video" / "run.mp4", fps=cfg.video_fps))
     return {"results": results, **files}
+
+
+def view(log_path: str | Path, cfg: MujocoRunConfig, *, speed: float = 1.0) -> bool:
+    """Replay a logged run in the interactive ``mujoco.viewer`` (needs a display).
+
+    Returns False (and says why) when no display exists: DISPLAY / WAYLAND_DISPLAY unset.
+    """
+    import os
+
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        print("mujoco.viewer: no display (DISPLAY/WAYLAND_DISPLAY unset); use --video for an MP4")
+        return False
+    import mujoco
+    import mujoco.viewer
+
+    from . import robot
+    from .record import load_log
+
+    data, schema = load_log(log_path)
+    m = robot.load_model(cfg.sim.model)
+    d = mujoco.MjData(m)
+    dt = float(schema["attrs"]["dt_s"])
+    every = max(1, int(round(1.0 / (60.0 * dt))))
+    with mujoco.viewer.launch_passive(m, d) as v:
+        for q in data["qpos"][::every]:
+            if not v.is_running():
+                break
+            t0 = time.perf_counter()
+            d.qpos[:] = q
+            mujoco.mj_forward(m, d)
+            v.sync()
+            time.sleep(max(0.0, every * dt / speed - (time.perf_counter() - t0)))
+    return True

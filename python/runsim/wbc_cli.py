@@ -4,6 +4,9 @@ Jobs:
     stand   balance for --duration seconds (default 10 s)
     push    stand and take a push on the torso (default 50 N for 0.2 s at t = 3 s)
     swing   stand on the left foot, the right foot tracks a 5th-order swing trajectory
+    run     run from a standstill at --speed m/s for --duration s (thesis ch. 7; runsim.mujoco_run):
+            log.npz, results.json/.md, plots/ (Figs. 7.3-7.6) and, with --video, video/run.mp4;
+            --view opens mujoco.viewer where a display exists (RUNSIM_VIEW=1)
 
 Each run writes its folder (``--out``, default ``runs/<date>-mujoco-<job>``) with
 ``config.resolved.toml``, ``meta.json``, ``log.npz``, ``metrics.json``, ``plots/`` and, with
@@ -21,7 +24,7 @@ from .config import ConfigError, apply_overrides, dump_toml, from_dict
 
 __all__ = ["main", "JOBS"]
 
-JOBS = ("stand", "push", "swing")
+JOBS = ("stand", "push", "swing", "run")
 
 
 def _load(cls: type, path: Path | None, overrides: list[str]) -> Any:
@@ -48,6 +51,8 @@ def main(args: argparse.Namespace) -> int:
         raise ConfigError(f"mujoco job {args.job!r}: unknown (known: {', '.join(JOBS)})")
     # before mujoco is imported anywhere: choose the off-screen GL backend
     select_gl_backend()
+    if args.job == "run":
+        return _run_job(args)
     from . import wbc_sim
     from .wbc_config import StandConfig, SwingConfig
 
@@ -70,3 +75,32 @@ def main(args: argparse.Namespace) -> int:
     print(json.dumps({k: v for k, v in metrics.items() if not isinstance(v, (list, dict))}, indent=2))
     print(f"log, metrics and plots in {run_dir}" + (f"; video {result['video']}" if "video" in result else ""))
     return 1 if metrics.get("fell_at_s", -1.0) >= 0 else 0
+
+
+def _run_job(args: argparse.Namespace) -> int:
+    """``runsim mujoco run``: closed-loop running from a standstill (runsim.mujoco_run)."""
+    import os
+
+    from . import mujoco_run
+    from .record import make_run_dir, write_meta
+
+    data = _load(mujoco_run.MujocoRunConfig, args.config, list(args.set or ()))
+    if args.duration is not None:
+        data["duration_s"] = args.duration
+    if args.speed is not None:
+        planner = data.setdefault("planner", {})
+        planner["v_ref_mps"] = [float(args.speed), 0.0, 0.0]
+    cfg = from_dict(mujoco_run.MujocoRunConfig, data)
+    run_dir = make_run_dir(f"mujoco-run", args.out)
+    dump_toml(cfg, run_dir / "config.resolved.toml")
+    write_meta(run_dir, 0, {"job": "mujoco run", "torque_limits": cfg.wbc.torque_limits})
+    result = mujoco_run.run_main(run_dir, cfg, video=bool(args.video))
+    r = result["results"]
+    keys = ("outcome", "reason", "simulated_s", "torque_limits", "steps", "converged", "time_to_converge_s",
+            "mean_speed_x_mps", "mean_td_height_error_mm", "placement_error_max_mm", "max_torque_ratio",
+            "max_friction_ratio", "real_time_factor")
+    print(json.dumps({k: r.get(k) for k in keys}, indent=2))
+    print(f"log, results and plots in {run_dir}" + (f"; video {result['video']}" if "video" in result else ""))
+    if os.environ.get("RUNSIM_VIEW") == "1":
+        mujoco_run.view(run_dir / "log.npz", cfg)
+    return 1 if r["fell"] else 0

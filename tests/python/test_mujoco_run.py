@@ -1,0 +1,263 @@
+"""Closed-loop running in MuJoCo (thesis ch. 7): a 3 s run from a standstill with the robot's own
+actuator limits, checked tick by tick (no fall, limits, friction, feedback wiring), plus the
+contact-switching state machine, the log format, configs and the CLI job.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+_core = pytest.importorskip("runsim._core")
+
+from runsim import metrics, mujoco_run, robot  # noqa: E402
+from runsim.config import ConfigError, from_dict, load_config  # noqa: E402
+from runsim.record import load_log  # noqa: E402
+from runsim.robot_metrics import robot_steps, run_results  # noqa: E402
+
+# QP feasibility tolerance on forces of ~100-1000 N plus round-off (the WBC's solver: 1e-9 relative)
+LIMIT_TOL = 1e-6
+# A swing foot lands within this of the planner's target footstep (horizontal). The early touch-down
+# switch stops it while the planner still moves the target by a few cm in the last 60 ms of flight;
+# observed 23-41 mm over 20 s (docs/mujoco_run.md), bound with margin.
+PLACEMENT_TOL_M = 0.06
+# Mean |CoM height at touch-down - z_TD,des| (thesis: 5 mm); observed ~3 mm, bound with margin.
+TD_HEIGHT_TOL_M = 0.015
+# Mean forward speed of the last stride after 3 s against v_ref = 0.5 m/s (it is ~0.5 from 1.5 s on).
+SPEED_TOL_MPS = 0.1
+
+
+@pytest.fixture(scope="module")
+def run3(tmp_path_factory):
+    cfg = mujoco_run.MujocoRunConfig(duration_s=3.0)
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    path = tmp_path_factory.mktemp("run3") / "log.npz"
+    out.log.attrs["tau_max"] = [float(v) for v in out.tau_max]
+    out.log.save(path)
+    data, schema = load_log(path)
+    return cfg, out, data, schema
+
+
+def test_runs_3_s_without_falling(run3):
+    cfg, out, data, _ = run3
+    assert not out.fell, f"fell at {out.fell_at_s} s: {out.reason}"
+    assert data["t"].shape[0] == 3000
+    assert np.all(data["wbc_status"] == 0), "every WBC tick must solve"
+    assert np.all(data["status"] == 0), "every planner tick must be ok"
+    assert np.min(data["base_pos"][:, 2]) > cfg.fall.fall_height_m
+
+
+def test_torques_within_limits_every_tick(run3):
+    _, out, data, _ = run3
+    ratio = np.abs(data["torques"]) / out.tau_max
+    assert ratio.max() <= 1.0 + LIMIT_TOL, f"torque ratio {ratio.max():.9f} > 1 + {LIMIT_TOL}"
+    # the robot's own limits are the default: 1100 N on the prismatic leg, 80-230 N m on the rest
+    assert out.tau_max[3] == 1100.0 and out.tau_max[9] == 1100.0
+    assert out.tau_max.max() == 1100.0
+
+
+def test_friction_and_unilateral_every_tick(run3):
+    cfg, _, data, _ = run3
+    f = data["contact_forces"].reshape(-1, 8, 3)
+    fz = f[..., 2]
+    excess = np.maximum(np.abs(f[..., 0]), np.abs(f[..., 1])) - cfg.wbc.mu * fz
+    assert fz.min() >= -LIMIT_TOL, f"negative normal force {fz.min()}"
+    assert excess.max() <= LIMIT_TOL, f"friction pyramid violated by {excess.max()} N"
+    # a foot whose contact scale is 0 (swing) carries no force at all
+    for k in range(2):
+        off = data["contact_scale"][:, k] == 0.0
+        assert np.abs(f[off, 4 * k: 4 * k + 4]).max(initial=0.0) <= LIMIT_TOL
+    # and MuJoCo's normal force on each sole is never negative
+    assert data["mujoco_contact_fz"].min() >= -1e-9
+
+
+def test_footsteps_placed_near_targets(run3):
+    cfg, _, data, schema = run3
+    steps = robot_steps(data, cfg.planner.n_preview, cfg.planner.z_td_des_m)
+    assert len(steps) >= 6, "3 s at 2 Hz: initial stance plus at least 5 touch-downs"
+    errs = [s["placement_error_m"] for s in steps[1:]]
+    assert max(errs) < PLACEMENT_TOL_M, f"placement errors {np.round(errs, 4)} m, bound {PLACEMENT_TOL_M}"
+    td = [abs(s["td_height_error_m"]) for s in steps[1:]]
+    assert np.mean(td) < TD_HEIGHT_TOL_M, f"mean touch-down height error {np.mean(td):.4f} m, bound {TD_HEIGHT_TOL_M}"
+    # feet alternate left/right from the left initial stance
+    assert [s["foot"] for s in steps[:4]] == ["left", "right", "left", "right"]
+
+
+def test_reaches_commanded_speed(run3):
+    cfg, _, data, _ = run3
+    last = data["t"][:, 0] > data["t"][-1, 0] - 2.0 * cfg.planner.phase_time_s
+    v = np.mean(data["com_vel"][last, 0])
+    assert abs(v - cfg.planner.v_ref_mps[0]) < SPEED_TOL_MPS, f"mean vx {v:.3f} m/s, bound {SPEED_TOL_MPS}"
+
+
+def test_feedback_wiring(run3):
+    """The fed-back acceleration is the previous tick's reference; CoM = MuJoCo's subtree CoM."""
+    cfg, _, data, _ = run3
+    assert np.all(data["com_acc"][0] == 0.0), "a_ini = 0 at the first tick (Table A.4)"
+    np.testing.assert_array_equal(data["com_acc"][1:], data["ref_com_acc"][:-1])
+    m = robot.load_model(cfg.sim.model)
+    d = mujoco.MjData(m)
+    for k in (0, 500, 1234, 2999):
+        d.qpos[:] = data["qpos"][k]
+        d.qvel[:] = data["qvel"][k]
+        mujoco.mj_forward(m, d)
+        mujoco.mj_subtreeVel(m, d)
+        np.testing.assert_allclose(data["com_pos"][k], d.subtree_com[0], atol=1e-12)
+        np.testing.assert_allclose(data["com_vel"][k], d.subtree_linvel[0], atol=1e-12)
+
+
+def test_wbc_modes_follow_planned_contacts(run3):
+    """Lift-off exactly at the planned take-off; touch-down no later than planned + timeout."""
+    cfg, _, data, _ = run3
+    for k in range(2):
+        planned = data["foot_contact"][:, k] > 0.5
+        wbc = data["wbc_stance"][:, k] > 0.5
+        lift_plan = np.flatnonzero(planned[:-1] & ~planned[1:]) + 1
+        lift_wbc = np.flatnonzero(wbc[:-1] & ~wbc[1:]) + 1
+        if k == 1:  # the right foot lifts at t = 0 (planner start), before the first logged transition
+            assert not wbc[0] and not planned[0]
+        np.testing.assert_array_equal(lift_plan, lift_wbc)
+        td_plan = np.flatnonzero(~planned[:-1] & planned[1:]) + 1
+        td_wbc = np.flatnonzero(~wbc[:-1] & wbc[1:]) + 1
+        late_ticks = int(round(cfg.contact.late_timeout_s / cfg.sim.control_dt_s))
+        for a in td_plan:
+            assert np.any((td_wbc <= a + late_ticks) & (td_wbc > a - 0.5 * cfg.planner.phase_time_s * 1000))
+
+
+def test_log_format_matches_pointmass_channels(run3):
+    cfg, _, data, schema = run3
+    from runsim.pointmass import log_channels
+
+    for name, cols in log_channels(cfg.planner.n_preview).items():
+        assert schema["channels"][name] == cols
+        assert data[name].shape[1] == len(cols)
+    assert schema["attrs"]["kind"] == "mujoco"
+    # the shared step definition works on the robot log; the first step is the initial stance
+    steps = metrics.steps_from_log(data, cfg.planner.n_preview)
+    assert steps[0]["t_td_s"] == 0.0
+    # the footstep target of the stance foot in stance is the CoP box centre region: within the foot
+    st = data["subphase"][:, 0] > 0.5
+    foot = data["stance_foot"][st, 0].astype(int)
+    ref = data["ref_foot_pos"][st].reshape(-1, 2, 3)[np.arange(foot.size), foot, :2]
+    cop = data["cop"][st]
+    assert np.all(np.abs(cop[:, 0] - ref[:, 0]) <= 0.5 * cfg.planner.foot_length_m + 1e-6)
+    assert np.all(np.abs(cop[:, 1] - ref[:, 1]) <= 0.5 * cfg.planner.foot_width_m + 1e-6)
+
+
+def test_results_file(run3):
+    cfg, out, data, schema = run3
+    r = run_results(data, schema["attrs"], phase_time_s=cfg.planner.phase_time_s, mu=cfg.wbc.mu,
+                    tau_max=out.tau_max, fell=out.fell, fell_at_s=out.fell_at_s, reason=out.reason, wall_s=1.0)
+    assert r["fell"] is False and r["outcome"] == "completed"
+    assert r["torque_limits"] == "robot"
+    assert len(r["adjustment_per_step_mm"]) == r["steps"]
+    assert r["max_torque_ratio"] <= 1.0 + LIMIT_TOL
+    assert r["peak_torques"]["leg_length_l"] == pytest.approx(np.max(np.abs(data["torques"][:, 3])))
+    assert r["mean_td_height_error_mm"] == pytest.approx(
+        1e3 * np.mean([abs(s["td_height_error_m"]) for s in r["step_records"][1:]]))
+
+
+def test_sole_forces_match_mj_contact_force():
+    loop = mujoco_run.RunLoop(mujoco_run.MujocoRunConfig(duration_s=1.0))
+    row = np.zeros(loop.prow_size)
+    f6 = np.zeros(6)
+    for k in range(150):
+        loop.tick(row)
+        if k % 30 != 29:
+            continue
+        ref = np.zeros(2)
+        for i in range(loop.d.ncon):
+            c = loop.d.contact[i]
+            for s in range(2):
+                if loop.soles[s] in (c.geom1, c.geom2):
+                    mujoco.mj_contactForce(loop.m, loop.d, i, f6)
+                    ref[s] += f6[0]
+        np.testing.assert_allclose(loop.sole_normal_forces(), ref, rtol=1e-9, atol=1e-9)
+        assert ref[0] > 100.0, "the left foot carries the robot in the first stance"
+
+
+class TestContactSwitch:
+    cfg = mujoco_run.ContactConfig(early_fraction=0.5, late_timeout_s=0.05)
+
+    def test_lift_off_contact_ignored_then_early_touchdown(self):
+        sw = mujoco_run.ContactSwitch(self.cfg, True, 0.001)
+        sw.lift(1.0, 0.4)
+        assert not sw.step(1.1, planned=False, actual=True), "contact in the lifting half must not count"
+        assert sw.step(1.3, planned=False, actual=True)
+        assert sw.early == 1 and sw.late == 0 and sw.forced == 0
+        assert sw.touchdown_offsets_s[-1] == pytest.approx(-0.1)
+
+    def test_late_touchdown_within_timeout(self):
+        sw = mujoco_run.ContactSwitch(self.cfg, True, 0.001)
+        sw.lift(0.0, 0.4)
+        assert not sw.step(0.42, planned=True, actual=False)
+        assert sw.step(0.43, planned=True, actual=True)
+        assert sw.late == 1 and sw.touchdown_offsets_s[-1] == pytest.approx(0.03)
+
+    def test_timeout_forces_stance(self):
+        sw = mujoco_run.ContactSwitch(self.cfg, True, 0.001)
+        sw.lift(0.0, 0.4)
+        assert not sw.step(0.449, planned=True, actual=False)
+        assert sw.step(0.45, planned=True, actual=False)
+        assert sw.forced == 1
+
+    def test_without_early_touchdown_waits_for_plan(self):
+        sw = mujoco_run.ContactSwitch(mujoco_run.ContactConfig(early_touchdown=False), True, 0.001)
+        sw.lift(0.0, 0.4)
+        assert not sw.step(0.35, planned=False, actual=True)
+        assert sw.step(0.4, planned=True, actual=True)
+
+    def test_progress(self):
+        sw = mujoco_run.ContactSwitch(self.cfg, True, 0.001)
+        sw.lift(2.0, 0.5)
+        assert sw.progress(2.25) == pytest.approx(0.5)
+        assert sw.progress(3.0) == 1.0 and sw.progress(1.0) == 0.0
+
+
+def test_configs_load(configs_dir):
+    names = sorted(p.name for p in configs_dir.glob("mujoco_*.toml"))
+    assert "mujoco_run.toml" in names and "mujoco_run_text_timing.toml" in names
+    for p in configs_dir.glob("mujoco_*.toml"):
+        cfg = load_config(mujoco_run.MujocoRunConfig, p)
+        assert cfg.wbc.torque_limits in ("robot", "thesis")
+    text = load_config(mujoco_run.MujocoRunConfig, configs_dir / "mujoco_run_text_timing.toml")
+    assert text.planner.stance_time_s == pytest.approx(0.264) and text.planner.flight_time_s == pytest.approx(0.136)
+    default = mujoco_run.MujocoRunConfig()
+    assert default.planner.stance_time_s == pytest.approx(0.31) and default.planner.flight_time_s == pytest.approx(0.19)
+    assert default.planner.chidot_to_n_des_mps == (0.2, 0.0) and default.planner.n_preview == 5
+    assert default.planner.footstep_mode == "optimal" and default.planner.alpha_ft_first_stance == 0.0
+
+
+def test_bad_config_names_the_key():
+    with pytest.raises(ConfigError, match="contact.early_fraction"):
+        from_dict(mujoco_run.MujocoRunConfig, {"contact": {"early_fraction": 2.0}})
+    with pytest.raises(ConfigError, match="wbc.torque_limits"):
+        from_dict(mujoco_run.MujocoRunConfig, {"wbc": {"torque_limits": "none"}})
+
+
+def test_cli_run_job(tmp_path):
+    from runsim import wbc_cli
+
+    args = argparse.Namespace(job="run", config=None, out=tmp_path / "r", duration=0.6, speed=0.4, video=False,
+                              set=["planner.n_preview=4"])
+    assert wbc_cli.main(args) == 0
+    data, schema = load_log(tmp_path / "r" / "log.npz")
+    assert schema["attrs"]["v_ref_mps"] == [0.4, 0.0, 0.0] and schema["attrs"]["n_preview"] == 4
+    assert data["t"].shape[0] == 600
+    for f in ("results.json", "results.md", "config.resolved.toml", "meta.json", "plots/robot_torques.png",
+              "plots/robot_feet.png", "plots/robot_topview.png", "plots/robot_leg_force.png"):
+        assert (tmp_path / "r" / f).exists(), f
+
+
+def test_fall_is_detected_and_stops_the_run():
+    # Table A.3's touch-down height from a standing CoM of 0.83 m is out of the legs' reach: the robot falls
+    cfg = from_dict(mujoco_run.MujocoRunConfig, {"duration_s": 4.0, "leg_length_m": 0.68,
+                                                 "planner": {"z_td_des_m": 0.83}})
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    assert out.fell and out.fell_at_s is not None and out.fell_at_s < 4.0
+    assert out.log.rows == int(round(out.fell_at_s / cfg.sim.control_dt_s))
+    assert out.reason
