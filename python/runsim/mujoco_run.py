@@ -239,6 +239,9 @@ class RunLoop:
         if self.floor != 0:
             raise ValueError("model: the floor must be geom 0 (contact detection relies on it)")
         self.body_contact = False
+        if not (np.all(self.m.geom_condim[self.soles] == 3) and self.m.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL):
+            raise ValueError("model: sole_normal_forces assumes condim 3 soles and pyramidal cones")
+        self._edge = np.arange(4)
         self.eye = np.eye(3)
         self.zero3 = np.zeros(3)
         self.foot_ref = np.zeros((2, 3))
@@ -271,14 +274,11 @@ class RunLoop:
         if con.geom.shape[0] == 0:
             return out
         other = con.geom.max(axis=1)
-        adr = con.efc_address
-        dim = con.dim
-        f = self.d.efc_force
-        for i in range(other.shape[0]):
-            k = 0 if other[i] == self.soles[0] else (1 if other[i] == self.soles[1] else -1)
-            if k >= 0 and adr[i] >= 0:
-                n_edges = 2 * (int(dim[i]) - 1) if dim[i] > 1 else 1
-                out[k] += float(np.sum(f[adr[i]: adr[i] + n_edges]))
+        # pyramidal cone, condim 3 (the model's): 2 (dim - 1) = 4 edge forces per contact
+        edges = self.d.efc_force[con.efc_address[:, None] + self._edge]
+        fn = edges.sum(axis=1)
+        out[0] = fn[other == self.soles[0]].sum()
+        out[1] = fn[other == self.soles[1]].sum()
         return out
 
     def tick(self, prow: np.ndarray) -> tuple[Any, Any]:
