@@ -51,11 +51,32 @@ constexpr double kPivotTol = 1e-13;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// Whether every entry is finite: x * 0 is 0 for finite x and NaN for NaN/Inf, so the sum is 0
-/// exactly when all entries are finite (vectorised, unlike DenseBase::allFinite on a Ref).
+/// exactly when all entries are finite. Summed one contiguous inner vector (column of a
+/// column-major, row of a row-major matrix) at a time, which vectorises; a 2-D reduction over
+/// a strided Ref did not (measured: 1.4 us of a 17 us footstep solve).
 template <class M>
 bool all_finite(const M& m) {
   if (m.size() == 0) return true;
-  return (m.array() * 0.0).sum() == 0.0;
+  double acc = 0.0;
+  if constexpr (M::IsVectorAtCompileTime) {
+    acc = (m.array() * 0.0).sum();
+  } else if constexpr (M::IsRowMajor) {
+    for (Eigen::Index i = 0; i < m.rows(); ++i) acc += (m.row(i).array() * 0.0).sum();
+  } else {
+    for (Eigen::Index j = 0; j < m.cols(); ++j) acc += (m.col(j).array() * 0.0).sum();
+  }
+  return acc == 0.0;
+}
+
+/// out(i) = ||row i of m||^2, traversing m in its storage order (contiguous, vectorised).
+template <class M, class V>
+void row_squared_norms(const M& m, V&& out) {
+  if constexpr (M::IsRowMajor) {
+    for (Eigen::Index i = 0; i < m.rows(); ++i) out[i] = m.row(i).squaredNorm();
+  } else {
+    out.setZero();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) out.array() += m.col(j).array().square();
+  }
 }
 
 }  // namespace
@@ -140,6 +161,12 @@ QpSolver::QpSolver(int max_n, int max_eq, int max_in) {
   j_.setZero(max_n, max_n);
   r_.setZero(max_n, max_n);
   h_cache_.setZero(max_n, max_n);
+  hh_.setZero(max_n, max_n);
+  hh_beta_.setZero(max_n);
+  mcand_.setZero(max_n, max_c_);
+  cand_g_.setZero(max_c_);
+  cand_sign_.setZero(max_c_);
+  cand_tmp_.setZero(max_c_);
 
   ws_g_.setZero(max_n);
   ws_sign_.setZero(max_n);
@@ -156,6 +183,7 @@ QpSolver::QpSolver(int max_n, int max_eq, int max_in) {
   w_.setZero(max_n);
   tmp_.setZero(max_n);
   ax_.setZero(max_in);
+  aeqx_.setZero(max_eq);
   row_inv_norm_.setZero(max_in);
   y_eq_.setZero(max_eq);
   z_in_.setZero(max_in);
@@ -262,10 +290,11 @@ bool QpSolver::validate(const Problem<MatA>& p) const {
       (p.n_in > 0 && p.A.cols() != p.n))
     return false;
   if (p.lb.size() != p.ub.size() || (p.lb.size() != 0 && p.lb.size() != p.n)) return false;
-  // finite data (l, u, lb, ub may be infinite, not NaN; lower <= upper)
-  if (!all_finite(p.H) || !all_finite(p.f) || !all_finite(p.b_eq)) return false;
+  // finite data (l, u, lb, ub may be infinite, not NaN; lower <= upper). H is checked by
+  // factorize() (not again while it is bit-identical to the last accepted H) and A through its
+  // row norms in solve_impl(): one pass over each instead of two.
+  if (!all_finite(p.f) || !all_finite(p.b_eq)) return false;
   if (p.n_eq > 0 && !all_finite(p.A_eq)) return false;
-  if (p.n_in > 0 && !all_finite(p.A)) return false;
   for (int i = 0; i < p.n_in; ++i)
     if (std::isnan(p.l[i]) || std::isnan(p.u[i]) || p.l[i] > p.u[i]) return false;
   for (Eigen::Index j = 0; j < p.lb.size(); ++j)
@@ -273,7 +302,7 @@ bool QpSolver::validate(const Problem<MatA>& p) const {
   return true;
 }
 
-bool QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
+QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   const int n = n_;
   const double reg = settings_.regularization;
   // reuse L^-T while H (and the regularisation) is unchanged: the footstep QP keeps its Hessian
@@ -281,9 +310,10 @@ bool QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
     bool same = true;
     for (int j = 0; j < n && same; ++j)
       same = std::memcmp(H.col(j).data(), h_cache_.col(j).data(), sizeof(double) * n) == 0;
-    if (same) return true;
+    if (same) return QpStatus::kOptimal;
   }
   cache_valid_ = false;
+  if (!all_finite(H)) return QpStatus::kInvalidInput;
   h_cache_.topLeftCorner(n, n) = H;
   n_cache_ = n;
   reg_cache_ = reg;
@@ -292,7 +322,7 @@ bool QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   // filled from H's upper triangle), then U = L' for column-oriented access
   double max_diag = 0.0;
   for (int i = 0; i < n; ++i) max_diag = std::max(max_diag, std::abs(H(i, i) + reg));
-  if (!(max_diag > 0.0) || !std::isfinite(max_diag)) return false;
+  if (!(max_diag > 0.0) || !std::isfinite(max_diag)) return QpStatus::kNotPositiveDefinite;
   const double pivot_min = std::sqrt(kPivotTol * max_diag);
   auto U = chol_.topLeftCorner(n, n);
   U.triangularView<Eigen::Lower>() = H.transpose();
@@ -300,10 +330,10 @@ bool QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   {
     Eigen::Ref<Mat> ref(U);
     Eigen::LLT<Eigen::Ref<Mat>, Eigen::Lower> llt(ref);
-    if (llt.info() != Eigen::Success) return false;
+    if (llt.info() != Eigen::Success) return QpStatus::kNotPositiveDefinite;
   }
   for (int i = 0; i < n; ++i)
-    if (!(U(i, i) > pivot_min)) return false;
+    if (!(U(i, i) > pivot_min)) return QpStatus::kNotPositiveDefinite;
   U.triangularView<Eigen::StrictlyUpper>() = U.transpose();
   U.triangularView<Eigen::StrictlyLower>().setZero();
   // J0 = U^-1 = L^-T, column j by back substitution (column-oriented: contiguous axpys;
@@ -319,12 +349,13 @@ bool QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
     }
   }
   cache_valid_ = true;
-  return true;
+  return QpStatus::kOptimal;
 }
 
 template <class MatA>
 void QpSolver::normal_times_j(const Problem<MatA>& p, int g, int sign) {
   // d = J' n_g
+  ensure_j();
   const int n = p.n;
   const auto J = j_.topLeftCorner(n, n);
   if (g < p.n_eq) {
@@ -337,26 +368,53 @@ void QpSolver::normal_times_j(const Problem<MatA>& p, int g, int sign) {
   if (sign < 0) d_.head(n) = -d_.head(n);
 }
 
-void QpSolver::add_to_factorization() {
-  // GI 4.1: with d = J' n_p, reflect d2 = d(q:n) onto alpha e_1 by one Householder
-  // reflection P applied to the last n - q columns of J (J2 <- J2 P); R gains [d1; alpha].
+double QpSolver::make_reflector() {
+  // GI 4.1: with d = J' n_p, the Householder reflection P = I - beta v v' (beta = 2 / v'v,
+  // v = d2 - alpha e_1) maps d2 = d(q:n) onto alpha e_1; stored as column q of hh_.
   const int n = n_;
   const int q = q_;
   const int m = n - q;
   double alpha = d_[q];
+  hh_beta_[q] = 0.0;  // m == 1 (or d2 already on e_1): no reflection
   if (m > 1) {
     const double sigma = d_.segment(q, m).norm();
     alpha = d_[q] >= 0.0 ? -sigma : sigma;
-    // v = d2 - alpha e1 (kept in tmp_), P = I - 2 v v' / (v'v)
-    tmp_.head(m) = d_.segment(q, m);
-    tmp_[0] -= alpha;
-    const double vtv = tmp_.head(m).squaredNorm();
-    if (vtv > 0.0) {
-      auto J2 = j_.block(0, q, n, m);
-      w_.head(n).noalias() = J2 * tmp_.head(m);
-      J2.noalias() -= (2.0 / vtv) * w_.head(n) * tmp_.head(m).transpose();
-    }
+    auto v = hh_.col(q).head(m);
+    v = d_.segment(q, m);
+    v[0] -= alpha;
+    const double vtv = v.squaredNorm();
+    if (vtv > 0.0) hh_beta_[q] = 2.0 / vtv;
   }
+  return alpha;
+}
+
+void QpSolver::apply_reflector_to_j(int k) {
+  // J2 <- J2 P for J2 = J(:, k:n), P = I - beta v v' (reflector of member k)
+  const double beta = hh_beta_[k];
+  if (beta == 0.0) return;
+  const int n = n_;
+  const int m = n - k;
+  const auto v = hh_.col(k).head(m);
+  auto J2 = j_.block(0, k, n, m);
+  w_.head(n).noalias() = J2 * v;
+  J2.noalias() -= beta * w_.head(n) * v.transpose();
+}
+
+void QpSolver::ensure_j() {
+  // J = J0 P_0 P_1 ... P_{q-1}: the reflections of the members added while J was deferred
+  if (!j_lazy_) return;
+  j_lazy_ = false;
+  const int n = n_;
+  j_.topLeftCorner(n, n) = j0_.topLeftCorner(n, n);
+  for (int k = 0; k < q_; ++k) apply_reflector_to_j(k);
+}
+
+void QpSolver::add_to_factorization() {
+  // GI 4.1: reflect d2 onto alpha e_1 (J2 <- J2 P); R gains the column [d1; alpha]
+  ensure_j();
+  const int q = q_;
+  const double alpha = make_reflector();
+  apply_reflector_to_j(q);
   r_.col(q).head(q) = d_.head(q);
   r_(q, q) = alpha;
   ++q_;
@@ -365,6 +423,7 @@ void QpSolver::add_to_factorization() {
 void QpSolver::drop_from_factorization(int k) {
   // GI 4.2: delete column k of R, then Givens rotations on rows (c, c+1) restore the triangle;
   // J <- J G' keeps J' N = R.
+  ensure_j();
   const int n = n_;
   const int q = q_;
   for (int c = k; c < q - 1; ++c) r_.col(c).head(c + 2) = r_.col(c + 1).head(c + 2);
@@ -405,10 +464,10 @@ void QpSolver::drop_from_factorization(int k) {
 }
 
 template <class MatA>
-void QpSolver::solve_working_set(const Problem<MatA>& p) {
-  // x = x0 + J1 w, u = R^-1 w with w = R^-T (c - N' x0): the minimiser on the working set
+void QpSolver::solve_working_set(const Problem<MatA>& p, int q) {
+  // x = x0 + J1 w, u = R^-1 w with w = R^-T (c - N' x0): the minimiser on the first q
+  // members of the working set (J1 = J(:, 0:q))
   const int n = p.n;
-  const int q = q_;
   if (q == 0) {
     x_.head(n) = x0_.head(n);
     return;
@@ -417,7 +476,23 @@ void QpSolver::solve_working_set(const Problem<MatA>& p) {
   const auto R = r_.topLeftCorner(q, q);
   R.transpose().triangularView<Eigen::Lower>().solveInPlace(w_.head(q));
   x_.head(n) = x0_.head(n);
-  x_.head(n).noalias() += j_.topLeftCorner(n, q) * w_.head(q);
+  if (j_lazy_) {
+    // J1 w = J0 P_0 ... P_{q_-1} [w; 0] without forming J (the P_k with k >= q leave [w; 0]
+    // unchanged, their vectors being zero above row k)
+    auto y = z_.head(n);
+    y.setZero();
+    y.head(q) = w_.head(q);
+    for (int k = q - 1; k >= 0; --k) {
+      const double beta = hh_beta_[k];
+      if (beta == 0.0) continue;
+      const auto v = hh_.col(k).head(n - k);
+      const double sv = beta * v.dot(y.tail(n - k));
+      y.tail(n - k) -= sv * v;
+    }
+    x_.head(n).noalias() += j0_.topLeftCorner(n, n).triangularView<Eigen::Upper>() * y;
+  } else {
+    x_.head(n).noalias() += j_.topLeftCorner(n, q) * w_.head(q);
+  }
   ws_u_.head(q) = w_.head(q);
   R.triangularView<Eigen::Upper>().solveInPlace(ws_u_.head(q));
 }
@@ -481,9 +556,24 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
     status_ = QpStatus::kInvalidInput;
     return status_;
   }
-  if (!factorize(H)) {
+  // row scaling for choosing the most violated row (zero rows count unscaled); a non-finite
+  // squared norm means NaN/Inf in A (or an overflow of its entries): invalid input
+  if (p.n_in > 0) {
+    row_squared_norms(A, row_inv_norm_.head(p.n_in));
+    if (!all_finite(row_inv_norm_.head(p.n_in))) {
+      clear_results();
+      status_ = QpStatus::kInvalidInput;
+      return status_;
+    }
+    for (int i = 0; i < p.n_in; ++i) {
+      const double nrm2 = row_inv_norm_[i];
+      row_inv_norm_[i] = nrm2 > 0.0 ? 1.0 / std::sqrt(nrm2) : 1.0;
+    }
+  }
+  const QpStatus fst = factorize(H);
+  if (fst != QpStatus::kOptimal) {
     clear_results();
-    status_ = QpStatus::kNotPositiveDefinite;
+    status_ = fst;
     return status_;
   }
   const int n = p.n;
@@ -494,16 +584,13 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
   q_ = 0;
   in_ws_.head(p.num_constraints()).setZero();
 
-  // J = L^-T; unconstrained minimiser x0 = -H^-1 f = -J J' f
-  auto J = j_.topLeftCorner(n, n);
-  J = j0_.topLeftCorner(n, n);
-  tmp_.head(n).noalias() = J.transpose() * f;
-  x0_.head(n).noalias() = -J * tmp_.head(n);
-  // row scaling for choosing the most violated row (zero rows count unscaled)
-  for (int i = 0; i < n_in; ++i) {
-    const double nrm = A.row(i).norm();
-    row_inv_norm_[i] = nrm > 0.0 ? 1.0 / nrm : 1.0;
-  }
+  // J = L^-T (formed on first use, see ensure_j()); unconstrained minimiser
+  // x0 = -H^-1 f = -J0 J0' f, J0 upper triangular
+  const auto J0u = j0_.topLeftCorner(n, n).triangularView<Eigen::Upper>();
+  j_lazy_ = true;
+  tmp_.head(n).noalias() = J0u.transpose() * f;
+  x0_.head(n).noalias() = J0u * tmp_.head(n);
+  x0_.head(n) = -x0_.head(n);
 
   pending_g_ = -1;
   auto add_member = [&](int g, int sign, bool eq_type, double mult) {
@@ -522,39 +609,27 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
     return !(d2 > kDependenceTol * dn);
   };
 
-  // equality phase: A_eq rows, l = u rows and lb = ub bounds join the working set directly;
-  // the ones dependent on earlier ones are checked for consistency afterwards
+  // initial working set, as one blocked QR: the equality-type constraints (A_eq rows, l = u
+  // rows, lb = ub bounds, in the order of g) and then the warm-start guess are the columns of
+  // M = J0' N (for A_eq one triangular matrix product); a Householder QR of M, column by
+  // column, skips the columns dependent on the accepted ones (the same test as for a single
+  // add) and yields R and the reflections P_k. J = J0 P_0 ... P_{q-1} is formed only when an
+  // iteration needs it (ensure_j()), so a warm solve that ends with 0 iterations never forms
+  // it. Dependent equality-type rows are checked for consistency afterwards; warm rows
+  // with negative multipliers are then dropped one at a time until (x, u) is an S-pair.
   const int nc = p.num_constraints();
+  int n_cand = 0;
   for (int g = 0; g < nc; ++g) {
     if (!p.is_eq(g)) continue;
-    normal_times_j(p, g, 1);
-    if (is_dependent()) {
-      dep_g_[num_dep_++] = g;
-    } else {
-      add_member(g, 1, true, 0.0);
-    }
+    cand_g_[n_cand] = g;
+    cand_sign_[n_cand] = 1;
+    ++n_cand;
   }
-  solve_working_set(p);
-  for (int k = 0; k < num_dep_; ++k) {
-    const int g = dep_g_[k];
-    const double viol = p.rhs(g, 1) - p.dot(g, 1, x_);
-    if (std::abs(viol) > tol) {
-      normal_times_j(p, g, 1);
-      rvec_.head(q_) = d_.head(q_);
-      r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(rvec_.head(q_));
-      report_conflict(p, g, 1, viol);
-      status_ = QpStatus::kInfeasible;
-      finish(p);
-      return status_;
-    }
-  }
-
-  // warm start: add the guessed working set, then drop members with negative multipliers
-  // one at a time until (x, u) is an S-pair
-  if (settings_.warm_start && warm_valid_ && warm_n_in_ == n_in && (warm_n_ < 0 || warm_n_ == n)) {
-    bool added = false;
+  const int n_cand_eq = n_cand;
+  const bool use_warm =
+      settings_.warm_start && warm_valid_ && warm_n_in_ == n_in && (warm_n_ < 0 || warm_n_ == n);
+  if (use_warm) {
     for (int k = 0; k < num_warm_; ++k) {
-      if (q_ >= n) break;
       int g;
       if (warm_kind_[k] == 1) {
         g = p.first_row() + warm_index_[k];
@@ -563,29 +638,107 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
         g = p.first_box() + warm_index_[k];
       }
       const int sign = warm_sign_[k];
-      if (in_ws_[g] != 0 || p.is_eq(g) || !p.side_exists(g, sign)) continue;
-      normal_times_j(p, g, sign);
-      if (is_dependent()) continue;
-      add_member(g, sign, false, 0.0);
-      added = true;
+      if (p.is_eq(g) || !p.side_exists(g, sign)) continue;
+      cand_g_[n_cand] = g;
+      cand_sign_[n_cand] = sign;
+      ++n_cand;
     }
-    if (added) {
-      for (;;) {
-        solve_working_set(p);
-        int k_min = -1;
-        double u_min = 0.0;
-        for (int k = 0; k < q_; ++k) {
-          if (ws_eq_[k] == 0 && ws_u_[k] < u_min) {
-            u_min = ws_u_[k];
-            k_min = k;
-          }
-        }
-        if (k_min < 0) break;
-        in_ws_[ws_g_[k_min]] = 0;
-        drop_from_factorization(k_min);
-        ++iterations_;
+  }
+  // Blocked only for a warm start (even from an empty guess): then the solve usually ends with
+  // 0 iterations and J is never formed. Cold, J will be needed, and forming M and its QR costs
+  // as many flops as the row-by-row adds (d = J' n_g, one reflection of J each) while running
+  // in slower kernels (measured on the footstep family: cold 24.7 us blocked, 22.7 us row by
+  // row; warm 12.4 us blocked, 16.7 us row by row).
+  const bool blocked = use_warm;
+  // M = J0' N
+  if (blocked && p.n_eq > 0)
+    mcand_.topLeftCorner(n, p.n_eq).noalias() = J0u.transpose() * A_eq.transpose();
+  for (int c = p.n_eq; c < (blocked ? n_cand : 0); ++c) {
+    const int g = cand_g_[c];
+    auto col = mcand_.col(c).head(n);
+    if (g < p.first_box()) {
+      col.noalias() = J0u.transpose() * A.row(g - p.n_eq).transpose();
+    } else {
+      col = j0_.row(g - p.first_box()).head(n).transpose();  // J0' e_j
+    }
+    if (cand_sign_[c] < 0) col = -col;
+  }
+  // column-by-column Householder QR of M with the dependence test
+  int q_eq = 0;
+  for (int c = 0; c < n_cand; ++c) {
+    const int g = cand_g_[c];
+    const int sign = cand_sign_[c];
+    const bool eq_type = c < n_cand_eq;
+    if (!eq_type && in_ws_[g] != 0) continue;  // a guess listed twice
+    if (blocked) {
+      d_.head(n) = mcand_.col(c).head(n);  // = J' n_g for the J of the accepted columns
+    } else {
+      normal_times_j(p, g, sign);
+    }
+    if (is_dependent()) {
+      if (eq_type) dep_g_[num_dep_++] = g;
+      continue;
+    }
+    const int q = q_;
+    ws_g_[q] = g;
+    ws_sign_[q] = sign;
+    ws_eq_[q] = eq_type ? 1 : 0;
+    ws_u_[q] = 0.0;
+    b_ws_[q] = p.rhs(g, sign);
+    in_ws_[g] = q + 1;
+    if (!blocked) {
+      add_to_factorization();  // R gains [d1; alpha], J2 <- J2 P, ++q_
+      if (eq_type) q_eq = q_;
+      continue;
+    }
+    const double alpha = make_reflector();
+    r_.col(q).head(q) = d_.head(q);
+    r_(q, q) = alpha;
+    ++q_;
+    if (eq_type) q_eq = q_;
+    // the remaining columns see the reflection too: M(q:n, c+1:) <- P M(q:n, c+1:)
+    const double beta = hh_beta_[q];
+    const int rest = n_cand - c - 1;
+    if (beta != 0.0 && rest > 0) {
+      const int m = n - q;
+      const auto v = hh_.col(q).head(m);
+      auto M2 = mcand_.block(q, c + 1, m, rest);
+      cand_tmp_.head(rest).noalias() = M2.transpose() * v;
+      M2.noalias() -= (beta * v) * cand_tmp_.head(rest).transpose();
+    }
+  }
+  if (num_dep_ > 0) {
+    // dependent equality-type rows must hold at the minimiser on the equality members alone
+    solve_working_set(p, q_eq);
+    for (int k = 0; k < num_dep_; ++k) {
+      const int g = dep_g_[k];
+      const double viol = p.rhs(g, 1) - p.dot(g, 1, x_);
+      if (std::abs(viol) > tol) {
+        q_ = q_eq;  // the certificate uses the equality members only
+        normal_times_j(p, g, 1);
+        rvec_.head(q_) = d_.head(q_);
+        r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(rvec_.head(q_));
+        report_conflict(p, g, 1, viol);
+        status_ = QpStatus::kInfeasible;
+        finish(p);
+        return status_;
       }
     }
+  }
+  for (;;) {
+    solve_working_set(p, q_);
+    int k_min = -1;
+    double u_min = 0.0;
+    for (int k = 0; k < q_; ++k) {
+      if (ws_eq_[k] == 0 && ws_u_[k] < u_min) {
+        u_min = ws_u_[k];
+        k_min = k;
+      }
+    }
+    if (k_min < 0) break;
+    in_ws_[ws_g_[k_min]] = 0;
+    drop_from_factorization(k_min);
+    ++iterations_;
   }
 
   // main loop (GI steps 1-3)
@@ -749,8 +902,11 @@ void QpSolver::finish(const Problem<MatA>& p) {
   if (n_in > 0) tmp_.head(n).noalias() += p.A.transpose() * z_in_.head(n_in);
   if (p.box) tmp_.head(n) += z_box_.head(n);
   kkt.stationarity = tmp_.head(n).lpNorm<Eigen::Infinity>();
-  for (int i = 0; i < n_eq; ++i)
-    kkt.primal = std::max(kkt.primal, std::abs(p.A_eq.row(i).dot(x_.head(n)) - p.b_eq[i]));
+  if (n_eq > 0) {
+    aeqx_.head(n_eq).noalias() = p.A_eq * x_.head(n);
+    kkt.primal = (aeqx_.head(n_eq) - p.b_eq).template lpNorm<Eigen::Infinity>();
+  }
+  if (n_in > 0) ax_.head(n_in).noalias() = p.A * x_.head(n);
   auto side_terms = [&](double v, double lo, double hi, bool has_lo, bool has_hi, double zv,
                         bool eq_type) {
     if (has_lo) kkt.primal = std::max(kkt.primal, lo - v);
@@ -765,7 +921,7 @@ void QpSolver::finish(const Problem<MatA>& p) {
     }
   };
   for (int i = 0; i < n_in; ++i) {
-    const double v = p.A.row(i).dot(x_.head(n));
+    const double v = ax_[i];
     side_terms(v, p.l[i], p.u[i], p.has_lower_row(i), p.has_upper_row(i), z_in_[i], p.row_is_eq(i));
   }
   if (p.box)

@@ -213,7 +213,26 @@ TEST(QpSolver, KnownSolutionSweep) {
     const double ez = std::max({(s.z_in() - k.z_in).lpNorm<Eigen::Infinity>(),
                                 box ? (s.z_box() - k.z_box).lpNorm<Eigen::Infinity>() : 0.0,
                                 (s.y_eq() - k.y_eq).lpNorm<Eigen::Infinity>()});
-    ASSERT_LE(ez, 100 * tol_x) << "multipliers, trial " << trial;
+    // The multipliers solve N z = -(H x + f) over the active normals N (A_eq rows, active rows
+    // and bounds), so the rounding error of x (tol_x) reaches them amplified by cond(N): the
+    // tolerance is tol_x * max(100, cond(N)). cond(N) is only computed when the error exceeds
+    // the cheap bound (rare: trial 2401 is a vertex, 17 active in 17 variables, cond(N) 6.6e3).
+    if (ez > 100 * tol_x) {
+      Mat N(n, 0);
+      auto add_col = [&N](const Vec& c) {
+        N.conservativeResize(Eigen::NoChange, N.cols() + 1);
+        N.col(N.cols() - 1) = c;
+      };
+      for (int i = 0; i < n_eq; ++i) add_col(k.qp.A_eq.row(i).transpose());
+      for (int i = 0; i < n_in; ++i)
+        if (k.active_in[i] != 0) add_col(k.qp.A.row(i).transpose());
+      if (box)
+        for (int j = 0; j < n; ++j)
+          if (k.active_box[j] != 0) add_col(Vec::Unit(n, j));
+      const Vec sv = Eigen::JacobiSVD<Mat>(N).singularValues();
+      const double cond_n = sv[0] / sv[sv.size() - 1];
+      ASSERT_LE(ez, tol_x * std::max(100.0, cond_n)) << "multipliers, trial " << trial << ", cond(N) " << cond_n;
+    }
     ASSERT_TRUE(s.active_in() == k.active_in) << "active rows, trial " << trial;
     if (box) {
       ASSERT_TRUE(s.active_box() == k.active_box) << "active bounds, trial " << trial;
@@ -418,6 +437,59 @@ TEST(QpSolver, RedundantAndInconsistentEqualities) {
     ASSERT_EQ(s.solve(H, f, Aeq, beq, Mat(0, n), Vec(0), Vec(0), Vec(0), Vec(0)), QpStatus::kInfeasible);
     expect_certificate(s, p);
     EXPECT_EQ(s.num_conflicting(), 3);  // rows 4, 0 and 2
+  }
+}
+
+// The initial working set (equality-type rows, then the warm guess) is factorised as one
+// blocked QR with J formed lazily: with a warm guess present, dependent equalities (A_eq rows
+// and an l = u row dependent on them), a dependent guessed row and lb = ub bounds must give the
+// cold answer, and an inconsistent dependent equality must be reported with a certificate that
+// names equality-type rows only (the guess is not part of the conflict).
+TEST(QpSolver, InitialWorkingSetWithWarmGuessAndDependentRows) {
+  std::mt19937 rng(21);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 12 + trial % 20;
+    const int n_in = 30;
+    Mat H = testing::random_spd(n, 1e2, rng);
+    Vec f = 10.0 * testing::random_vec(n, rng);
+    Mat A0 = testing::random_mat(4, n, rng);
+    Vec x0 = testing::random_vec(n, rng);
+    Mat Aeq(5, n);
+    Aeq.topRows(4) = A0;
+    Aeq.row(4) = A0.row(0) - A0.row(3);
+    Vec beq = Aeq * x0;
+    Mat A = testing::random_mat(n_in, n, rng);
+    A.row(0) = A0.row(1) + A0.row(2);  // an l = u row dependent on A_eq
+    A.row(1) = A.row(2);               // a duplicated row (guessed twice below)
+    Vec ax = A * x0;
+    Vec l = ax - Vec::Constant(n_in, 0.3), u = ax + Vec::Constant(n_in, 0.2);
+    l[0] = u[0] = ax[0];
+    Vec lb = x0 - Vec::Constant(n, 0.5), ub = x0 + Vec::Constant(n, 0.5);
+    lb[3] = ub[3] = x0[3];  // a fixed variable
+    QpProblem p{H, f, Aeq, beq, A, l, u, lb, ub};
+    QpSolver cold(n, 5, n_in);
+    cold.settings().warm_start = false;
+    ASSERT_EQ(run(cold, p), QpStatus::kOptimal) << "trial " << trial;
+    QpSolver warm(n, 5, n_in);
+    Eigen::VectorXi g_in = Eigen::VectorXi::Zero(n_in), g_box = Eigen::VectorXi::Zero(n);
+    for (int i = 1; i < n_in; ++i) g_in[i] = static_cast<int>(rng() % 3) - 1;  // a wrong guess
+    g_in[1] = g_in[2] = 1;
+    for (int j = 0; j < n; ++j) g_box[j] = static_cast<int>(rng() % 3) - 1;
+    warm.set_warm_start(g_in, g_box);
+    ASSERT_EQ(run(warm, p), QpStatus::kOptimal) << "trial " << trial;
+    EXPECT_KKT(warm, p);
+    // unique optimum (H > 0); 1e-9: cond(H) 1e2 times the rounding of two solution paths
+    EXPECT_LE((warm.x() - cold.x()).lpNorm<Eigen::Infinity>(), 1e-9) << "trial " << trial;
+    // the same problem again from the optimal active set: no iterations
+    ASSERT_EQ(run(warm, p), QpStatus::kOptimal);
+    EXPECT_EQ(warm.iterations(), 0) << "trial " << trial;
+    // inconsistent dependent equality, still with the warm guess of the previous solve
+    p.b_eq[4] += 1e-3;
+    ASSERT_EQ(run(warm, p), QpStatus::kInfeasible) << "trial " << trial;
+    expect_certificate(warm, p);
+    for (int k = 0; k < warm.num_conflicting(); ++k)
+      EXPECT_EQ(warm.conflicting()[k].side, ConstraintSide::kBoth) << "trial " << trial;
+    EXPECT_EQ(warm.num_conflicting(), 3);  // A_eq rows 4, 0 and 3
   }
 }
 

@@ -180,13 +180,18 @@ class QpSolver {
   struct Problem;
   template <class MatA>
   bool validate(const Problem<MatA>& p) const;
-  bool factorize(const Eigen::Ref<const Mat>& H);
+  /// Cholesky of H + reg I and J0 = L^-T (cached while H is bit-identical): kOptimal on
+  /// success, kInvalidInput for NaN/Inf in H, kNotPositiveDefinite.
+  QpStatus factorize(const Eigen::Ref<const Mat>& H);
   template <class MatA>
   void normal_times_j(const Problem<MatA>& p, int g, int sign);
+  double make_reflector();
+  void apply_reflector_to_j(int k);
+  void ensure_j();
   void add_to_factorization();
   void drop_from_factorization(int k);
   template <class MatA>
-  void solve_working_set(const Problem<MatA>& p);
+  void solve_working_set(const Problem<MatA>& p, int q);
   template <class MatA>
   void finish(const Problem<MatA>& p);
   template <class MatA>
@@ -210,6 +215,12 @@ class QpSolver {
   Mat j_;         ///< max_n x max_n: J, updated on every add and drop
   Mat r_;         ///< max_n x max_n: R, upper triangular, q_ x q_ in use
   Mat h_cache_;   ///< max_n x max_n: copy of the H that j0_ belongs to
+  Mat hh_;        ///< max_n x max_n: column k (rows 0..n-k-1) = Householder vector of member k
+  Vec hh_beta_;   ///< max_n: 2 / v'v of member k's reflection (0: none)
+  bool j_lazy_ = false;  ///< j_ not yet formed: J = J0 P_0 ... P_{q-1} (see ensure_j())
+  Mat mcand_;     ///< max_n x max_c: M = J0' N of the initial working-set candidates
+  Eigen::VectorXi cand_g_, cand_sign_;  ///< max_c: candidates of the initial working set
+  Vec cand_tmp_;  ///< max_c: v' M2 in the blocked QR
   double reg_cache_ = 0.0;
   int n_cache_ = -1;
   bool cache_valid_ = false;
@@ -226,6 +237,7 @@ class QpSolver {
   // vectors (max_n unless noted)
   Vec x0_, x_, d_, z_, rvec_, w_, tmp_;
   Vec ax_;         ///< max_in: A x
+  Vec aeqx_;       ///< max_eq: A_eq x (KKT residuals)
   Vec row_inv_norm_;  ///< max_in: 1 / ||a_i|| (0 for zero rows)
   Vec y_eq_, z_in_, z_box_;
   Eigen::VectorXi active_in_, active_box_;
