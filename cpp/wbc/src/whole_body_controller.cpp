@@ -115,13 +115,16 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       n_link_rows_(3 * model.n_links),
       off_f_(n_act_),
       off_l_(n_act_ + 3 * kNumContacts),
+      n_task_rows_(3 + 6 * kNumFeet + 3 * model.n_links),
       llt_(model.nv),
       A_u_(Mat::Zero(model.nv, nu_)),
+      G_(Mat::Zero(model.nv, nu_ + n_task_rows_ + 1)),
       Q_(Mat::Zero(model.nv, nu_)),
       qdd_mb_(Vec::Zero(model.nv)),
-      D_(Mat::Zero(6, nu_)),
-      WD_(Mat::Zero(6, nu_)),
-      d_(Vec::Zero(6)),
+      Dw_(Mat::Zero(n_task_rows_, nu_)),
+      dw_(Vec::Zero(n_task_rows_)),
+      w_rows_(Vec::Zero(n_task_rows_)),
+      a_rows_(Vec::Zero(n_task_rows_)),
       Jc_(3, model.nv),
       H_(Mat::Zero(nu_, nu_)),
       f_(Vec::Zero(nu_)),
@@ -132,27 +135,15 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       u_in_(Vec::Zero(n_in_)),
       lb_(Vec::Zero(nu_)),
       ub_(Vec::Zero(nu_)),
+      free_(Eigen::VectorXi::Zero(nu_)),
       u_(Vec::Zero(nu_)),
       tau_(Vec::Zero(n_act_)),
       tau_prev_(Vec::Zero(n_act_)),
       qdd_(Vec::Zero(model.nv)),
-      w_buf_(Vec::Zero(6)),
-      a_buf_(Vec::Zero(6)),
       e_buf_(Vec::Zero(6)),
       solver_(nu_, 0, n_in_) {
   // selection matrix S' (6.2): unit columns at the actuated dofs
   for (int i = 0; i < n_act_; ++i) A_u_(model_.actuated_dofs[static_cast<std::size_t>(i)], i) = 1.0;
-  // friction pyramid rows (6.7): +-f_a - mu f_z <= 0, a in {x, y}; fixed structure
-  for (int c = 0; c < kNumContacts; ++c) {
-    const int fx = off_f_ + 3 * c;
-    for (int a = 0; a < 2; ++a) {
-      const int r = kFrictionRowsPerContact * c + 2 * a;
-      A_in_(r, fx + a) = 1.0;
-      A_in_(r, fx + 2) = -settings_.mu;
-      A_in_(r + 1, fx + a) = -1.0;
-      A_in_(r + 1, fx + 2) = -settings_.mu;
-    }
-  }
   for (int k = 0; k < kNumFeet; ++k) {
     foot_pos_ref_[k].setZero();
     foot_vel_ref_[k].setZero();
@@ -164,6 +155,7 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
   solver_.settings().max_iterations = settings_.qp_max_iterations;
   solver_.settings().warm_start = true;
   conflicts_.resize(static_cast<std::size_t>(nu_ + n_in_));
+  select_free_variables();
 }
 
 void WholeBodyController::set_com_acceleration(const Eigen::Ref<const Vec3>& xdd_des) {
@@ -207,6 +199,61 @@ void WholeBodyController::reset() {
   num_conflicts_ = 0;
 }
 
+const Mat& WholeBodyController::Q() const {
+  Q_ = llt_.solve(A_u_);
+  return Q_;
+}
+
+const Vec& WholeBodyController::qdd_mb() const {
+  // h_L = L^-1 h is the last column of G_ after the forward substitution
+  qdd_mb_ = -G_.col(nu_ + n_task_rows_);
+  llt_.matrixU().solveInPlace(qdd_mb_);
+  return qdd_mb_;
+}
+
+void WholeBodyController::select_free_variables() {
+  // free: torques, the forces of every foot with s_k > 0, linkage forces (in this order)
+  bool changed = !free_valid_;
+  for (int k = 0; k < kNumFeet; ++k) {
+    const bool f = scale_[k] > 0.0;
+    changed = changed || f != foot_free_[k];
+    foot_free_[k] = f;
+  }
+  if (!changed) return;
+  free_valid_ = true;
+  int n = 0;
+  for (int i = 0; i < n_act_; ++i) free_(n++) = i;
+  int blocks = 0;
+  for (int k = 0; k < kNumFeet; ++k) {
+    foot_off_r_[k] = -1;
+    if (!foot_free_[k]) continue;
+    foot_off_r_[k] = n;
+    for (int i = 0; i < 3 * kCornersPerFoot; ++i) free_(n++) = off_f_ + 3 * kCornersPerFoot * k + i;
+    for (int j = 0; j < kCornersPerFoot; ++j) row_contact_[blocks++] = kCornersPerFoot * k + j;
+  }
+  for (int i = 0; i < n_link_rows_; ++i) free_(n++) = off_l_ + i;
+  nr_ = n;
+  nr_in_ = kFrictionRowsPerContact * blocks;
+  // friction pyramid rows (6.7) of the loaded contacts: +-f_a - mu f_z <= 0, a in {x, y}
+  A_in_.setZero();
+  for (int b = 0; b < blocks; ++b) {
+    const int c = row_contact_[b];
+    const int k = c / kCornersPerFoot;
+    const int fx = foot_off_r_[k] + 3 * (c % kCornersPerFoot);
+    for (int a = 0; a < 2; ++a) {
+      const int r = kFrictionRowsPerContact * b + 2 * a;
+      A_in_(r, fx + a) = 1.0;
+      A_in_(r, fx + 2) = -settings_.mu;
+      A_in_(r + 1, fx + a) = -1.0;
+      A_in_(r + 1, fx + 2) = -settings_.mu;
+    }
+  }
+  l_in_.setConstant(-kInf);
+  u_in_.setZero();
+  // a new set of variables: the previous active set no longer describes this QP
+  solver_.reset_warm_start();
+}
+
 void WholeBodyController::fallback(WbcStatus status) {
   // previous torques, damped, inside the limits; forces unknown (zero); no prediction
   status_ = status;
@@ -216,20 +263,6 @@ void WholeBodyController::fallback(WbcStatus status) {
   u_.head(n_act_) = tau_;
   qdd_.setZero();
   task_errors_.setZero();
-}
-
-void WholeBodyController::add_acceleration_task(const Eigen::Ref<const RowMat>& J,
-                                                const Eigen::Ref<const Vec>& a,
-                                                const Eigen::Ref<const Vec>& dJqd,
-                                                const Eigen::Ref<const Vec>& w) {
-  // D = J Q, d = a - Jdot qdot - J qdd_MB (6.15); H += D' W D, f -= D' W d
-  const Eigen::Index r = J.rows();
-  D_.topRows(r).noalias() = J * Q_;
-  d_.head(r) = a - dJqd;
-  d_.head(r).noalias() -= J * qdd_mb_;
-  WD_.topRows(r).noalias() = w.asDiagonal() * D_.topRows(r);
-  H_.noalias() += D_.topRows(r).transpose() * WD_.topRows(r);
-  f_.noalias() -= WD_.topRows(r).transpose() * d_.head(r);
 }
 
 WbcStatus WholeBodyController::update(
@@ -294,31 +327,29 @@ WbcStatus WholeBodyController::update(
   // linkage constraint forces enter through J_link' lambda
   if (n_link_rows_ > 0) A_u_.middleCols(off_l_, n_link_rows_) = J_link.transpose();
 
-  // Cholesky of M; Q = M^-1 A_u and qdd_MB = -M^-1 h (6.6)
+  // Cholesky of M = L L' (6.6)
   llt_.compute(M);
   if (llt_.info() != Eigen::Success) {
     fallback(WbcStatus::kMassMatrixNotPd);
     return status_;
   }
-  Q_ = A_u_;
-  llt_.solveInPlace(Q_);
-  qdd_mb_ = -h;
-  llt_.solveInPlace(qdd_mb_);
 
-  H_.setZero();
-  f_.setZero();
+  // the QP's variables: swing feet with s_k = 0 drop out (header: reduced QP)
+  select_free_variables();
+  const int nr = nr_, nt = n_task_rows_;
+  // G = [A_u (free columns) | J' (stacked tasks) | h], then G <- L^-1 G
+  for (int i = 0; i < nr; ++i) G_.col(i) = A_u_.col(free_(i));
+  G_.middleCols<3>(nr) = J_torso.transpose();
+  G_.middleCols(nr + 3, 6 * kNumFeet) = J_feet.transpose();
+  if (n_link_rows_ > 0) G_.middleCols(nr + 3 + 6 * kNumFeet, n_link_rows_) = J_link.transpose();
+  G_.col(nu_ + nt) = h;  // h_L lives in the last column whatever nr is
+  llt_.matrixL().solveInPlace(G_.leftCols(nr + nt));
+  llt_.matrixL().solveInPlace(G_.col(nu_ + nt));
+  const auto B = G_.leftCols(nr);
+  const auto Jt = G_.middleCols(nr, nt);
+  const auto hL = G_.col(nu_ + nt);
 
-  // CoM task (6.9-6.10): sum_j f_j = m (xdd_des + [0 0 g]') with weight w_com per axis
-  const Vec3 f_leg = model_.mass * (com_acc_des_ + Vec3(0.0, 0.0, kGravity));
-  for (int a = 0; a < 3; ++a) {
-    const double w = settings_.w_com(a);
-    for (int c = 0; c < kNumContacts; ++c) {
-      const int ic = off_f_ + 3 * c + a;
-      f_(ic) -= w * f_leg(a);
-      for (int c2 = 0; c2 < kNumContacts; ++c2) H_(ic, off_f_ + 3 * c2 + a) += w;
-    }
-  }
-
+  // desired task accelerations and weights, row by row (torso, feet, linkage)
   // torso orientation task: domega_des = domega_ref + kp o e_R + kd o (omega_ref - omega)
   {
     const Mat3 R = torso_rot;
@@ -326,8 +357,8 @@ WbcStatus WholeBodyController::update(
     a_torso_ = torso_domega_ref_ +
                settings_.kp_torso.cwiseProduct(orientation_error(torso_rot_ref_, R)) +
                settings_.kd_torso.cwiseProduct(torso_omega_ref_ - omega);
-    w_buf_.head<3>().setConstant(settings_.w_torso);
-    add_acceleration_task(J_torso, a_torso_, dJqd_torso, w_buf_.head<3>());
+    a_rows_.head<3>() = a_torso_ - dJqd_torso;
+    w_rows_.head<3>().setConstant(settings_.w_torso);
   }
 
   // foot tasks: stance (zero 6D acceleration, weight s_k w_stance) blended with the swing
@@ -355,61 +386,94 @@ WbcStatus WholeBodyController::update(
     a_st.tail<3>() = settings_.kp_stance_rot * orientation_error(foot_rot_ref_[k], R) -
                      settings_.kd_stance * v.tail<3>();
     // blended target: (W_st a_st + W_sw a_sw) / (W_st + W_sw), weight W_st + W_sw
+    const int r0 = 3 + 6 * k;
     for (int i = 0; i < 6; ++i) {
       const double wsw = i < 3 ? w_sw : w_swr;
       const double wsum = w_st + wsw;
-      w_buf_(i) = wsum;
+      w_rows_(r0 + i) = wsum;
       a_foot_[k](i) = wsum > 0.0 ? (w_st * a_st(i) + wsw * a_sw(i)) / wsum : 0.0;
     }
-    add_acceleration_task(Jf, a_foot_[k], dJqd_feet.segment<6>(6 * k), w_buf_);
+    a_rows_.segment<6>(r0) = a_foot_[k] - dJqd_feet.segment<6>(6 * k);
   }
 
   // closed-linkage task: J_link qdd + Jdot_link qdot = 0, weight w_link
-  for (int l = 0; l < model_.n_links; ++l) {
-    a_buf_.head<3>().setZero();
-    w_buf_.head<3>().setConstant(settings_.w_link);
-    add_acceleration_task(J_link.middleRows<3>(3 * l), a_buf_.head<3>(),
-                          dJqd_link.segment<3>(3 * l), w_buf_.head<3>());
+  if (n_link_rows_ > 0) {
+    a_rows_.tail(n_link_rows_) = -dJqd_link;
+    w_rows_.tail(n_link_rows_).setConstant(settings_.w_link);
   }
 
-  // regularisation of u (strict convexity)
-  H_.diagonal().head(n_act_).array() += settings_.w_reg_tau;
-  H_.diagonal().segment(off_f_, 3 * kNumContacts).array() += settings_.w_reg_force;
-  if (n_link_rows_ > 0) H_.diagonal().tail(n_link_rows_).array() += settings_.w_reg_link;
+  // every acceleration task (6.15): D = J Q = Jt' B, d = a - Jdot qdot - J qdd_MB
+  // = a - Jdot qdot + Jt' h_L; weighted rows sqrt(W) D, sqrt(W) d
+  auto Dw = Dw_.topLeftCorner(nt, nr);
+  Dw.noalias() = Jt.transpose() * B;
+  dw_ = a_rows_;
+  dw_.noalias() += Jt.transpose() * hL;
+  for (int i = 0; i < nt; ++i) {
+    const double sw = std::sqrt(w_rows_(i));
+    Dw.row(i) *= sw;
+    dw_(i) *= sw;
+  }
+  // H = D' W D (upper triangle: one rank-nt update), f = -D' W d
+  auto H = H_.topLeftCorner(nr, nr);
+  auto f = f_.head(nr);
+  H.setZero();
+  H.selfadjointView<Eigen::Upper>().rankUpdate(Dw.transpose());
+  f.setZero();
+  f.noalias() -= Dw.transpose() * dw_;
 
-  // bounds: torque limits; s_k f_z,min <= f_z <= s_k f_z,max, swing feet fixed to zero
-  lb_.head(n_act_) = -model_.tau_max;
-  ub_.head(n_act_) = model_.tau_max;
-  for (int k = 0; k < kNumFeet; ++k) {
-    const bool swing = scale_[k] <= 0.0;
-    for (int j = 0; j < kCornersPerFoot; ++j) {
-      const int c = kCornersPerFoot * k + j;
-      const int i = off_f_ + 3 * c;
-      if (swing) {
-        // forces fixed by their bounds; the pyramid rows are dropped (no degenerate rows)
-        lb_.segment<3>(i).setZero();
-        ub_.segment<3>(i).setZero();
-        l_in_.segment<kFrictionRowsPerContact>(kFrictionRowsPerContact * c).setConstant(-kInf);
-        u_in_.segment<kFrictionRowsPerContact>(kFrictionRowsPerContact * c).setConstant(kInf);
-      } else {
-        lb_(i) = -kInf;
-        ub_(i) = kInf;
-        lb_(i + 1) = -kInf;
-        ub_(i + 1) = kInf;
-        lb_(i + 2) = scale_[k] * settings_.fz_min;
-        ub_(i + 2) = scale_[k] * settings_.fz_max;
-        l_in_.segment<kFrictionRowsPerContact>(kFrictionRowsPerContact * c).setConstant(-kInf);
-        u_in_.segment<kFrictionRowsPerContact>(kFrictionRowsPerContact * c).setZero();
+  // CoM task (6.9-6.10): sum_j f_j = m (xdd_des + [0 0 g]') with weight w_com per axis,
+  // over the contacts of the loaded feet (the others carry no force)
+  const Vec3 f_leg = model_.mass * (com_acc_des_ + Vec3(0.0, 0.0, kGravity));
+  for (int a = 0; a < 3; ++a) {
+    const double w = settings_.w_com(a);
+    for (int k = 0; k < kNumFeet; ++k) {
+      if (foot_off_r_[k] < 0) continue;
+      for (int j = 0; j < kCornersPerFoot; ++j) {
+        const int ic = foot_off_r_[k] + 3 * j + a;
+        f(ic) -= w * f_leg(a);
+        for (int k2 = 0; k2 < kNumFeet; ++k2) {
+          if (foot_off_r_[k2] < 0) continue;
+          for (int j2 = 0; j2 < kCornersPerFoot; ++j2) {
+            const int jc = foot_off_r_[k2] + 3 * j2 + a;
+            if (ic <= jc) H(ic, jc) += w;
+          }
+        }
       }
     }
   }
-  if (n_link_rows_ > 0) {
-    lb_.tail(n_link_rows_).setConstant(-kInf);
-    ub_.tail(n_link_rows_).setConstant(kInf);
-  }
 
-  // solve (warm-started from the previous tick's active set)
-  const qp::QpStatus qs = solver_.solve(H_, f_, A_eq_, b_eq_, A_in_, l_in_, u_in_, lb_, ub_);
+  // regularisation of u (strict convexity); bounds: torque limits, s_k f_z,min <= f_z <=
+  // s_k f_z,max on the loaded feet, the linkage forces free
+  H.diagonal().head(n_act_).array() += settings_.w_reg_tau;
+  lb_.head(n_act_) = -model_.tau_max;
+  ub_.head(n_act_) = model_.tau_max;
+  for (int k = 0; k < kNumFeet; ++k) {
+    const int o = foot_off_r_[k];
+    if (o < 0) continue;
+    H.diagonal().segment(o, 3 * kCornersPerFoot).array() += settings_.w_reg_force;
+    for (int j = 0; j < kCornersPerFoot; ++j) {
+      const int i = o + 3 * j;
+      lb_(i) = -kInf;
+      ub_(i) = kInf;
+      lb_(i + 1) = -kInf;
+      ub_(i + 1) = kInf;
+      lb_(i + 2) = scale_[k] * settings_.fz_min;
+      ub_(i + 2) = scale_[k] * settings_.fz_max;
+    }
+  }
+  if (n_link_rows_ > 0) {
+    H.diagonal().tail(n_link_rows_).array() += settings_.w_reg_link;
+    lb_.segment(nr - n_link_rows_, n_link_rows_).setConstant(-kInf);
+    ub_.segment(nr - n_link_rows_, n_link_rows_).setConstant(kInf);
+  }
+  // the lower triangle mirrors the upper one (the solver reads the upper; hessian() is whole)
+  for (int j = 0; j < nr; ++j)
+    for (int i = j + 1; i < nr; ++i) H(i, j) = H(j, i);
+
+  // solve (warm-started from the previous tick's active set while the variables stay)
+  const qp::QpStatus qs =
+      solver_.solve(H, f, A_eq_.leftCols(nr), b_eq_, A_in_.topLeftCorner(nr_in_, nr),
+                    l_in_.head(nr_in_), u_in_.head(nr_in_), lb_.head(nr), ub_.head(nr));
   if (qs != qp::QpStatus::kOptimal) {
     if (qs == qp::QpStatus::kInfeasible) {
       translate_conflicts();
@@ -422,21 +486,22 @@ WbcStatus WholeBodyController::update(
     }
     return status_;
   }
-  u_ = solver_.x();
-  if (!u_.allFinite()) {
+  const auto x = solver_.x();
+  if (!x.allFinite()) {
     fallback(WbcStatus::kQpFailed);
     return status_;
   }
-  // swing-foot forces are fixed to zero by lb = ub = 0; remove the solver's round-off (~1e-11 N)
-  for (int k = 0; k < kNumFeet; ++k)
-    if (scale_[k] <= 0.0) u_.segment<3 * kCornersPerFoot>(off_f_ + 3 * kCornersPerFoot * k).setZero();
+  // full layout: the forces of the unloaded feet are exactly zero
+  u_.setZero();
+  for (int i = 0; i < nr; ++i) u_(free_(i)) = x(i);
   tau_ = u_.head(n_act_);
   tau_prev_ = tau_;
   status_ = WbcStatus::kOk;
 
-  // predicted acceleration (6.6) and task errors
-  qdd_ = qdd_mb_;
-  qdd_.noalias() += Q_ * u_;
+  // predicted acceleration (6.6): qdd = qdd_MB + Q u = L^-T (B x - h_L)
+  qdd_ = -hL;
+  qdd_.noalias() += B * x;
+  llt_.matrixU().solveInPlace(qdd_);
   Vec3 fsum = Vec3::Zero();
   for (int c = 0; c < kNumContacts; ++c) fsum += u_.segment<3>(off_f_ + 3 * c);
   task_errors_(0) = (fsum - f_leg).lpNorm<Eigen::Infinity>();
@@ -466,11 +531,12 @@ void WholeBodyController::translate_conflicts() {
     const qp::ConstraintId& id = ids[i];
     WbcConflict c{WbcConflict::Kind::kFriction, 0, -1, static_cast<int>(id.side)};
     if (id.kind == qp::ConstraintKind::kBound) {
-      if (id.index < n_act_) {
+      const int full = free_(id.index);  // QP variable -> index into u
+      if (full < n_act_) {
         c.kind = WbcConflict::Kind::kTorqueLimit;
-        c.index = id.index;
-      } else if (id.index < off_l_) {
-        const int rel = id.index - off_f_;
+        c.index = full;
+      } else if (full < off_l_) {
+        const int rel = full - off_f_;
         c.index = rel / 3;
         c.axis = rel % 3;
         c.kind = c.axis == 2 ? WbcConflict::Kind::kNormalForce : WbcConflict::Kind::kTangentForce;
@@ -479,7 +545,7 @@ void WholeBodyController::translate_conflicts() {
       }
     } else if (id.kind == qp::ConstraintKind::kInequality) {
       c.kind = WbcConflict::Kind::kFriction;
-      c.index = id.index / kFrictionRowsPerContact;
+      c.index = row_contact_[static_cast<std::size_t>(id.index / kFrictionRowsPerContact)];
       c.axis = (id.index % kFrictionRowsPerContact) / 2;
     } else {
       continue;  // no equality rows in this QP

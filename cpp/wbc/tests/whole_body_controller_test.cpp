@@ -196,11 +196,21 @@ void check_cost_matches(const double scale[2], unsigned seed) {
   std::mt19937 gen(seed + 100);
   std::normal_distribution<double> n01(0.0, 1.0);
   const double G0 = cost(model, s, t, ref, scale, Vec::Zero(kNu));
+  // the QP is over the free variables: torques, the forces of loaded feet, linkage forces
+  const auto fv = c.free_variables();
+  const int n_loaded = (scale[0] > 0.0) + (scale[1] > 0.0);
+  ASSERT_EQ(c.qp_n(), kAct + 12 * n_loaded + 6);
+  ASSERT_EQ(c.qp_n_in(), 16 * n_loaded);
   for (int trial = 0; trial < 5; ++trial) {
-    Vec u(kNu);
-    for (int i = 0; i < kNu; ++i) u(i) = (i < kAct ? 20.0 : 50.0) * n01(gen);
+    // any u with the unloaded feet's forces at zero (the feasible set of those variables)
+    Vec u = Vec::Zero(kNu);
+    Vec ur(c.qp_n());
+    for (int i = 0; i < c.qp_n(); ++i) {
+      ur(i) = (fv(i) < kAct ? 20.0 : 50.0) * n01(gen);
+      u(fv(i)) = ur(i);
+    }
     const double lhs = cost(model, s, t, ref, scale, u) - G0;
-    const double rhs = 0.5 * u.dot(c.hessian() * u) + c.gradient().dot(u);
+    const double rhs = 0.5 * ur.dot(c.hessian() * ur) + c.gradient().dot(ur);
     // relative 1e-9: both sides are sums of ~1e6-1e9 sized terms in double precision
     const double tol = 1e-9 * (std::abs(lhs) + std::abs(G0) + 1.0);
     EXPECT_NEAR(lhs, rhs, tol) << "trial " << trial << " residual " << lhs - rhs << " tol " << tol;
@@ -269,18 +279,23 @@ TEST(WholeBodyController, SolutionSatisfiesConstraintsAndKkt) {
         EXPECT_EQ(f.norm(), 0.0) << "swing force not zero";
       }
     }
-    // stationarity computed here from the solver's multipliers: H u + f + A' z + z_box = 0
-    const Vec grad = c.hessian() * u + c.gradient() + c.inequality_matrix().transpose() *
+    // stationarity over the QP's (free) variables from the solver's multipliers:
+    // H u_r + f + A' z + z_box = 0, u_r = u at the free indices (the rest of u is zero)
+    const auto fv = c.free_variables();
+    ASSERT_EQ(c.qp_n(), (seed % 2) ? kNu - 12 : kNu);
+    Vec ur(c.qp_n());
+    for (int i = 0; i < c.qp_n(); ++i) ur(i) = u(fv(i));
+    const Vec grad = c.hessian() * ur + c.gradient() + c.inequality_matrix().transpose() *
                      c.solver().z_in() + c.solver().z_box();
     const double scale = 1.0 + c.hessian().lpNorm<Eigen::Infinity>() * u.lpNorm<Eigen::Infinity>();
     EXPECT_LT(grad.lpNorm<Eigen::Infinity>(), 1e-9 * scale) << "stationarity " << grad.lpNorm<Eigen::Infinity>();
     // multiplier signs: z >= 0 on active upper sides, <= 0 on active lower sides
-    const Vec& A_u = c.inequality_upper();
-    for (int r = 0; r < c.n_in(); ++r) {
+    const Vec A_u = c.inequality_upper();
+    for (int r = 0; r < c.qp_n_in(); ++r) {
       const double z = c.solver().z_in()(r);
       EXPECT_GE(z, -1e-9);  // all pyramid rows are upper-sided (row <= 0)
       if (z > 1e-9) {
-        EXPECT_NEAR((c.inequality_matrix().row(r) * u)(0), A_u(r), 1e-7);
+        EXPECT_NEAR((c.inequality_matrix().row(r) * ur)(0), A_u(r), 1e-7);
       }
     }
   }

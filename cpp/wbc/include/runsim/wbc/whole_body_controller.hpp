@@ -30,6 +30,18 @@
 ///    D_com u = sum_j f_j and d_com = m (xdd_des + [0, 0, 9.81]') (the minus sign of 6.10 is
 ///    the thesis's J_com = -[0 I ... I 0]; same solution).
 ///
+/// Reduced QP (ours; same optimum): a swing foot with s_k = 0 has its 12 corner forces fixed
+/// to zero, so they are left out of the QP instead of being pinned by lb = ub = 0. The QP is
+/// solved over the free variables only, n = n_act + 12 (number of feet with s_k > 0) +
+/// 3 n_links (42 in double stance, 30 in single stance, 18 in flight), with the 16 pyramid
+/// rows of each loaded foot; u() is scattered back to the full layout with zeros. The warm
+/// start is reset when the set of free variables changes.
+///
+/// Assembly (ours): with M = L L', the tasks are stacked (torso, feet, linkage: n_t rows J)
+/// and one forward substitution gives B = L^-1 A_u, Jt = L^-1 J' and h_L = L^-1 h, so that
+///   D = J Q = Jt' B,   J qdd_MB = -Jt' h_L,   qdd = L^-T (B u - h_L),
+/// and H = D' W D is one symmetric rank-n_t update (upper triangle, mirrored).
+///
 /// Real-time contract: the constructor sizes every buffer; update() does not allocate, throw
 /// or print, and never leaves NaN in its outputs: on bad input or QP failure it reports a
 /// WbcStatus and outputs the fallback command (previous torques times fallback_decay).
@@ -228,17 +240,24 @@ class WholeBodyController {
   ///  targets, m/s^2 and rad/s^2), linkage acceleration (m/s^2)].
   const Eigen::Matrix<double, kNumTaskErrors, 1>& task_errors() const { return task_errors_; }
 
-  // ---- the QP of the last update(), for tests and diagnostics ----
-  const Mat& hessian() const { return H_; }
-  const Vec& gradient() const { return f_; }
-  const Mat& inequality_matrix() const { return A_in_; }
-  const Vec& inequality_lower() const { return l_in_; }
-  const Vec& inequality_upper() const { return u_in_; }
-  const Vec& lower_bounds() const { return lb_; }
-  const Vec& upper_bounds() const { return ub_; }
-  /// Q = M^-1 A_u (nv x n_u) and qdd_MB = -M^-1 h (nv) of the last update().
-  const Mat& Q() const { return Q_; }
-  const Vec& qdd_mb() const { return qdd_mb_; }
+  // ---- the (reduced) QP of the last update(), for tests and diagnostics ----
+  /// Number of QP variables and pyramid rows of the last update() (the free variables).
+  int qp_n() const { return nr_; }
+  int qp_n_in() const { return nr_in_; }
+  /// Full index into u of each QP variable (qp_n() entries, increasing).
+  Eigen::Ref<const Eigen::VectorXi> free_variables() const { return free_.head(nr_); }
+  /// Hessian, gradient, pyramid rows and bounds over the free variables (qp_n()).
+  Eigen::Ref<const Mat> hessian() const { return H_.topLeftCorner(nr_, nr_); }
+  Eigen::Ref<const Vec> gradient() const { return f_.head(nr_); }
+  Eigen::Ref<const Mat> inequality_matrix() const { return A_in_.topLeftCorner(nr_in_, nr_); }
+  Eigen::Ref<const Vec> inequality_lower() const { return l_in_.head(nr_in_); }
+  Eigen::Ref<const Vec> inequality_upper() const { return u_in_.head(nr_in_); }
+  Eigen::Ref<const Vec> lower_bounds() const { return lb_.head(nr_); }
+  Eigen::Ref<const Vec> upper_bounds() const { return ub_.head(nr_); }
+  /// Q = M^-1 A_u (nv x n_u, full layout) and qdd_MB = -M^-1 h (nv) of the last update(),
+  /// computed on demand (allocates; not for the real-time loop).
+  const Mat& Q() const;
+  const Vec& qdd_mb() const;
 
   /// After kQpInfeasible: the conflicting constraints in the controller's terms.
   int num_conflicts() const { return num_conflicts_; }
@@ -252,9 +271,8 @@ class WholeBodyController {
  private:
   // fallback command: previous torques, damped, within the limits
   void fallback(WbcStatus status);
-  // add one acceleration task (6.15): rows of J (rows x nv), desired acceleration a, dJqd
-  void add_acceleration_task(const Eigen::Ref<const RowMat>& J, const Eigen::Ref<const Vec>& a,
-                             const Eigen::Ref<const Vec>& dJqd, const Eigen::Ref<const Vec>& w);
+  // choose the free variables from the contact scales; rebuild the pyramid rows on a change
+  void select_free_variables();
   void translate_conflicts();
 
   WbcModel model_;
@@ -273,27 +291,34 @@ class WholeBodyController {
   std::array<double, kNumFeet> scale_{1.0, 1.0};
 
   // workspace (sized in the constructor)
+  int n_task_rows_;  // stacked acceleration-task rows: torso 3, feet 12, linkage 3 n_links
   Eigen::LLT<Mat> llt_;
-  Mat A_u_;          // nv x nu
-  Mat Q_;            // nv x nu
-  Vec qdd_mb_;       // nv
-  Mat D_;            // 6 x nu  (one task's D)
-  Mat WD_;           // 6 x nu
-  Vec d_;            // 6
+  Mat A_u_;          // nv x nu, full layout
+  Mat G_;            // nv x (nu + n_task_rows + 1): [A_u (free cols) | J' | h], then L^-1 of it
+  mutable Mat Q_;    // nv x nu (diagnostics, on demand)
+  mutable Vec qdd_mb_;  // nv (diagnostics, on demand)
+  Mat Dw_;           // n_task_rows x nu: sqrt(W) D over the free variables
+  Vec dw_;           // n_task_rows: sqrt(W) d
+  Vec w_rows_;       // n_task_rows: task weights
+  Vec a_rows_;       // n_task_rows: desired task accelerations minus Jdot qdot
   Eigen::Matrix<double, 3, Eigen::Dynamic> Jc_;  // 3 x nv, one contact point's Jacobian
   Eigen::Matrix<double, 3, kNumContacts> corners_w_;
-  Mat H_;            // nu x nu
+  Mat H_;            // nu x nu (top-left qp_n() block used)
   Vec f_;            // nu
   Mat A_eq_;         // 0 x nu
   Vec b_eq_;         // 0
-  Mat A_in_;         // n_in x nu
+  Mat A_in_;         // n_in x nu (top-left qp_n_in() x qp_n() block used)
   Vec l_in_, u_in_;  // n_in
   Vec lb_, ub_;      // nu
+  Eigen::VectorXi free_;  // nu: full index of each free variable
+  std::array<int, kNumFeet> foot_off_r_{};      // reduced offset of foot k's forces, -1: fixed
+  std::array<int, kNumContacts> row_contact_{}; // contact of each reduced pyramid block
+  std::array<bool, kNumFeet> foot_free_{true, true};
+  int nr_ = 0, nr_in_ = 0;
+  bool free_valid_ = false;
   Vec u_, tau_, tau_prev_, qdd_;
   Eigen::Matrix<double, kNumTaskErrors, 1> task_errors_ =
       Eigen::Matrix<double, kNumTaskErrors, 1>::Zero();
-  Vec w_buf_;        // 6 (task weights)
-  Vec a_buf_;        // 6 (desired accelerations)
   Vec e_buf_;        // 6 (task error)
   Vec3 a_torso_ = Vec3::Zero();                 // desired torso angular acceleration
   std::array<Vec6, kNumFeet> a_foot_;           // blended desired foot accelerations
