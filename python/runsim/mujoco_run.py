@@ -239,6 +239,12 @@ class RunLoop:
         if self.floor != 0:
             raise ValueError("model: the floor must be geom 0 (contact detection relies on it)")
         self.body_contact = False
+        ng = self.m.ngeom
+        code = np.full(ng, 4, dtype=np.int64)
+        code[self.soles[0]], code[self.soles[1]], code[self.floor] = 1, 2, 0
+        self._pair_code = np.zeros((ng, ng), dtype=np.int64)
+        self._pair_code[self.floor, :] = code
+        self._pair_code[:, self.floor] = code
         if not (np.all(self.m.geom_condim[self.soles] == 3) and self.m.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL):
             raise ValueError("model: sole_normal_forces assumes condim 3 soles and pyramidal cones")
         self._edge = np.arange(4)
@@ -252,15 +258,16 @@ class RunLoop:
         del robot
 
     def contacts(self) -> tuple[list[bool], bool]:
-        """([left sole touches the floor, right sole touches], another geom touches the floor)."""
+        """([left sole touches the floor, right sole touches], another geom touches the floor).
+
+        One table look-up per contact: ``_pair_code[g1, g2]`` is 1 (left sole with the floor),
+        2 (right sole), 4 (any other geom with the floor), 0 (no floor); OR-ed over the contacts.
+        """
         geom = self.d.contact.geom
         if geom.shape[0] == 0:
             return [False, False], False
-        with_floor = geom.min(axis=1) == self.floor  # the floor is geom 0
-        other = geom.max(axis=1)[with_floor]
-        left = other == self.soles[0]
-        right = other == self.soles[1]
-        return [bool(left.any()), bool(right.any())], bool(np.any(~(left | right)))
+        code = int(np.bitwise_or.reduce(self._pair_code[geom[:, 0], geom[:, 1]]))
+        return [bool(code & 1), bool(code & 2)], bool(code & 4)
 
     def sole_normal_forces(self) -> np.ndarray:
         """MuJoCo's normal contact force on each sole (2,), N, from the last mj_step2.

@@ -5,8 +5,8 @@
 pose with the feet flat on the floor and the passive linkage closed; :class:`DynamicsGatherer`
 fills preallocated numpy buffers with everything ``runsim._core.WholeBodyController.update``
 needs (mass matrix, bias forces, foot/torso/linkage Jacobians and Jdot qdot) with as few
-MuJoCo calls as possible (two ``mj_jac``/``mj_jacDot`` pairs per foot and per linkage, one
-``mj_fullM``).
+MuJoCo calls as possible (one ``mj_jac``/``mj_jacDot`` pair per foot, two ``mj_jacDot`` per
+linkage, one ``mj_fullM``; the linkage Jacobian is read from MuJoCo's ``efc_J``).
 
 Conventions: world frame z up; a foot's "foot point" is the centre of its sole (site
 ``foot_X``), its corners are the sites ``foot_X_c1..c4`` (0.21 x 0.09 m); foot Jacobians are
@@ -279,39 +279,63 @@ class DynamicsGatherer:
         self.J_link = np.zeros((6, nv))
         self.Jd_link = np.zeros((6, nv))
         self.dJqd_link = np.zeros(6)
-        self._jb = np.zeros((6, nv))  # ankle-point Jacobians (translational), rows 3k..3k+2
-        self._jdb = np.zeros((6, nv))
-        self._tmp = np.zeros((6, nv))
+        self._jdb = np.zeros((6, nv))  # ankle-point Jdot (translational), rows 3k..3k+2
         self.com = np.zeros(3)
         self.com_vel = np.zeros(3)
+        self._n_link_entries = self._check_linkage_rows()
+        self._foot_sites = np.array(self.idx.foot_sites)
+        self._foot_rot9 = self.foot_rot.reshape(2, 9)  # a view: rows 3k..3k+2 are foot k's R
+
+    def _check_linkage_rows(self) -> int:
+        """The linkage Jacobian is read from efc_J: check that its first 6 rows are the two
+        connects (site1 = shank point, site2 = ankle point, left then right, always active)
+        and that MuJoCo's constraint Jacobian is dense. Returns 6 nv."""
+        import mujoco
+
+        m, idx = self.m, self.idx
+        dense = m.opt.jacobian == mujoco.mjtJacobian.mjJAC_DENSE or (
+            m.opt.jacobian == mujoco.mjtJacobian.mjJAC_AUTO and m.nv < 60)
+        ok = dense and m.neq == 2 and all(
+            m.eq_type[k] == mujoco.mjtEq.mjEQ_CONNECT and m.eq_objtype[k] == mujoco.mjtObj.mjOBJ_SITE
+            and m.eq_obj1id[k] == idx.link_shank_sites[k] and m.eq_obj2id[k] == idx.link_ankle_sites[k]
+            for k in range(2))
+        if not ok:
+            raise ValueError("model: the linkage must be two always-active site connects (shank point, ankle point; "
+                             "left, right) and the constraint Jacobian dense (DynamicsGatherer reads efc_J)")
+        return 6 * m.nv
 
     def gather(self) -> None:
-        """Refresh every buffer from the current MjData (see the class docstring)."""
+        """Refresh every buffer from the current MjData (see the class docstring).
+
+        9 MuJoCo calls: ``mj_fullM``, per foot one ``mj_jac`` + one ``mj_jacDot`` at the sole
+        centre, per leg two ``mj_jacDot`` (linkage points). The linkage Jacobian is MuJoCo's own
+        row block of the two ``connect`` equalities in ``efc_J`` (dense, the first 6 rows; its
+        definition J(site1) - J(site2) is ours, checked in the constructor and against mj_jac in
+        tests/python/test_wbc_dynamics.py).
+        """
         import mujoco
 
         m, d, idx = self.m, self.d, self.idx
         mujoco.mj_fullM(m, d, self.M)  # MuJoCo 4.0 signature: (m, d, dst)
         np.subtract(d.qfrc_bias, d.qfrc_passive, out=self.h)
+        xpos, xmat = d.site_xpos, d.site_xmat
+        J, Jd, Jl, Jdl, jdb = self.J_feet, self.Jd_feet, self.J_link, self.Jd_link, self._jdb
         for k in range(2):
             site, body = idx.foot_sites[k], idx.foot_bodies[k]
-            pt = d.site_xpos[site]
+            pt = xpos[site]
             r0 = 6 * k
-            mujoco.mj_jac(m, d, self.J_feet[r0 : r0 + 3], self.J_feet[r0 + 3 : r0 + 6], pt, body)
-            mujoco.mj_jacDot(m, d, self.Jd_feet[r0 : r0 + 3], self.Jd_feet[r0 + 3 : r0 + 6], pt, body)
-            self.foot_pos[k] = pt
-            self.foot_rot[3 * k : 3 * k + 3] = d.site_xmat[site].reshape(3, 3)
+            mujoco.mj_jac(m, d, J[r0 : r0 + 3], J[r0 + 3 : r0 + 6], pt, body)
+            mujoco.mj_jacDot(m, d, Jd[r0 : r0 + 3], Jd[r0 + 3 : r0 + 6], pt, body)
             # linkage: shank point on the knee body minus ankle point on the ankle-pitch body
-            pa = d.site_xpos[idx.link_shank_sites[k]]
-            pb = d.site_xpos[idx.link_ankle_sites[k]]
             s3 = slice(3 * k, 3 * k + 3)
-            mujoco.mj_jac(m, d, self.J_link[s3], None, pa, idx.link_shank_bodies[k])
-            mujoco.mj_jac(m, d, self._jb[s3], None, pb, idx.link_ankle_bodies[k])
-            mujoco.mj_jacDot(m, d, self.Jd_link[s3], None, pa, idx.link_shank_bodies[k])
-            mujoco.mj_jacDot(m, d, self._jdb[s3], None, pb, idx.link_ankle_bodies[k])
-        np.subtract(self.J_link, self._jb, out=self.J_link)
-        np.subtract(self.Jd_link, self._jdb, out=self.Jd_link)
-        np.dot(self.Jd_feet, d.qvel, out=self.dJqd_feet)
-        np.dot(self.Jd_link, d.qvel, out=self.dJqd_link)
+            mujoco.mj_jacDot(m, d, Jdl[s3], None, xpos[idx.link_shank_sites[k]], idx.link_shank_bodies[k])
+            mujoco.mj_jacDot(m, d, jdb[s3], None, xpos[idx.link_ankle_sites[k]], idx.link_ankle_bodies[k])
+        np.take(xpos, self._foot_sites, axis=0, out=self.foot_pos)
+        np.take(xmat, self._foot_sites, axis=0, out=self._foot_rot9)  # (2, 9) view of foot_rot
+        Jl[:] = d.efc_J[: self._n_link_entries].reshape(Jl.shape)
+        np.subtract(Jdl, jdb, out=Jdl)
+        np.dot(Jd, d.qvel, out=self.dJqd_feet)
+        np.dot(Jdl, d.qvel, out=self.dJqd_link)
         R = d.xmat[idx.base_body].reshape(3, 3)
         self.torso_rot[:] = R
         self.J_torso[:, 3:6] = R

@@ -261,3 +261,31 @@ def test_fall_is_detected_and_stops_the_run():
     assert out.fell and out.fell_at_s is not None and out.fell_at_s < 4.0
     assert out.log.rows == int(round(out.fell_at_s / cfg.sim.control_dt_s))
     assert out.reason
+
+
+def test_contact_flags_match_a_scan_of_the_contacts():
+    # RunLoop.contacts (a table look-up) against a plain scan of MuJoCo's contact list, over a
+    # second of running (both feet on, one foot on, flight)
+    loop = mujoco_run.RunLoop(mujoco_run.MujocoRunConfig(duration_s=1.0))
+    P = np.zeros((1000, loop.prow_size))
+    seen = set()
+    for k in range(1000):
+        loop.tick(P[k])
+        mujoco.mj_forward(loop.m, loop.d)  # contacts of the new state, as the next tick sees them
+        want = [False, False]
+        other = False
+        for i in range(loop.d.ncon):
+            g1, g2 = int(loop.d.contact.geom1[i]), int(loop.d.contact.geom2[i])
+            if loop.floor not in (g1, g2):
+                continue
+            g = g2 if g1 == loop.floor else g1
+            if g == loop.soles[0]:
+                want[0] = True
+            elif g == loop.soles[1]:
+                want[1] = True
+            else:
+                other = True
+        got, got_other = loop.contacts()
+        assert got == want and got_other == other, f"tick {k}: {got, got_other} vs scan {want, other}"
+        seen.add(tuple(want))
+    assert {(True, True), (True, False), (False, False)} <= seen, seen

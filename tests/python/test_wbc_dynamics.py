@@ -44,11 +44,15 @@ def test_gathered_jacobians_match_mujoco():
     jdr = np.zeros((3, m.nv))
     mujoco.mj_jacDot(m, d, None, jdr, d.xpos[idx.base_body], idx.base_body)
     np.testing.assert_allclose(jdr @ d.qvel, g.dJqd_torso, atol=1e-12)
-    # linkage Jacobian: MuJoCo's own equality rows (efc_J, dense) for the two connects
+    # linkage Jacobian (read from MuJoCo's equality rows of efc_J): the difference of the point
+    # Jacobians of the shank and ankle points, computed here with mj_jac
     eq_rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-    assert len(eq_rows) == 6
-    efc_J = d.efc_J[: d.nefc * m.nv].reshape(d.nefc, m.nv)
-    np.testing.assert_allclose(g.J_link, efc_J[eq_rows], atol=1e-12)
+    np.testing.assert_array_equal(eq_rows, np.arange(6))
+    ja, jb = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    for k in range(2):
+        mujoco.mj_jac(m, d, ja, None, d.site_xpos[idx.link_shank_sites[k]], idx.link_shank_bodies[k])
+        mujoco.mj_jac(m, d, jb, None, d.site_xpos[idx.link_ankle_sites[k]], idx.link_ankle_bodies[k])
+        np.testing.assert_allclose(g.J_link[3 * k : 3 * k + 3], ja - jb, atol=1e-12)
 
 
 def test_jdot_qdot_matches_finite_differences():
