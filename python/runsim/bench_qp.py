@@ -30,6 +30,10 @@ Timing (nanoseconds, time.perf_counter_ns unless noted):
 * OSQP: ``solve()`` only, after ``setup`` (cold) or ``update`` (warm, OSQP's warm start on).
 * quadprog: the ``solve_qp`` call (stateless: cold only; includes its Python conversion).
 * qpSWIFT (the thesis's solver) has no PyPI build; it is listed as not installed.
+* ``--baseline PATH``: another build of the extension (an earlier commit of the solver) is loaded
+  from PATH and timed as "runsim-base", interleaved with the rest, for before/after comparisons
+  in one run. Build it with ``-DCMAKE_CXX_FLAGS=-Drunsim=runsim_base`` so that its C++ types do
+  not clash with this build's in pybind11's type registry.
 
 Accuracy settings: DAQP primal/dual tol 1e-9 (its defaults are 1e-6 / 1e-12 ...), ProxQP
 eps_abs 1e-9, eps_rel 0, OSQP eps_abs = eps_rel = 1e-9 with polishing, quadprog exact (dual
@@ -233,13 +237,29 @@ def kkt(p: Qp, x: np.ndarray, y: np.ndarray, z: np.ndarray, zb: np.ndarray) -> d
 Result = tuple[bool, np.ndarray, np.ndarray, np.ndarray, np.ndarray, int, int]
 
 
+def load_extension(path: str | os.PathLike[str]) -> Any:
+    """Import a ``_core`` extension file under a private name (for ``--baseline``)."""
+    import importlib.machinery
+    import importlib.util
+
+    loader = importlib.machinery.ExtensionFileLoader("_core", str(path))
+    spec = importlib.util.spec_from_file_location("_core", str(path), loader=loader)
+    if spec is None:
+        raise ValueError(f"baseline: cannot load an extension from {path}")
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    return mod
+
+
 class Runsim:
     name = "runsim"
 
-    def __init__(self, p0: Qp, warm: bool) -> None:
-        from runsim import _core
+    def __init__(self, p0: Qp, warm: bool, core: Any = None) -> None:
+        if core is None:
+            from runsim import _core as core
 
-        self._core = _core
+        self._core = core
+        _core = core
         self.s = _core.QpSolver(p0.n, max(p0.A_eq.shape[0], 1), max(p0.A.shape[0], 1))
         self.s.settings.warm_start = warm
         self.warm = warm
@@ -491,11 +511,25 @@ def _machine() -> str:
     return platform.processor() or "unknown"
 
 
-def run(out_dir: str | os.PathLike[str] | None = None, quick: bool = False) -> dict[str, Any]:
-    """Run the benchmark, write bench_qp.json and bench_qp.md into out_dir, return the results."""
+def run(
+    out_dir: str | os.PathLike[str] | None = None,
+    quick: bool = False,
+    baseline: str | os.PathLike[str] | None = None,
+) -> dict[str, Any]:
+    """Run the benchmark, write bench_qp.json and bench_qp.md into out_dir, return the results.
+
+    baseline: path of another ``_core`` build, timed as "runsim-base" (see the module doc).
+    """
     avail = available_solvers()
     fams = sequences(quick)
     makers: list[tuple[str, Callable[..., Any], bool]] = [("runsim", Runsim, True), ("runsim", Runsim, False)]
+    if baseline is not None:
+        base_core = load_extension(baseline)
+
+        def base_maker(p0: Qp, warm: bool) -> Runsim:
+            return Runsim(p0, warm, base_core)
+
+        makers += [("runsim-base", base_maker, True), ("runsim-base", base_maker, False)]
     if avail["daqp"] == "installed":
         makers += [("daqp", Daqp, True), ("daqp", Daqp, False)]
     if avail["proxsuite"] == "installed":
@@ -506,7 +540,8 @@ def run(out_dir: str | os.PathLike[str] | None = None, quick: bool = False) -> d
         makers += [("quadprog", Quadprog, False)]
     results: dict[str, Any] = {
         "machine": _machine(),
-        "command": "python -m runsim.bench_qp" + (" --quick" if quick else ""),
+        "command": "python -m runsim.bench_qp" + (" --quick" if quick else "")
+        + (f" --baseline {baseline}" if baseline is not None else ""),
         "solvers": avail,
         "families": {},
     }
@@ -611,8 +646,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m runsim.bench_qp", description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="one short sequence per family (seconds)")
     ap.add_argument("--out", default="runs/bench_qp", help="output folder for bench_qp.json/.md")
+    ap.add_argument("--baseline", default=None, help="another _core build to time as runsim-base")
     a = ap.parse_args(argv)
-    res = run(a.out, a.quick)
+    res = run(a.out, a.quick, a.baseline)
     print(markdown(res))
     return 0
 

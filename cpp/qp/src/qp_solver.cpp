@@ -291,8 +291,9 @@ bool QpSolver::validate(const Problem<MatA>& p) const {
     return false;
   if (p.lb.size() != p.ub.size() || (p.lb.size() != 0 && p.lb.size() != p.n)) return false;
   // finite data (l, u, lb, ub may be infinite, not NaN; lower <= upper). H is checked by
-  // factorize() (not again while it is bit-identical to the last accepted H) and A through its
-  // row norms in solve_impl(): one pass over each instead of two.
+  // factorize() (not again while it is bit-identical to the last accepted H) and A through
+  // A x in the main loop (a NaN or Inf entry of A makes its row of A x NaN or Inf for every x,
+  // as NaN * y = NaN and Inf * 0 = NaN): one pass over each instead of two.
   if (!all_finite(p.f) || !all_finite(p.b_eq)) return false;
   if (p.n_eq > 0 && !all_finite(p.A_eq)) return false;
   for (int i = 0; i < p.n_in; ++i)
@@ -368,9 +369,10 @@ void QpSolver::normal_times_j(const Problem<MatA>& p, int g, int sign) {
   if (sign < 0) d_.head(n) = -d_.head(n);
 }
 
-double QpSolver::make_reflector() {
+double QpSolver::make_reflector(bool keep) {
   // GI 4.1: with d = J' n_p, the Householder reflection P = I - beta v v' (beta = 2 / v'v,
-  // v = d2 - alpha e_1) maps d2 = d(q:n) onto alpha e_1; stored as column q of hh_.
+  // v = d2 - alpha e_1) maps d2 = d(q:n) onto alpha e_1; v is stored as column q of hh_ when
+  // kept for a deferred J (keep), else in tmp_ (less memory touched on the eager path).
   const int n = n_;
   const int q = q_;
   const int m = n - q;
@@ -379,7 +381,7 @@ double QpSolver::make_reflector() {
   if (m > 1) {
     const double sigma = d_.segment(q, m).norm();
     alpha = d_[q] >= 0.0 ? -sigma : sigma;
-    auto v = hh_.col(q).head(m);
+    Eigen::Map<Vec> v(keep ? hh_.col(q).data() : tmp_.data(), m);
     v = d_.segment(q, m);
     v[0] -= alpha;
     const double vtv = v.squaredNorm();
@@ -388,13 +390,13 @@ double QpSolver::make_reflector() {
   return alpha;
 }
 
-void QpSolver::apply_reflector_to_j(int k) {
+void QpSolver::apply_reflector_to_j(int k, bool kept) {
   // J2 <- J2 P for J2 = J(:, k:n), P = I - beta v v' (reflector of member k)
   const double beta = hh_beta_[k];
   if (beta == 0.0) return;
   const int n = n_;
   const int m = n - k;
-  const auto v = hh_.col(k).head(m);
+  const Eigen::Map<const Vec> v(kept ? hh_.col(k).data() : tmp_.data(), m);
   auto J2 = j_.block(0, k, n, m);
   w_.head(n).noalias() = J2 * v;
   J2.noalias() -= beta * w_.head(n) * v.transpose();
@@ -406,15 +408,15 @@ void QpSolver::ensure_j() {
   j_lazy_ = false;
   const int n = n_;
   j_.topLeftCorner(n, n) = j0_.topLeftCorner(n, n);
-  for (int k = 0; k < q_; ++k) apply_reflector_to_j(k);
+  for (int k = 0; k < q_; ++k) apply_reflector_to_j(k, true);
 }
 
 void QpSolver::add_to_factorization() {
   // GI 4.1: reflect d2 onto alpha e_1 (J2 <- J2 P); R gains the column [d1; alpha]
   ensure_j();
   const int q = q_;
-  const double alpha = make_reflector();
-  apply_reflector_to_j(q);
+  const double alpha = make_reflector(false);
+  apply_reflector_to_j(q, false);
   r_.col(q).head(q) = d_.head(q);
   r_(q, q) = alpha;
   ++q_;
@@ -489,7 +491,7 @@ void QpSolver::solve_working_set(const Problem<MatA>& p, int q) {
       const double sv = beta * v.dot(y.tail(n - k));
       y.tail(n - k) -= sv * v;
     }
-    x_.head(n).noalias() += j0_.topLeftCorner(n, n).triangularView<Eigen::Upper>() * y;
+    x_.head(n).noalias() += j0_.topLeftCorner(n, n) * y;
   } else {
     x_.head(n).noalias() += j_.topLeftCorner(n, q) * w_.head(q);
   }
@@ -556,20 +558,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
     status_ = QpStatus::kInvalidInput;
     return status_;
   }
-  // row scaling for choosing the most violated row (zero rows count unscaled); a non-finite
-  // squared norm means NaN/Inf in A (or an overflow of its entries): invalid input
-  if (p.n_in > 0) {
-    row_squared_norms(A, row_inv_norm_.head(p.n_in));
-    if (!all_finite(row_inv_norm_.head(p.n_in))) {
-      clear_results();
-      status_ = QpStatus::kInvalidInput;
-      return status_;
-    }
-    for (int i = 0; i < p.n_in; ++i) {
-      const double nrm2 = row_inv_norm_[i];
-      row_inv_norm_[i] = nrm2 > 0.0 ? 1.0 / std::sqrt(nrm2) : 1.0;
-    }
-  }
+  ax_fresh_ = false;
   const QpStatus fst = factorize(H);
   if (fst != QpStatus::kOptimal) {
     clear_results();
@@ -585,12 +574,13 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
   in_ws_.head(p.num_constraints()).setZero();
 
   // J = L^-T (formed on first use, see ensure_j()); unconstrained minimiser
-  // x0 = -H^-1 f = -J0 J0' f, J0 upper triangular
-  const auto J0u = j0_.topLeftCorner(n, n).triangularView<Eigen::Upper>();
+  // x0 = -H^-1 f = -J0 J0' f (J0 is upper triangular, stored dense with zeros below: plain
+  // matrix-vector products, the kernels the rest of the solve uses; triangular kernels were
+  // measured slower in the benchmark's interleaved, cache-cold setting)
+  const auto J0 = j0_.topLeftCorner(n, n);
   j_lazy_ = true;
-  tmp_.head(n).noalias() = J0u.transpose() * f;
-  x0_.head(n).noalias() = J0u * tmp_.head(n);
-  x0_.head(n) = -x0_.head(n);
+  tmp_.head(n).noalias() = J0.transpose() * f;
+  x0_.head(n).noalias() = -J0 * tmp_.head(n);
 
   pending_g_ = -1;
   auto add_member = [&](int g, int sign, bool eq_type, double mult) {
@@ -611,7 +601,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
 
   // initial working set, as one blocked QR: the equality-type constraints (A_eq rows, l = u
   // rows, lb = ub bounds, in the order of g) and then the warm-start guess are the columns of
-  // M = J0' N (for A_eq one triangular matrix product); a Householder QR of M, column by
+  // M = J0' N; a Householder QR of M, column by
   // column, skips the columns dependent on the accepted ones (the same test as for a single
   // add) and yields R and the reflections P_k. J = J0 P_0 ... P_{q-1} is formed only when an
   // iteration needs it (ensure_j()), so a warm solve that ends with 0 iterations never forms
@@ -650,14 +640,16 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
   // in slower kernels (measured on the footstep family: cold 24.7 us blocked, 22.7 us row by
   // row; warm 12.4 us blocked, 16.7 us row by row).
   const bool blocked = use_warm;
-  // M = J0' N
-  if (blocked && p.n_eq > 0)
-    mcand_.topLeftCorner(n, p.n_eq).noalias() = J0u.transpose() * A_eq.transpose();
-  for (int c = p.n_eq; c < (blocked ? n_cand : 0); ++c) {
+  // M = J0' N, one matrix-vector product per column (a triangular matrix-matrix product was
+  // faster with warm caches but slower in the benchmark's interleaved, cache-cold setting:
+  // its packing buffers and kernel are touched by nothing else in the solve)
+  for (int c = 0; c < (blocked ? n_cand : 0); ++c) {
     const int g = cand_g_[c];
     auto col = mcand_.col(c).head(n);
-    if (g < p.first_box()) {
-      col.noalias() = J0u.transpose() * A.row(g - p.n_eq).transpose();
+    if (g < p.n_eq) {
+      col.noalias() = J0.transpose() * A_eq.row(g).transpose();
+    } else if (g < p.first_box()) {
+      col.noalias() = J0.transpose() * A.row(g - p.n_eq).transpose();
     } else {
       col = j0_.row(g - p.first_box()).head(n).transpose();  // J0' e_j
     }
@@ -691,7 +683,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
       if (eq_type) q_eq = q_;
       continue;
     }
-    const double alpha = make_reflector();
+    const double alpha = make_reflector(true);
     r_.col(q).head(q) = d_.head(q);
     r_(q, q) = alpha;
     ++q_;
@@ -743,17 +735,39 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
 
   // main loop (GI steps 1-3)
   status_ = QpStatus::kOptimal;
+  bool norms_ready = false;
   for (;;) {
     // step 1: the most violated constraint (violation scaled by the row norm) not in the set
     int p_g = -1, p_sign = 0;
     double best = 0.0;
-    if (n_in > 0) ax_.head(n_in).noalias() = A * x_.head(n);
+    if (n_in > 0) {
+      ax_.head(n_in).noalias() = A * x_.head(n);
+      if (!all_finite(ax_.head(n_in))) {  // NaN/Inf in A (or an overflow of A x)
+        clear_results();
+        status_ = QpStatus::kInvalidInput;
+        return status_;
+      }
+    }
+    ax_fresh_ = true;  // A x of the current x (reused by finish() when this is the last step)
+    // row scaling 1 / ||a_i|| (zero rows count unscaled), computed on the first violation only:
+    // a warm solve that ends here never needs it
+    auto scale_of = [&](int i) {
+      if (!norms_ready) {
+        row_squared_norms(A, row_inv_norm_.head(n_in));
+        for (int k = 0; k < n_in; ++k) {
+          const double nrm2 = row_inv_norm_[k];
+          row_inv_norm_[k] = nrm2 > 0.0 ? 1.0 / std::sqrt(nrm2) : 1.0;
+        }
+        norms_ready = true;
+      }
+      return row_inv_norm_[i];
+    };
     for (int i = 0; i < n_in; ++i) {
       const int g = p.first_row() + i;
       if (in_ws_[g] != 0 || p.row_is_eq(i)) continue;
       if (p.has_lower_row(i)) {
         const double v = l[i] - ax_[i];
-        if (v > tol && v * row_inv_norm_[i] > best) {
+        if (v > tol && v * scale_of(i) > best) {
           best = v * row_inv_norm_[i];
           p_g = g;
           p_sign = 1;
@@ -761,7 +775,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
       }
       if (p.has_upper_row(i)) {
         const double v = ax_[i] - u[i];
-        if (v > tol && v * row_inv_norm_[i] > best) {
+        if (v > tol && v * scale_of(i) > best) {
           best = v * row_inv_norm_[i];
           p_g = g;
           p_sign = -1;
@@ -791,6 +805,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
       }
     }
     if (p_g < 0) break;  // primal feasible: optimal
+    ax_fresh_ = false;  // x moves in step 2
 
     // step 2: move x and the multipliers until p is satisfied (full step) or a member's
     // multiplier reaches zero (partial step, that member leaves)
@@ -906,7 +921,7 @@ void QpSolver::finish(const Problem<MatA>& p) {
     aeqx_.head(n_eq).noalias() = p.A_eq * x_.head(n);
     kkt.primal = (aeqx_.head(n_eq) - p.b_eq).template lpNorm<Eigen::Infinity>();
   }
-  if (n_in > 0) ax_.head(n_in).noalias() = p.A * x_.head(n);
+  if (n_in > 0 && !ax_fresh_) ax_.head(n_in).noalias() = p.A * x_.head(n);
   auto side_terms = [&](double v, double lo, double hi, bool has_lo, bool has_hi, double zv,
                         bool eq_type) {
     if (has_lo) kkt.primal = std::max(kkt.primal, lo - v);

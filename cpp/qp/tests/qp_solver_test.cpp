@@ -578,6 +578,28 @@ TEST(QpSolver, InvalidInputIsReported) {
   check(H, f, A, lbig, u, QpStatus::kInvalidInput);
   check(Mat::Identity(2, 2), f, A, l, u, QpStatus::kInvalidInput);  // size mismatch
   check(Mat::Identity(4, 4), Vec::Ones(4), Mat::Ones(2, 4), l, u, QpStatus::kInvalidInput);  // above max_n
+  // NaN / Inf in A (checked through A x, so also where x = 0 and the row is an l = u row) and
+  // in A_eq, cold and warm, H unchanged (so not re-checked) and changed
+  for (const double bad : {std::nan(""), inf(), -inf()}) {
+    for (int warm = 0; warm < 2; ++warm) {
+      s.settings().warm_start = warm == 1;
+      Mat An = A;
+      An(1, 2) = bad;
+      check(H, f, An, l, u, QpStatus::kInvalidInput);
+      check(H, Vec::Zero(3), An, l, u, QpStatus::kInvalidInput);  // x0 = 0: Inf * 0
+      Vec le = l, ue = u;
+      le[1] = ue[1] = 0.5;  // the bad row as an equality-type row
+      check(H, f, An, le, ue, QpStatus::kInvalidInput);
+      check(2.0 * H, f, An, le, ue, QpStatus::kInvalidInput);
+      Mat Ae = Mat::Ones(1, 3);
+      Ae(0, 0) = bad;
+      EXPECT_EQ(s.solve(H, f, Ae, Vec::Ones(1), A, l, u, Vec(0), Vec(0)), QpStatus::kInvalidInput);
+      EXPECT_TRUE(s.x().allFinite());
+      // and the solver recovers on good data
+      check(H, f, A, l, u, QpStatus::kOptimal);
+    }
+  }
+  s.settings().warm_start = true;
   Mat Hs = Mat::Zero(3, 3);
   Hs(0, 0) = 1.0;
   check(Hs, f, A, l, u, QpStatus::kNotPositiveDefinite);

@@ -185,8 +185,8 @@ class QpSolver {
   QpStatus factorize(const Eigen::Ref<const Mat>& H);
   template <class MatA>
   void normal_times_j(const Problem<MatA>& p, int g, int sign);
-  double make_reflector();
-  void apply_reflector_to_j(int k);
+  double make_reflector(bool keep);
+  void apply_reflector_to_j(int k, bool kept);
   void ensure_j();
   void add_to_factorization();
   void drop_from_factorization(int k);
@@ -237,6 +237,7 @@ class QpSolver {
   // vectors (max_n unless noted)
   Vec x0_, x_, d_, z_, rvec_, w_, tmp_;
   Vec ax_;         ///< max_in: A x
+  bool ax_fresh_ = false;  ///< ax_ belongs to the current x_
   Vec aeqx_;       ///< max_eq: A_eq x (KKT residuals)
   Vec row_inv_norm_;  ///< max_in: 1 / ||a_i|| (0 for zero rows)
   Vec y_eq_, z_in_, z_box_;
