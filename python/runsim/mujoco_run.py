@@ -28,8 +28,15 @@ phases). Per foot, a small state machine (:class:`ContactSwitch`):
 * swing -> stance at the *actual* touch-down: a sole geom touches the floor in MuJoCo (early or
   on time), accepted only after ``contact.early_fraction`` of the planned swing has elapsed so
   that the lifting foot's last contact does not count;
+* landing (ours): the descending half of the swing's z reference ends at the floor height at
+  the planned touch-down with a downward speed ``contact.landing_velocity_mps`` (0.8 m/s, about
+  the body's own vertical speed at touch-down, g T_f / 2 = 0.93 m/s at 2 Hz) instead of the
+  planner's rest-to-rest quintic (eq. 3.32), whose slow tail (3 mm above the floor 60 ms
+  before landing) let the soft contact close 37-63 ms early while the planner still moved the
+  target (:meth:`RunLoop._landing_z`); 0 restores the planner's profile;
 * a late foot (planned touch-down passed, no contact yet) keeps its swing task: the reference
-  stays at the target in x, y and keeps descending in z at ``contact.late_descent_mps``; if
+  stays at the target in x, y and keeps descending in z at max(``contact.late_descent_mps``,
+  ``contact.landing_velocity_mps``); if
   contact still has not happened ``contact.late_timeout_s`` after the planned touch-down the
   foot is switched to stance anyway (counted in the results).
 
@@ -86,6 +93,10 @@ class ContactConfig:
                                  doc="contacts count only after this fraction of the planned swing (descending half)")
     late_descent_mps: float = spec(0.3, min=0.0, max=5.0, doc="a late foot keeps descending at this speed")
     late_timeout_s: float = spec(0.05, min=0.0, max=0.5, doc="a foot still in the air this long after the planned touch-down is switched to stance")
+    landing_velocity_mps: float = spec(0.8, min=0.0, max=2.0,
+                                       doc="downward foot speed at the planned touch-down: the descending half of the "
+                                           "swing's z reference becomes a quintic ending at the floor with this speed "
+                                           "(0: the planner's quintic, which ends at rest and creeps in)")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -252,6 +263,12 @@ class RunLoop:
         self.zero3 = np.zeros(3)
         self.foot_ref = np.zeros((2, 3))
         self.foot_vel = np.zeros((2, 3))
+        self.foot_acc = np.zeros((2, 3))
+        self.v_land = cfg.contact.landing_velocity_mps
+        # a late foot keeps descending, no slower than it arrived (no velocity jump at the plan)
+        self.v_late = max(cfg.contact.late_descent_mps, self.v_land)
+        self.z_apex = params.z_floor_m + self.foot_height_m + pc.swing_apex_height_m
+        self.z_land = params.z_floor_m + self.foot_height_m
         self.actual = [True, True]
         self.feet = self.cl.feet
         self.core = self.cl.core
@@ -288,6 +305,36 @@ class RunLoop:
         out[1] = fn[other == self.soles[1]].sum()
         return out
 
+    def _landing_z(self, sw: "ContactSwitch", t: float, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
+        """Descending half of a swing with a touch-down speed v = landing_velocity_mps.
+
+        The planner's references are evaluated at te = t + dt and its landing (contact flag on)
+        is the first te >= t_land, i.e. te_land = sw.t_td_planned + dt. Over the second half
+        H = T_swing / 2 the z reference runs from the apex (at rest) to the floor height at
+        te_land with velocity -v and zero acceleration:
+            z = z_a + (z_f - z_a) b(x) - v H c(x),  x = (te - te_land + H) / H,
+            b = 10x^3 - 15x^4 + 6x^5,  c = -4x^3 + 7x^4 - 3x^5
+        (b: the rest-to-rest quintic; c: c(0) = c'(0) = c''(0) = c(1) = c''(1) = 0, c'(1) = 1).
+        c < 0 on (0, 1), so z stays above the floor until te_land; 20 ms before it the foot is
+        still ~v * 20 ms up instead of ~0.1 mm (rest-to-rest), so contact comes at the plan.
+        """
+        H = 0.5 * sw.swing_time
+        x = (t + self.dt - (sw.t_td_planned + self.dt - H)) / H
+        if x <= 0.0:
+            return
+        if x >= 1.0:
+            pos[2], vel[2], acc[2] = self.z_land, -self.v_land, 0.0
+            return
+        x2 = x * x
+        x3 = x2 * x
+        dz = self.z_land - self.z_apex
+        vh = self.v_land * H
+        b, db, ddb = x3 * (10 - 15 * x + 6 * x2), x2 * (30 - 60 * x + 30 * x2), x * (60 - 180 * x + 120 * x2)
+        c, dc, ddc = x3 * (-4 + 7 * x - 3 * x2), x2 * (-12 + 28 * x - 15 * x2), x * (-24 + 84 * x - 60 * x2)
+        pos[2] = self.z_apex + dz * b - vh * c
+        vel[2] = (dz * db - vh * dc) / H
+        acc[2] = (dz * ddb - vh * ddc) / (H * H)
+
     def tick(self, prow: np.ndarray) -> tuple[Any, Any]:
         """One control tick at t = k dt; writes the planner's log row into ``prow``."""
         mj, m, d, g = self._mj, self.m, self.d, self.g
@@ -321,13 +368,17 @@ class RunLoop:
                     continue
                 pos = self.foot_ref[f]
                 vel = self.foot_vel[f]
+                acc = self.foot_acc[f]
                 pos[:] = prow[12 + 3 * f: 15 + 3 * f]
                 vel[:] = prow[18 + 3 * f: 21 + 3 * f]
-                acc = prow[24 + 3 * f: 27 + 3 * f]
+                acc[:] = prow[24 + 3 * f: 27 + 3 * f]
+                if self.v_land > 0.0:
+                    self._landing_z(sw, t, pos, vel, acc)
                 late = t - sw.t_td_planned
                 if late > 0.0:  # late touch-down: keep descending (module docstring)
-                    pos[2] -= self.cfg.contact.late_descent_mps * late
-                    vel[2] = -self.cfg.contact.late_descent_mps
+                    pos[2] -= self.v_late * late
+                    vel[2] = -self.v_late
+                    acc[2] = 0.0
                 ctrl.set_foot_reference(self.feet[f], pos, vel, acc, self.eye, sw.progress(t))
         wst = ctrl.update(*g.update_args())
         d.ctrl[:] = ctrl.tau

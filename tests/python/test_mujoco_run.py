@@ -124,7 +124,7 @@ def test_wbc_modes_follow_planned_contacts(run3):
         td_plan = np.flatnonzero(~planned[:-1] & planned[1:]) + 1
         td_wbc = np.flatnonzero(~wbc[:-1] & wbc[1:]) + 1
         late_ticks = int(round(cfg.contact.late_timeout_s / cfg.sim.control_dt_s))
-        for a in td_plan:
+        for a in td_plan[td_plan + late_ticks < len(planned)]:  # a landing the log can still show
             assert np.any((td_wbc <= a + late_ticks) & (td_wbc > a - 0.5 * cfg.planner.phase_time_s * 1000))
 
 
@@ -289,3 +289,37 @@ def test_contact_flags_match_a_scan_of_the_contacts():
         assert got == want and got_other == other, f"tick {k}: {got, got_other} vs scan {want, other}"
         seen.add(tuple(want))
     assert {(True, True), (True, False), (False, False)} <= seen, seen
+
+
+@pytest.mark.parametrize("v", [0.3, 0.8])
+def test_landing_profile_reaches_the_floor_at_the_plan(v):
+    # the descending half of the swing: apex at rest at its start, floor height with speed -v
+    # and zero acceleration at the planned touch-down, above the floor in between, and its
+    # velocity/acceleration the derivatives of its position (central differences)
+    cfg = mujoco_run.MujocoRunConfig(duration_s=0.1, contact=mujoco_run.ContactConfig(landing_velocity_mps=v))
+    loop = mujoco_run.RunLoop(cfg)
+    sw = mujoco_run.ContactSwitch(cfg.contact, True, loop.dt)
+    sw.lift(0.0, 0.69)
+    H = 0.5 * sw.swing_time
+
+    def z(t):
+        p, vel, a = np.zeros(3), np.zeros(3), np.zeros(3)
+        p[2] = -1.0  # untouched before the descending half
+        loop._landing_z(sw, t, p, vel, a)
+        return p[2], vel[2], a[2]
+
+    te_land = sw.t_td_planned  # t of the tick whose reference time t + dt is the landing
+    assert z(te_land - H - 0.01)[0] == -1.0
+    z0 = z(te_land - H + 1e-9)
+    np.testing.assert_allclose(z0, (loop.z_apex, 0.0, 0.0), atol=1e-6)
+    np.testing.assert_allclose(z(te_land), (loop.z_land, -v, 0.0), atol=1e-12)
+    ts = np.linspace(te_land - H + 1e-3, te_land - 1e-3, 200)
+    zs = np.array([z(t) for t in ts])
+    assert np.all(zs[:, 0] > loop.z_land), "the reference dips below the floor before touch-down"
+    h = 1e-6
+    for t, (_, vz, az) in zip(ts[::20], zs[::20]):
+        fd_v = (z(t + h)[0] - z(t - h)[0]) / (2 * h)
+        fd_a = (z(t + h)[1] - z(t - h)[1]) / (2 * h)
+        assert abs(fd_v - vz) < 1e-6 and abs(fd_a - az) < 1e-4, (t, fd_v, vz, fd_a, az)
+    # 20 ms before the landing the foot is still about v * 20 ms above the floor
+    assert z(te_land - 0.02)[0] - loop.z_land > 0.8 * v * 0.02
