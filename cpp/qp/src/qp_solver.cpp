@@ -548,6 +548,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
                         static_cast<int>(l.size()), lb.size() > 0 && lb.size() == f.size(),
                         settings_.infinity};
   iterations_ = 0;
+  degenerate_steps_ = 0;
   // sizes of this solve (clamped so that the result accessors stay inside the workspace)
   n_ = std::min(std::max(p.n, 0), max_n_);
   n_eq_ = std::min(std::max(p.n_eq, 0), max_eq_);
@@ -736,6 +737,8 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
   // main loop (GI steps 1-3)
   status_ = QpStatus::kOptimal;
   bool norms_ready = false;
+  bool bland = false;  // smallest-index choice in step 1 (after more than n zero steps in a row)
+  int zero_run = 0;
   for (;;) {
     // step 1: the most violated constraint (violation scaled by the row norm) not in the set
     int p_g = -1, p_sign = 0;
@@ -767,7 +770,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
       if (in_ws_[g] != 0 || p.row_is_eq(i)) continue;
       if (p.has_lower_row(i)) {
         const double v = l[i] - ax_[i];
-        if (v > tol && v * scale_of(i) > best) {
+        if (v > tol && (bland ? p_g < 0 : v * scale_of(i) > best)) {
           best = v * row_inv_norm_[i];
           p_g = g;
           p_sign = 1;
@@ -775,7 +778,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
       }
       if (p.has_upper_row(i)) {
         const double v = ax_[i] - u[i];
-        if (v > tol && v * scale_of(i) > best) {
+        if (v > tol && (bland ? p_g < 0 : v * scale_of(i) > best)) {
           best = v * row_inv_norm_[i];
           p_g = g;
           p_sign = -1;
@@ -788,7 +791,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
         if (in_ws_[g] != 0 || p.box_is_eq(j)) continue;
         if (p.has_lower_box(j)) {
           const double v = lb[j] - x_[j];
-          if (v > tol && v > best) {
+          if (v > tol && (bland ? p_g < 0 : v > best)) {
             best = v;
             p_g = g;
             p_sign = 1;
@@ -796,7 +799,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
         }
         if (p.has_upper_box(j)) {
           const double v = x_[j] - ub[j];
-          if (v > tol && v > best) {
+          if (v > tol && (bland ? p_g < 0 : v > best)) {
             best = v;
             p_g = g;
             p_sign = -1;
@@ -839,8 +842,12 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
       int k_drop = -1;
       for (int k = 0; k < q; ++k) {
         if (ws_eq_[k] != 0 || !(rvec_[k] > kRatioTol * rmax)) continue;
-        const double t = ws_u_[k] / rvec_[k];
-        if (t < t1) {
+        // u_k >= 0 by the S-pair invariant; a rounding-level negative u_k is a zero step, not
+        // a step backwards
+        const double t = std::max(0.0, ws_u_[k]) / rvec_[k];
+        // ties (in particular several zero multipliers: a degenerate step) go to the smallest
+        // global index g (Bland)
+        if (t < t1 || (t == t1 && k_drop >= 0 && ws_g_[k] < ws_g_[k_drop])) {
           t1 = t;
           k_drop = k;
         }
@@ -857,6 +864,14 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
         return status_;
       }
       const double t = std::min(t1, t2);
+      // anti-cycling: count zero-length steps; after more than n in a row, step 1 switches to
+      // Bland's rule for the rest of the solve (see the class comment)
+      if (t <= 0.0) {
+        ++degenerate_steps_;
+        if (++zero_run > n) bland = true;
+      } else {
+        zero_run = 0;
+      }
       if (!dependent) x_.head(n).noalias() += t * z_.head(n);
       for (int k = 0; k < q; ++k) ws_u_[k] -= t * rvec_[k];
       u_p += t;

@@ -323,6 +323,88 @@ TEST(QpSolver, DegenerateProblemsReachKkt) {
   }
 }
 
+// Anti-cycling (class comment of QpSolver): Beale's classical cycling example (E. M. L. Beale,
+// "Cycling in the dual simplex algorithm", 1955: the simplex method with the most-negative
+// reduced-cost rule cycles at its degenerate origin), written as a QP with a small Hessian eps I,
+// solved cold and warm from every guess of its three general rows, and a highly degenerate
+// vertex family (2n rows through x*, most with zero multiplier, duplicated rows) solved from
+// wrong warm guesses. Each solve must be optimal (KKT from the raw data) well inside the
+// iteration limit, and the sweep must contain zero-length steps, so the rules are exercised.
+TEST(QpSolver, DegenerateStepsDoNotCycle) {
+  // Beale: min -3/4 x1 + 150 x2 - 1/50 x3 + 6 x4
+  //   s.t. 1/4 x1 - 60 x2 - 1/25 x3 + 9 x4 <= 0,  1/2 x1 - 90 x2 - 1/50 x3 + 3 x4 <= 0,  x3 <= 1,
+  //        x >= 0.  LP optimum x = (1/25, 0, 1, 0), objective -1/20.
+  const int n = 4;
+  Mat A(3, n);
+  A << 0.25, -60.0, -1.0 / 25.0, 9.0,  //
+      0.5, -90.0, -1.0 / 50.0, 3.0,    //
+      0.0, 0.0, 1.0, 0.0;
+  const Vec l = Vec::Constant(3, -inf());
+  const Vec u = (Vec(3) << 0.0, 0.0, 1.0).finished();
+  const Vec c = (Vec(4) << -0.75, 150.0, -1.0 / 50.0, 6.0).finished();
+  const Vec lb = Vec::Zero(n), ub = Vec::Constant(n, inf());
+  const int limit = 50;  // generous: the working set has at most 4 members, 7 constraints exist
+  int degenerate = 0;
+  // eps >= 1e-3: the dual method starts from x0 = -c / eps (|x0| <= 1.5e5), whose rounding
+  // (|x0| * 1e-16) must stay below the 1e-8 KKT tolerance; at eps = 1e-6 it is 3e-8
+  for (const double eps : {1e-3, 1e-2, 1e-1}) {
+    const QpProblem p{eps * Mat::Identity(n, n), c, Mat(0, n), Vec(0), A, l, u, lb, ub};
+    for (int guess = -1; guess < 27; ++guess) {
+      QpSolver s(n, 0, 3);
+      s.settings().max_iterations = limit;
+      if (guess >= 0) {
+        Eigen::VectorXi gi(3);
+        for (int i = 0, g = guess; i < 3; ++i, g /= 3) gi[i] = g % 3 - 1;
+        s.set_warm_start(gi, Eigen::VectorXi::Constant(n, -1));  // all x >= 0 active: the origin
+      }
+      ASSERT_EQ(run(s, p), QpStatus::kOptimal) << "eps " << eps << " guess " << guess;
+      EXPECT_KKT(s, p);
+      EXPECT_LT(s.iterations(), limit);
+      degenerate += s.degenerate_steps();
+      // the QP optimum tends to the LP optimum as eps -> 0: objective within eps * ||x||^2 / 2
+      // of -1/20 (the QP objective is at most the LP optimum's plus eps/2 ||x_LP||^2)
+      const double lp = c.dot(s.x());
+      EXPECT_LE(lp, -0.05 + eps * 0.5 * (1.0 + 1.0 / 625.0) + 1e-12) << "eps " << eps;
+    }
+  }
+  // degenerate vertices with wrong warm guesses
+  std::mt19937 rng(17);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int m = 8 + trial % 12;
+    KnownProblem k = testing::known_solution(m, 0, m, m / 4, 0, true, 1e2, rng);
+    QpProblem p = k.qp;
+    const int base = static_cast<int>(p.A.rows()), extra = 2 * m;
+    Mat A2(base + extra, m);
+    Vec l2(base + extra), u2(base + extra);
+    A2.topRows(base) = p.A;
+    l2.head(base) = p.l;
+    u2.head(base) = p.u;
+    for (int e = 0; e < extra; ++e) {
+      // rows through x* (zero multiplier), every third one a copy of an earlier one
+      const Vec a = e % 3 == 2 ? Vec(A2.row(base + e - 1).transpose()) : testing::random_vec(m, rng);
+      A2.row(base + e) = a.transpose();
+      l2[base + e] = -inf();
+      u2[base + e] = a.dot(k.x);
+    }
+    p.A = A2;
+    p.l = l2;
+    p.u = u2;
+    QpSolver s(m, 0, base + extra);
+    const int limit2 = 10 * (m + base + extra);
+    s.settings().max_iterations = limit2;
+    Eigen::VectorXi gi(base + extra);
+    for (int i = 0; i < gi.size(); ++i) gi[i] = static_cast<int>(rng() % 3) - 1;
+    s.set_warm_start(gi, Eigen::VectorXi::Zero(m));
+    ASSERT_EQ(run(s, p), QpStatus::kOptimal) << "trial " << trial;
+    EXPECT_KKT(s, p);
+    EXPECT_LE((s.x() - k.x).lpNorm<Eigen::Infinity>(), 1e-8) << "trial " << trial;
+    EXPECT_LT(s.iterations(), limit2);
+    degenerate += s.degenerate_steps();
+  }
+  EXPECT_GT(degenerate, 0) << "no zero-length step occurred: the test does not exercise the rules";
+  std::printf("degenerate-step sweep: %d zero-length steps in total\n", degenerate);
+}
+
 TEST(QpSolver, AllBoundsActive) {
   std::mt19937 rng(6);
   for (int trial = 0; trial < 200; ++trial) {

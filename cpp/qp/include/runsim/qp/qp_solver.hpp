@@ -69,6 +69,19 @@ struct KktResiduals {
 
 /// Dense active-set QP solver with a workspace sized once.
 ///
+/// Method: Goldfarb-Idnani dual active set (see qp_solver.cpp). Degeneracy and anti-cycling:
+/// a step in which a working-set member's multiplier is already zero has length zero (x and
+/// the multipliers do not move, the member leaves). In exact arithmetic GI cannot cycle (every
+/// full step raises the dual objective strictly, and a run of zero steps inside one step 2 is
+/// bounded by the working-set size), but rounding and ties can make it revisit working sets.
+/// Two rules prevent that: (i) ties in the ratio test (several members reaching zero at the
+/// same step length, typically several zero multipliers) drop the constraint with the smallest
+/// global index g (equalities, then rows, then bounds), and a rounding-level negative
+/// multiplier counts as zero, never as a step backwards; (ii) after more than n consecutive
+/// zero-length steps, step 1 uses Bland's rule for the rest of the solve: the violated
+/// constraint with the smallest index g enters instead of the most violated one.
+/// settings().max_iterations remains the last guard. degenerate_steps() counts the zero steps.
+///
 /// Usage: `QpSolver s(n_max, n_eq_max, n_in_max); auto st = s.solve(H, f, A_eq, b_eq, A, l, u, lb, ub);`
 /// Pass 0-row matrices (and 0-size vectors) for absent constraint blocks, and 0-size lb/ub for no
 /// bounds. The results stay in the workspace until the next solve.
@@ -120,6 +133,9 @@ class QpSolver {
   /// Status, iterations and residuals of the last solve.
   QpStatus status() const { return status_; }
   int iterations() const { return iterations_; }
+  /// Zero-length steps of the last solve (degenerate: a member with zero multiplier dropped
+  /// without moving); see the anti-cycling rule in the class comment.
+  int degenerate_steps() const { return degenerate_steps_; }
   const KktResiduals& kkt() const { return kkt_; }
 
   /// After kInfeasible: the constraints that conflict (a subset whose joint satisfaction is
@@ -202,6 +218,7 @@ class QpSolver {
   QpSettings settings_;
   QpStatus status_ = QpStatus::kOptimal;
   int iterations_ = 0;
+  int degenerate_steps_ = 0;
   KktResiduals kkt_;
 
   // sizes
