@@ -186,3 +186,57 @@ def test_bench_quick_runs(tmp_path) -> None:
             if key.startswith("runsim"):
                 assert e["failures"] == 0, (fam, key)
                 assert e["kkt_max"] <= KKT_TOL, (fam, key, e["kkt_max"])
+
+
+def test_solve_releases_the_gil() -> None:
+    """A Python thread makes progress while solve() runs in C++ in another thread.
+
+    The worker times the C++ call with solve_timed (ns spent inside C++) between two Python
+    clock readings t0 and t1; the main thread keeps appending clock readings (each needs the
+    GIL) until the worker is done. Had solve() held the GIL, no main-thread reading could fall
+    inside the C++ window, a contiguous interval of length ns within [t0, t1], so the largest
+    gap between consecutive readings in [t0, t1] (t0 and t1 included) would be >= ns. A gap
+    below ns / 2 (half, a margin for the two clocks' reading points) is an ordering that only a
+    released GIL allows. No wall-clock limit is asserted;
+    the OS may still deschedule the main thread for a whole solve on a loaded machine, so the
+    experiment is repeated up to 5 times and must succeed once (a held GIL fails every time).
+    """
+    import threading
+    import time
+
+    rng = np.random.default_rng(11)
+    n, m = 400, 800  # one cold solve: ~130 active-set changes, tens of milliseconds
+    M = rng.standard_normal((n, n))
+    H = M @ M.T + n * np.eye(n)
+    A = rng.standard_normal((m, n))
+    f = 50.0 * rng.standard_normal(n)
+    l, u = np.full(m, -np.inf), np.ones(m)
+    s = _core.QpSolver(n, 0, m)
+    s.settings.warm_start = False
+    gaps = []
+    for _ in range(5):
+        out: dict[str, int] = {}
+        done = threading.Event()
+
+        def worker() -> None:
+            out["t0"] = time.perf_counter_ns()
+            st, ns = s.solve_timed(H, f, A=A, l=l, u=u)
+            out["t1"] = time.perf_counter_ns()
+            out["ns"] = ns
+            out["ok"] = int(st == _core.QpStatus.OPTIMAL)
+            done.set()
+
+        stamps: list[int] = []
+        th = threading.Thread(target=worker)
+        th.start()
+        while not done.is_set():
+            stamps.append(time.perf_counter_ns())
+        th.join()
+        assert out["ok"] == 1
+        inside = sorted([out["t0"], out["t1"]] + [t for t in stamps if out["t0"] < t < out["t1"]])
+        max_gap = max(b - a for a, b in zip(inside, inside[1:]))
+        gaps.append((max_gap, out["ns"]))
+        if max_gap < out["ns"] // 2:
+            break
+    assert any(g < ns // 2 for g, ns in gaps), f"(largest gap, C++ solve ns) per try: {gaps}"
+    print("GIL test (largest gap, C++ solve ns):", gaps)
