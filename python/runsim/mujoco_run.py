@@ -61,7 +61,7 @@ from .config import spec
 from .planner_config import PlannerConfig, make_planner_params
 from .wbc_config import SimConfig, WbcConfig
 
-__all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "MujocoRunConfig", "ContactSwitch", "RunLoop",
+__all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "MujocoRunConfig", "ContactSwitch", "RunLoop",
            "simulate", "run_channels", "RunOutcome", "plot_run", "run_main", "view"]
 
 
@@ -110,6 +110,45 @@ class FallConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class PushConfig:
+    """A push on the torso while running (thesis 7.1): a constant world-frame horizontal force
+    ``d.xfrc_applied[base, :3]`` at the base body's CoM for ``duration_s``, starting at the middle
+    of a stance of ``stance_foot`` by the planner's phase clock: the first tick at or after
+    ``after_s`` at which phase 1 is that foot's stance and t_p,1 >= T_f + T_s / 2 (a stance that
+    has passed its middle at ``after_s`` is skipped). The WBC and the planner are not told."""
+
+    force_n: float = spec(0.0, min=0.0, max=1.0e5, doc="push magnitude |F|, N (0: no push)")
+    angle_deg: float = spec(0.0, min=-360.0, max=360.0,
+                            doc="direction of the force in the horizontal plane: 0 = +x (forward, the running "
+                                "direction), 90 = +y (to the robot's left), counter-clockwise seen from above")
+    duration_s: float = spec(0.2, gt=0.0, max=10.0, doc="push duration dt, s (thesis: 0.2 s and 0.8 s)")
+    stance_foot: str = spec("left", choices=("left", "right"), doc="the push starts in the middle of this foot's stance")
+    after_s: float = spec(3.0, min=0.0, doc="earliest push start, s (the gait has converged: 3.0 s at 2 Hz)")
+
+    def force_vector(self) -> np.ndarray:
+        """The world-frame force (3,), N."""
+        a = math.radians(self.angle_deg)
+        f = np.array([self.force_n * math.cos(a), self.force_n * math.sin(a), 0.0])
+        f[np.abs(f) < 1e-12 * self.force_n] = 0.0  # exact zeros at multiples of 90 deg
+        return f
+
+
+@dataclasses.dataclass(frozen=True)
+class PlannerSwitchConfig:
+    """Replace the planner once, at a left touch-down, by one with another ``cop_adaptation``
+    (a locomotion transition as in thesis 7.2, which switches controllers at the beginning of the
+    left stance). Used to run without CoP adaptation: from a standstill with the CoM between the
+    feet the planner needs the CoP in the left foot's box to start (with the CoP fixed at the
+    foot's centre the robot falls sideways at ~1.3 s), so it starts with CoP adaptation and
+    switches once running. The new planner is reset at that tick from the measured state (the
+    swing foot's spline restarts from its measured position); the phase timing is unchanged."""
+
+    enabled: bool = spec(False)
+    after_s: float = spec(1.0, min=0.0, doc="switch at the first left touch-down (planner clock) at or after this time")
+    cop_adaptation: bool = spec(False, doc="cop_adaptation of the planner after the switch")
+
+
+@dataclasses.dataclass(frozen=True)
 class MujocoRunConfig:
     """``runsim mujoco run``: run from a standstill at planner.v_ref_mps (Tables A.3-A.5)."""
 
@@ -122,6 +161,8 @@ class MujocoRunConfig:
     planner: RobotPlannerConfig = spec(RobotPlannerConfig())
     contact: ContactConfig = spec(ContactConfig())
     fall: FallConfig = spec(FallConfig())
+    push: PushConfig = spec(PushConfig())
+    planner_switch: PlannerSwitchConfig = spec(PlannerSwitchConfig())
     wbc: WbcConfig = spec(WbcConfig())
     sim: SimConfig = spec(SimConfig())
 
@@ -210,6 +251,7 @@ def run_channels(n: int) -> dict[str, list[str]]:
         "torso_tilt": ["rad"],
         "base_pos": xyz,
         "wbc_foot_ref": feet,
+        "push_force": xyz,
     })
     return ch
 
@@ -238,6 +280,20 @@ class RunLoop:
         params.z_floor_m = pc.z_floor_m
         params.min_replan_stance_s = pc.min_replan_stance_s
         self.planner = pcore.RunningPlanner(params)
+        # planner switch (PlannerSwitchConfig): the second planner is built at set-up
+        self._next_planner = None
+        self.switched_at_s: float | None = None
+        if cfg.planner_switch.enabled:
+            p2 = make_planner_params(dataclasses.replace(pc, cop_adaptation=cfg.planner_switch.cop_adaptation), self.dt)
+            p2.foot_height_m, p2.z_floor_m, p2.min_replan_stance_s = self.foot_height_m, pc.z_floor_m, pc.min_replan_stance_s
+            self._next_planner = pcore.RunningPlanner(p2)
+        # push (PushConfig): world-frame force on the base body's CoM in [push_k0, push_k0 + push_ticks)
+        self.base_id = self.cl.base_id
+        self.push_vec = cfg.push.force_vector()
+        self.push_ticks = int(round(cfg.push.duration_s / self.dt)) if cfg.push.force_n > 0.0 else 0
+        self.push_foot = 0 if cfg.push.stance_foot == "left" else 1
+        self.push_k0: int | None = None
+        self.push_now = np.zeros(3)  # force applied during this tick's integration
         self.n = pc.n_preview
         self.prow_size = self.planner.log_row_size()
         self.Ts, self.Tf = pc.stance_time_s, pc.flight_time_s
@@ -349,6 +405,24 @@ class RunLoop:
         else:
             pst = self.planner.update_arrays(t, g.com, g.com_vel, self.acc_fb, g.foot_pos)
         self.planner.log_row(prow)
+        sc = self.cfg.planner_switch
+        if (self._next_planner is not None and t >= sc.after_s - 1e-9 and prow[32] > 0.5 and prow[33] < 0.5
+                and prow[35] < self.Tf + 0.5 * self.dt):
+            # the old planner's left touch-down tick: the new planner starts here (PlannerSwitchConfig)
+            state = self.pcore.PlannerInput()
+            state.com_pos, state.com_vel, state.com_acc, state.foot_pos = g.com, g.com_vel, self.acc_fb, g.foot_pos
+            self.planner, self._next_planner = self._next_planner, None
+            pst = self.planner.reset(t, state, self.pcore.Foot.LEFT)
+            self.planner.log_row(prow)
+            self.switched_at_s = t
+        if (self.push_ticks and self.push_k0 is None and t >= self.cfg.push.after_s - 1e-9 and prow[32] > 0.5
+                and int(round(prow[33])) == self.push_foot and prow[35] >= self.Tf + 0.5 * self.Ts - 0.5 * self.dt):
+            self.push_k0 = self.k  # the middle of that stance by the planner's clock
+        if self.push_k0 is not None and self.k < self.push_k0 + self.push_ticks:
+            self.push_now[:] = self.push_vec
+        else:
+            self.push_now[:] = 0.0
+        d.xfrc_applied[self.base_id, :3] = self.push_now
         self.acc_fb[:] = prow[6:9]  # the reference acceleration is fed back (thesis ch. 7)
         actual, self.body_contact = self.contacts()
         self.actual = actual
@@ -406,6 +480,23 @@ class RunOutcome:
     extra: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
+def push_info(cfg: MujocoRunConfig, loop: RunLoop) -> dict[str, Any]:
+    """The push and planner switch of a run as log attributes / results (None where absent)."""
+    p = cfg.push
+    k0 = loop.push_k0
+    return {
+        "push_force_n": [float(v) for v in loop.push_vec] if loop.push_ticks else None,
+        "push_angle_deg": p.angle_deg if loop.push_ticks else None,
+        "push_duration_s": loop.push_ticks * loop.dt if loop.push_ticks else None,
+        "push_impulse_ns": p.force_n * loop.push_ticks * loop.dt if loop.push_ticks else None,
+        "push_stance_foot": p.stance_foot if loop.push_ticks else None,
+        "push_start_s": None if k0 is None else k0 * loop.dt,
+        "push_end_s": None if k0 is None else (k0 + loop.push_ticks) * loop.dt,
+        "planner_switch_s": loop.switched_at_s,
+        "cop_adaptation_after_switch": cfg.planner_switch.cop_adaptation if loop.switched_at_s is not None else None,
+    }
+
+
 def _fall_reason(cfg: FallConfig, loop: RunLoop) -> str:
     d = loop.d
     if not np.all(np.isfinite(d.qpos)):
@@ -451,6 +542,7 @@ def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = Tru
     qpit = np.zeros(n_steps)
     tilt = np.zeros(n_steps)
     wref = np.zeros((n_steps, 6))
+    push = np.zeros((n_steps, 3))
     frame_every = max(1, int(round(1.0 / (cfg.video_fps * dt))))
     frames = []
     fell, fell_at, reason = False, None, "completed"
@@ -479,6 +571,7 @@ def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = Tru
             qpit[k] = ctrl.qp_iterations
             tilt[k] = math.acos(min(1.0, max(-1.0, float(g.torso_rot[2, 2]))))
             wref[k] = loop.foot_ref.reshape(-1)
+            push[k] = loop.push_now
             rows = k + 1
             why = _fall_reason(cfg.fall, loop)
             if why:
@@ -510,7 +603,9 @@ def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = Tru
         D["foot_pos"][r], D["foot_contact_actual"][r], D["wbc_stance"][r] = feet[r], act[r], wst[r]
         D["contact_scale"][r], D["wbc_status"][r, 0], D["qp_iterations"][r, 0] = scale[r], wstat[r], qpit[r]
         D["torso_tilt"][r, 0], D["base_pos"][r], D["wbc_foot_ref"][r] = tilt[r], qpos[r, 0:3], wref[r]
+        D["push_force"][r] = push[r]
         log.rows = rows
+        log.attrs.update(push_info(cfg, loop))
     return RunOutcome(log=log, fell=fell, fell_at_s=fell_at, reason=reason, frames=np.array(frames), wall_s=wall,
                       switches=loop.sw, tau_max=np.asarray(loop.cl.tau_max, dtype=float),
                       foot_height_m=loop.foot_height_m, model_mass_kg=float(np.sum(loop.m.body_mass)))
