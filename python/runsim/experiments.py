@@ -14,6 +14,7 @@ from typing import Any, Callable
 from .config import dump_toml, from_dict, to_dict
 from .planner_config import PointMassConfig
 from .record import make_run_dir, write_meta
+from .robot_experiments import push_recovery, top_speed
 
 __all__ = ["EXPERIMENTS", "run_pointmass_variant"]
 
@@ -175,5 +176,7 @@ EXPERIMENTS: dict[str, tuple[Callable[..., int], str]] = {
     "analytic-vs-optimal": (analytic_vs_optimal, analytic_vs_optimal.__doc__ or ""),
     "hard-starts": (hard_starts, hard_starts.__doc__ or ""),
     "hopping": (hopping, hopping.__doc__ or ""),
+    "push-recovery": (push_recovery, push_recovery.__doc__ or ""),
+    "top-speed": (top_speed, top_speed.__doc__ or ""),
     "all": (run_all, run_all.__doc__ or ""),
 }
