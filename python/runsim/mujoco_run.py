@@ -753,6 +753,10 @@ def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dic
                        "offset_max_ms": float(1e3 * offs.max()) if offs.size else None},
         "foot_height_m": out.foot_height_m,
         "model_mass_kg": out.model_mass_kg,
+        # the push and the planner switch (None where the run has none; PushConfig, PlannerSwitchConfig)
+        **{k: out.log.attrs.get(k) for k in ("push_force_n", "push_angle_deg", "push_duration_s", "push_impulse_ns",
+                                             "push_stance_foot", "push_start_s", "push_end_s", "planner_switch_s",
+                                             "cop_adaptation_after_switch")},
     }
     results = run_results(data, out.log.attrs, phase_time_s=cfg.planner.phase_time_s, mu=cfg.wbc.mu,
                           tau_max=out.tau_max, fell=out.fell, fell_at_s=out.fell_at_s, reason=out.reason,

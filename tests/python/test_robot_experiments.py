@@ -1,0 +1,181 @@
+"""Pushes while running (thesis 7.1) and the robot experiments (push-recovery, top-speed).
+
+A push run's log carries the push force exactly in its window (start: the middle of a left
+stance by the planner's clock), the push acts from exactly that tick on (an unpushed run of the
+same config is bit-identical before it), a small push is recovered, a huge one is a fall that
+stops the run with its log and results kept, the planner switch turns CoP adaptation off, bad
+push configs name the key, and both experiments run end to end in their --quick form.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+_core = pytest.importorskip("runsim._core")
+
+from runsim import mujoco_run, robot_experiments  # noqa: E402
+from runsim.config import ConfigError, from_dict  # noqa: E402
+from runsim.record import load_log  # noqa: E402
+
+# the push starts at the middle of the first left stance at or after 1.0 s: left touch-downs are
+# at 0, 1.0, 2.0 s (2 Hz, the planner starts at a left touch-down), the middle T_s / 2 = 0.155 s later
+AFTER_S = 1.0
+SMALL = {"force_n": 20.0, "angle_deg": 30.0, "duration_s": 0.2, "after_s": AFTER_S}
+# after the push: 1.5 s (three steps) without a fall counts as recovered here
+DURATION_S = 1.155 + 0.2 + 1.5
+
+
+def _cfg(push: dict, duration_s: float = DURATION_S, **extra) -> mujoco_run.MujocoRunConfig:
+    return from_dict(mujoco_run.MujocoRunConfig, {"duration_s": duration_s, "push": push, **extra})
+
+
+@pytest.fixture(scope="module")
+def pushed():
+    cfg = _cfg(SMALL)
+    return cfg, mujoco_run.simulate(cfg, record_frames=False)
+
+
+@pytest.fixture(scope="module")
+def unpushed():
+    cfg = _cfg({**SMALL, "force_n": 0.0})
+    return cfg, mujoco_run.simulate(cfg, record_frames=False)
+
+
+def test_push_force_exactly_in_the_configured_window(pushed):
+    cfg, out = pushed
+    D = {k: v[: out.log.rows] for k, v in out.log.data.items()}
+    dt = cfg.sim.control_dt_s
+    k0 = int(round(robot_experiments.push_start_s(cfg) / dt))
+    assert k0 == 1155
+    n_push = int(round(cfg.push.duration_s / dt))
+    on = np.flatnonzero(np.any(D["push_force"] != 0.0, axis=1))
+    assert on.size == n_push and on[0] == k0 and on[-1] == k0 + n_push - 1, (on[:3], on[-3:])
+    want = [20.0 * math.cos(math.radians(30.0)), 20.0 * math.sin(math.radians(30.0)), 0.0]
+    assert np.array_equal(D["push_force"][on], np.tile(want, (n_push, 1)))
+    # the start is the middle of a left stance by the planner's clock: t_p,1 = T_f + T_s / 2
+    Tf, Ts = cfg.planner.flight_time_s, cfg.planner.stance_time_s
+    assert D["subphase"][k0, 0] == 1.0 and D["stance_foot"][k0, 0] == 0.0
+    assert abs(D["phase_time"][k0, 0] - (Tf + 0.5 * Ts)) < 0.5 * dt
+    assert D["phase_time"][k0 - 1, 0] < Tf + 0.5 * Ts - 0.5 * dt
+    a = out.log.attrs
+    assert a["push_start_s"] == pytest.approx(k0 * dt) and a["push_end_s"] == pytest.approx((k0 + n_push) * dt)
+    assert a["push_impulse_ns"] == pytest.approx(20.0 * 0.2)
+
+
+def test_push_acts_from_its_first_tick(pushed, unpushed):
+    # same config without the push: the states agree bit for bit up to the push's first tick and
+    # differ right after it (the force enters the integration of exactly that tick)
+    _, a = pushed
+    _, b = unpushed
+    qa, qb = a.log.data["qpos"], b.log.data["qpos"]
+    k0 = 1155
+    assert np.array_equal(qa[: k0 + 1], qb[: k0 + 1])
+    assert not np.array_equal(qa[k0 + 1], qb[k0 + 1])
+    assert not np.any(b.log.data["push_force"][: b.log.rows])
+
+
+def test_small_push_is_recovered(pushed):
+    _, out = pushed
+    assert not out.fell, f"a 4 N s push fell at {out.fell_at_s} s: {out.reason}"
+    assert out.log.rows == int(round(DURATION_S / 1e-3))
+
+
+def test_huge_push_is_a_fall_that_keeps_its_log(tmp_path):
+    cfg = _cfg({"force_n": 3000.0, "angle_deg": 90.0, "duration_s": 0.2, "after_s": AFTER_S}, duration_s=4.0)
+    res = mujoco_run.run_main(tmp_path, cfg)["results"]
+    assert res["fell"] and res["outcome"] == "fell" and res["reason"]
+    # 600 N s sideways: the robot goes down during or shortly after the push, well before the end
+    assert 1.155 < res["fell_at_s"] < 2.5, res["fell_at_s"]
+    data, schema = load_log(tmp_path / "log.npz")
+    rows = data["t"].shape[0]
+    assert rows == int(round(res["fell_at_s"] / 1e-3)) < 4000
+    assert schema["attrs"]["push_start_s"] == pytest.approx(1.155)
+    on = np.flatnonzero(np.any(data["push_force"] != 0.0, axis=1))
+    assert on[0] == 1155 and np.allclose(data["push_force"][on, 1], 3000.0)
+    saved = json.loads((tmp_path / "results.json").read_text())
+    assert saved["fell"] and saved["push_impulse_ns"] == pytest.approx(600.0)
+
+
+def test_planner_switch_turns_cop_adaptation_off():
+    # after the switch at the left touch-down at 1.0 s the CoP stays on the stance foot point
+    # (footstep 1); before it, with CoP adaptation, it moves inside the foot
+    cfg = from_dict(mujoco_run.MujocoRunConfig, {"duration_s": 1.3, "planner_switch": {
+        "enabled": True, "after_s": AFTER_S, "cop_adaptation": False}})
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    assert out.log.attrs["planner_switch_s"] == pytest.approx(1.0)
+    D = {k: v[: out.log.rows] for k, v in out.log.data.items()}
+    stance = D["subphase"][:, 0] > 0.5
+    foot = D["stance_foot"][:, 0].astype(int)
+    ref = D["ref_foot_pos"].reshape(-1, 2, 3)[np.arange(out.log.rows), foot, :2]
+    off = np.linalg.norm(D["cop"] - ref, axis=1)
+    # from the tick after the reset: at the reset tick itself the planner's logged CoP is not yet
+    # the stance foot's (0.24 m off in y; reported to the planner's owner, a log-only artefact:
+    # the reference acceleration of that tick is continuous)
+    after = stance & (D["t"][:, 0] > 1.0 + 0.5e-3)
+    before = stance & (D["t"][:, 0] < 0.3)
+    assert off[after].max() < 1e-9, off[after].max()
+    assert off[before].max() > 1e-3  # CoP adaptation moved it before the switch
+
+
+@pytest.mark.parametrize("key, value, match", [
+    ("angle_deg", 400.0, "push.angle_deg: must be <= 360"),
+    ("force_n", -5.0, "push.force_n: must be >= 0"),
+    ("duration_s", 0.0, "push.duration_s: must be > 0"),
+    ("stance_foot", "middle", "push.stance_foot: must be one of"),
+    ("after_s", "soon", "push.after_s: expected a number"),
+    ("force", 10.0, "push.force: unknown key"),
+])
+def test_bad_push_config_names_the_key(key, value, match):
+    with pytest.raises(ConfigError, match=match) as exc:
+        from_dict(mujoco_run.MujocoRunConfig, {"push": {key: value}})
+    assert "\n" not in str(exc.value)
+
+
+def test_push_recovery_quick_end_to_end(tmp_path):
+    assert robot_experiments.push_recovery(out=tmp_path, quick=True) == 0
+    s = json.loads((tmp_path / "results.json").read_text())
+    assert s["angles_deg"] == [0, 90, 180, 270] and s["durations_s"] == [0.2]
+    assert len(s["results"]) == 8  # 4 directions x with / without CoP
+    for r in s["results"]:
+        if r["j_max_ns"] is None:  # its baseline fell: nothing bisected
+            assert s["baseline"][f"dt=0.2 s, {'with' if r['cop_adaptation'] else 'without'} CoP"]["fell"]
+            continue
+        trials = {round(t["impulse_ns"], 9): t for t in r["trials"]}
+        assert r["trials"][0]["impulse_ns"] == pytest.approx(s["bracket_ns"][1])  # the upper end first
+        if r["censored"]:
+            assert not trials[round(r["j_max_ns"], 9)]["fell"]
+            continue
+        # the bracket closed to the tolerance, its lower end recovered, its upper end fell
+        assert r["j_fell_ns"] - r["j_max_ns"] <= s["tol_ns"] + 1e-9
+        assert trials[round(r["j_fell_ns"], 9)]["fell"]
+        if r["j_max_ns"] > 0:
+            assert not trials[round(r["j_max_ns"], 9)]["fell"]
+        for t in r["trials"]:  # each push got its configured impulse at mid left stance
+            assert t["push_start_s"] == pytest.approx(3.155)
+            assert t["fell"] or t["simulated_s"] == pytest.approx(3.155 + 0.2 + s["recovery_window_s"])
+    for r in s["baseline"].values():
+        assert r["impulse_ns"] == 0.0
+    assert (tmp_path / "results.md").read_text().count("\n| ") >= 5
+    assert (tmp_path / "fig7_7_push_recovery.png").stat().st_size > 0
+
+
+def test_top_speed_quick_end_to_end(tmp_path):
+    assert robot_experiments.top_speed(out=tmp_path, quick=True) == 0
+    s = json.loads((tmp_path / "results.json").read_text())
+    runs = s["runs"]
+    assert [r["speed_mps"] for r in runs] == [0.5, 1.0, 1.5]
+    top = s["top"]["robot"]
+    # the top speed is the last of an unbroken run of completed speeds from the lowest
+    completed = [not r["fell"] for r in runs]
+    k = completed.index(False) if False in completed else len(runs)
+    assert top["top_speed_mps"] == (runs[k - 1]["speed_mps"] if k else None)
+    assert (top["first_failing"] is None) == (k == len(runs))
+    for r in runs:
+        assert r["fell"] or r["simulated_s"] == pytest.approx(3.0)
+    assert runs[0]["mean_speed_last_2s_mps"] == pytest.approx(0.5, abs=0.1)  # the default speed runs
+    assert "top speed" in (tmp_path / "results.md").read_text()
