@@ -721,6 +721,23 @@ def plot_run(log_path: str | Path, out_dir: str | Path, title: str = "") -> list
     axes[0, 0].legend(fontsize=7)
     fig.suptitle(f"{title} joint torques (limits in red; {lim})")
     written.append(plots._save(fig, out / "robot_torques.png"))
+
+    if "push_force" in data and np.any(data["push_force"] != 0.0):
+        # the push (PushConfig) and the measured CoM velocity around it
+        fig, axes = plt.subplots(2, 1, figsize=(10, 5), sharex=True)
+        on = np.any(data["push_force"] != 0.0, axis=1)
+        for i, a in enumerate("xyz"):
+            axes[0].plot(t, data["push_force"][:, i], lw=1.2, label=f"push F_{a}")
+            axes[1].plot(t, data["com_vel"][:, i], lw=1.0, label=f"CoM v_{a} (measured)")
+        for ax in axes:
+            ax.fill_between(t, 0, 1, where=on, color="tab:red", alpha=0.12, transform=ax.get_xaxis_transform())
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, ncol=3)
+        axes[0].set_ylabel("push on the torso [N]")
+        axes[1].set_ylabel("[m/s]")
+        axes[1].set_xlabel("t [s]")
+        axes[0].set_title(f"{title} push (shaded) and CoM velocity")
+        written.append(plots._save(fig, out / "robot_push.png"))
     return written
 
 

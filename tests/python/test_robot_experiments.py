@@ -97,6 +97,7 @@ def test_huge_push_is_a_fall_that_keeps_its_log(tmp_path):
     assert schema["attrs"]["push_start_s"] == pytest.approx(1.155)
     on = np.flatnonzero(np.any(data["push_force"] != 0.0, axis=1))
     assert on[0] == 1155 and np.allclose(data["push_force"][on, 1], 3000.0)
+    assert (tmp_path / "plots" / "robot_push.png").stat().st_size > 0
     saved = json.loads((tmp_path / "results.json").read_text())
     assert saved["fell"] and saved["push_impulse_ns"] == pytest.approx(600.0)
 
