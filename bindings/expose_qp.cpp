@@ -42,7 +42,8 @@ float64 vectors are used without copies. Releases the GIL. Returns a QpStatus; r
 x, y_eq, z_in, z_box (views, overwritten by the next solve).)doc";
 }  // namespace
 
-void expose_qp(py::module_& m) {
+void expose_qp(py::module_& parent) {
+  py::module_ m = parent.def_submodule("qp", "Dense active-set QP solver (runsim::qp)");
   py::enum_<QpStatus>(m, "QpStatus", "Outcome of QpSolver.solve().")
       .value("OPTIMAL", QpStatus::kOptimal, "KKT conditions hold; x is the minimiser")
       .value("INFEASIBLE", QpStatus::kInfeasible, "constraints conflict; see conflicting()")

@@ -60,7 +60,8 @@ C-order float64 arrays are read without copies. Releases the GIL. Returns a WbcS
 command is in tau (the damped previous torques when the status is not OK).)doc";
 }  // namespace
 
-void expose_wbc(py::module_& m) {
+void expose_wbc(py::module_& parent) {
+  py::module_ m = parent.def_submodule("wbc", "Inverse-dynamics whole-body controller (runsim::wbc, thesis ch. 6)");
   py::enum_<Foot>(m, "Foot", "Foot index of the whole-body controller.")
       .value("LEFT", Foot::kLeft)
       .value("RIGHT", Foot::kRight);

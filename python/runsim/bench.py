@@ -38,18 +38,18 @@ def _stats(ns: np.ndarray) -> dict[str, float]:
 
 
 def _time_mode(mode: str, ticks: int) -> dict[str, Any]:
-    from ._core import planner as _core
+    from ._core import planner as pl
     from .config import from_dict
     from .planner_config import PointMassConfig, make_planner_params
 
     cfg = from_dict(PointMassConfig, {"planner": {"footstep_mode": mode}})
-    planner = _core.RunningPlanner(make_planner_params(cfg.planner, cfg.sim.dt_s))
-    state = _core.PlannerInput()
+    planner = pl.RunningPlanner(make_planner_params(cfg.planner, cfg.sim.dt_s))
+    state = pl.PlannerInput()
     state.com_pos = np.array(cfg.sim.x_ini_m)
     state.com_vel = np.array(cfg.sim.v_ini_mps)
     state.com_acc = np.zeros(3)
     state.foot_pos = np.array([cfg.sim.foot_left_m, cfg.sim.foot_right_m])
-    planner.reset(0.0, state, _core.Foot.LEFT)
+    planner.reset(0.0, state, pl.Foot.LEFT)
     update_ns = np.empty(ticks)
     empty_ns = np.empty(ticks)
     clock = time.perf_counter_ns

@@ -260,7 +260,7 @@ class Runsim:
 
         self._core = core
         _core = core
-        self.s = _core.QpSolver(p0.n, max(p0.A_eq.shape[0], 1), max(p0.A.shape[0], 1))
+        self.s = _core.qp.QpSolver(p0.n, max(p0.A_eq.shape[0], 1), max(p0.A.shape[0], 1))
         self.s.settings.warm_start = warm
         self.warm = warm
 
@@ -268,7 +268,7 @@ class Runsim:
         st, ns = self.s.solve_timed(p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub)
         s = self.s
         zb = s.z_box.copy() if p.lb.size else np.zeros(p.n)
-        return (st == self._core.QpStatus.OPTIMAL, s.x.copy(), s.y_eq.copy(), s.z_in.copy(), zb, ns, s.iterations)
+        return (st == self._core.qp.QpStatus.OPTIMAL, s.x.copy(), s.y_eq.copy(), s.z_in.copy(), zb, ns, s.iterations)
 
 
 class Daqp:
@@ -484,14 +484,14 @@ def _overhead_ns(p: Qp, repeats: int = 2000) -> dict[str, float]:
     """Python-call overhead of QpSolver.solve: an empty binding call with the same arguments."""
     from runsim import _core
 
-    probe = _core.QpSolver.overhead_probe
+    probe = _core.qp.QpSolver.overhead_probe
     args = (p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub)
     t = []
     for _ in range(repeats):
         t0 = time.perf_counter_ns()
         probe(*args)
         t.append(time.perf_counter_ns() - t0)
-    s = _core.QpSolver(p.n, max(p.b_eq.size, 1), max(p.l.size, 1))
+    s = _core.qp.QpSolver(p.n, max(p.b_eq.size, 1), max(p.l.size, 1))
     wall, inner = [], []
     for _ in range(repeats // 4):
         t0 = time.perf_counter_ns()

@@ -117,13 +117,13 @@ _SAME_NAME = (
 )
 
 
-def make_planner_params(cfg: PlannerConfig, dt_s: float):  # -> runsim._core.PlannerParams
+def make_planner_params(cfg: PlannerConfig, dt_s: float):  # -> runsim._core.planner.PlannerParams
     """Translate a PlannerConfig into the C++ PlannerParams."""
     import numpy as np
 
-    from ._core import planner as _core
+    from ._core import planner as pl
 
-    p = _core.PlannerParams()
+    p = pl.PlannerParams()
     p.dt_s = dt_s
     for name in _SAME_NAME:
         setattr(p, name, getattr(cfg, name))
@@ -133,7 +133,7 @@ def make_planner_params(cfg: PlannerConfig, dt_s: float):  # -> runsim._core.Pla
     p.chidot_to_n_des = np.array(cfg.chidot_to_n_des_mps, dtype=float)
     p.chiddot_to_n_des = np.array(cfg.chiddot_to_n_des_mps2, dtype=float)
     # config strings name the enum members in lower case
-    p.footstep_mode = _core.FootstepMode.__members__[cfg.footstep_mode.upper()]
-    p.desired_pattern = _core.DesiredPattern.__members__[cfg.desired_pattern.upper()]
-    p.gait = _core.Gait.__members__[cfg.gait.upper()]
+    p.footstep_mode = pl.FootstepMode.__members__[cfg.footstep_mode.upper()]
+    p.desired_pattern = pl.DesiredPattern.__members__[cfg.desired_pattern.upper()]
+    p.gait = pl.Gait.__members__[cfg.gait.upper()]
     return p

@@ -3,7 +3,7 @@
 :func:`load_model` returns a ``mujoco.MjModel`` of a model shipped in ``runsim/models``;
 :class:`KangarooIndices` names its joints, bodies and sites; :func:`standing_qpos` builds a
 pose with the feet flat on the floor and the passive linkage closed; :class:`DynamicsGatherer`
-fills preallocated numpy buffers with everything ``runsim._core.WholeBodyController.update``
+fills preallocated numpy buffers with everything ``runsim._core.wbc.WholeBodyController.update``
 needs (mass matrix, bias forces, foot/torso/linkage Jacobians and Jdot qdot) with as few
 MuJoCo calls as possible (one ``mj_jac``/``mj_jacDot`` pair per foot, two ``mj_jacDot`` per
 linkage, one ``mj_fullM``; the linkage Jacobian is read from MuJoCo's ``efc_J``).
@@ -213,7 +213,7 @@ def standing_qpos(
 
 
 def wbc_model_arguments(m: "mujoco.MjModel") -> dict[str, Any]:
-    """The arguments of ``runsim._core.WbcModel`` for this MuJoCo model.
+    """The arguments of ``runsim._core.wbc.WbcModel`` for this MuJoCo model.
 
     Returns nv, actuated_dofs, tau_max (from the actuators' ctrlrange), the corner offsets of
     each foot relative to its foot point in the foot frame (2 x 3 x 4), the total mass and the

@@ -20,7 +20,7 @@ Vec3 = tuple[float, float, float]
 
 @dataclasses.dataclass(frozen=True)
 class WbcConfig:
-    """Weights, gains and limits of ``runsim._core.WbcSettings`` (Table A.5 defaults)."""
+    """Weights, gains and limits of ``runsim._core.wbc.WbcSettings`` (Table A.5 defaults)."""
 
     w_com: Vec3 = spec((100.0, 100.0, 100.0), min=0.0, length=3, doc="CoM task weight per axis (Table A.5)")
     w_torso: float = spec(220.0, min=0.0, doc="torso orientation weight (Table A.5)")
@@ -96,10 +96,10 @@ class SwingConfig:
 
 
 def to_settings(cfg: WbcConfig, dt_s: float) -> Any:
-    """``runsim._core.WbcSettings`` from a :class:`WbcConfig` (validated by the C++ side)."""
+    """``runsim._core.wbc.WbcSettings`` from a :class:`WbcConfig` (validated by the C++ side)."""
     from runsim import _core
 
-    s = _core.WbcSettings()
+    s = _core.wbc.WbcSettings()
     for f in dataclasses.fields(cfg):
         if f.name in ("torque_limits",):
             continue

@@ -2,7 +2,7 @@
 
 Each control tick: ``mj_step1`` (kinematics, M, bias forces at the current state), gather the
 controller's inputs (:class:`runsim.robot.DynamicsGatherer`), set the references, solve the
-whole-body QP (``runsim._core.WholeBodyController``), write the torques to ``ctrl`` and finish
+whole-body QP (``runsim._core.wbc.WholeBodyController``), write the torques to ``ctrl`` and finish
 the step with ``mj_step2`` (plus ``substeps - 1`` plain ``mj_step``). ``d.qacc`` after
 ``mj_step2`` is MuJoCo's acceleration for exactly the torques of that tick, which the logs
 compare with the controller's predicted acceleration.
@@ -58,7 +58,7 @@ class ClosedLoop:
         from runsim import _core
 
         self._mj = mujoco
-        self.core = _core
+        self.core = _core.wbc  # the whole-body controller submodule
         self.sim = sim
         self.m = robot.load_model(sim.model, timestep_s=sim.control_dt_s / sim.substeps, torque_limits=wbc.torque_limits)
         self.d = mujoco.MjData(self.m)
@@ -67,15 +67,15 @@ class ClosedLoop:
         self.gather = robot.DynamicsGatherer(self.m, self.d)
         self.gather.gather()
         self.model_args = robot.wbc_model_arguments(self.m)
-        self.ctrl = _core.WholeBodyController(_core.WbcModel(**self.model_args), to_settings(wbc, sim.control_dt_s))
+        self.ctrl = _core.wbc.WholeBodyController(_core.wbc.WbcModel(**self.model_args), to_settings(wbc, sim.control_dt_s))
         self.base_id = self.gather.idx.base_body
-        self.feet = (_core.Foot.LEFT, _core.Foot.RIGHT)
+        self.feet = (_core.wbc.Foot.LEFT, _core.wbc.Foot.RIGHT)
         self.foot0 = self.gather.foot_pos.copy()
         self.foot_rot0 = self.gather.foot_rot.copy()
         self.torso_rot0 = self.gather.torso_rot.copy()
         for k, f in enumerate(self.feet):
             self.ctrl.set_foot_reference(f, self.foot0[k], np.zeros(3), np.zeros(3), self.foot_rot0[3 * k : 3 * k + 3], 0.0)
-            self.ctrl.set_foot_mode(f, _core.FootMode.STANCE, True)
+            self.ctrl.set_foot_mode(f, _core.wbc.FootMode.STANCE, True)
         # torso reference: upright, the initial heading
         self.ctrl.set_torso_reference(np.eye(3), np.zeros(3), np.zeros(3))
         mujoco.mj_subtreeVel(self.m, self.d)
@@ -255,7 +255,7 @@ def run_swing(cfg: SwingConfig = SwingConfig(), *, contacts: bool = True) -> Run
     frame_every = max(1, int(round(1.0 / (cfg.video_fps * dt))))
     frames, ftimes = [], []
     fell_at = -1.0
-    right = _core.Foot.RIGHT
+    right = _core.wbc.Foot.RIGHT
 
     def refs(lp: ClosedLoop) -> None:
         t = state["t"]
@@ -284,9 +284,9 @@ def run_swing(cfg: SwingConfig = SwingConfig(), *, contacts: bool = True) -> Run
         t = i * dt
         state["t"] = t
         if abs(t - t_lift) < 0.5 * dt:
-            loop.ctrl.set_foot_mode(right, _core.FootMode.SWING)
+            loop.ctrl.set_foot_mode(right, _core.wbc.FootMode.SWING)
         if abs(t - t_td) < 0.5 * dt:
-            loop.ctrl.set_foot_mode(right, _core.FootMode.STANCE)
+            loop.ctrl.set_foot_mode(right, _core.wbc.FootMode.STANCE)
         if i % frame_every == 0:
             frames.append(loop.d.qpos.copy())
             ftimes.append(t)

@@ -11,7 +11,11 @@ from runsim import experiments  # noqa: E402
 from runsim.cli import main  # noqa: E402
 
 
-@pytest.mark.parametrize("name", [n for n in experiments.EXPERIMENTS if n != "all"])
+#: The chapter-5 (point-mass) experiments; the robot experiments have their own tests.
+POINT_MASS_EXPERIMENTS = ("standstill", "analytic-vs-optimal", "hard-starts", "hopping")
+
+
+@pytest.mark.parametrize("name", POINT_MASS_EXPERIMENTS)
 def test_experiment_smoke(name: str, tmp_path: Path):
     out = tmp_path / name
     assert main(["experiment", name, "--quick", "--out", str(out)]) == 0

@@ -1,4 +1,4 @@
-"""runsim._core.QpSolver through the binding: cross-checks against reference solvers (daqp,
+"""runsim._core.qp.QpSolver through the binding: cross-checks against reference solvers (daqp,
 quadprog, proxsuite, skipped when not installed), KKT certificates computed here, the binding's
 contract (no-copy inputs, read-only views, status enum, conflicting rows, GIL flag), and the
 benchmark's quick mode."""
@@ -18,14 +18,14 @@ KKT_TOL = 1e-8
 X_TOL = 1e-7
 
 
-def _solve(p: bq.Qp, s: _core.QpSolver | None = None) -> _core.QpSolver:
-    s = s or _core.QpSolver(p.n, max(p.b_eq.size, 1), max(p.l.size, 1))
+def _solve(p: bq.Qp, s: _core.qp.QpSolver | None = None) -> _core.qp.QpSolver:
+    s = s or _core.qp.QpSolver(p.n, max(p.b_eq.size, 1), max(p.l.size, 1))
     st = s.solve(p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub)
-    assert st == _core.QpStatus.OPTIMAL, st
+    assert st == _core.qp.QpStatus.OPTIMAL, st
     return s
 
 
-def _kkt(p: bq.Qp, s: _core.QpSolver) -> float:
+def _kkt(p: bq.Qp, s: _core.qp.QpSolver) -> float:
     zb = s.z_box if p.lb.size else np.zeros(p.n)
     return max(bq.kkt(p, s.x, s.y_eq, s.z_in, zb).values())
 
@@ -50,12 +50,12 @@ def _families(quick: bool = True) -> list[bq.Qp]:
 
 
 def test_hand_solved_and_views() -> None:
-    s = _core.QpSolver(2, 0, 1)
+    s = _core.qp.QpSolver(2, 0, 1)
     H = np.eye(2)
     f = -np.ones(2)
     A = np.array([[1.0, 1.0]])
     st = s.solve(H, f, A=A, l=np.array([-np.inf]), u=np.array([1.0]))
-    assert st == _core.QpStatus.OPTIMAL
+    assert st == _core.qp.QpStatus.OPTIMAL
     np.testing.assert_allclose(s.x, [0.5, 0.5], atol=1e-14)
     np.testing.assert_allclose(s.z_in, [0.5], atol=1e-14)
     assert s.active_in.tolist() == [1]
@@ -65,27 +65,27 @@ def test_hand_solved_and_views() -> None:
     assert np.shares_memory(x, s.x)
     s.solve(H, -2 * f, A=A, l=np.array([-np.inf]), u=np.array([1.0]))
     np.testing.assert_allclose(x, [-2.0, -2.0], atol=1e-14)  # x = -f, the row is inactive
-    assert _core.qp_status_name(_core.QpStatus.INFEASIBLE) == "infeasible"
+    assert _core.qp.qp_status_name(_core.qp.QpStatus.INFEASIBLE) == "infeasible"
 
 
 def test_binding_contract() -> None:
-    assert _core.QpSolver.RELEASES_GIL is True
+    assert _core.qp.QpSolver.RELEASES_GIL is True
     assert {"OPTIMAL", "INFEASIBLE", "MAX_ITERATIONS", "INVALID_INPUT", "NOT_POSITIVE_DEFINITE"} <= set(
-        _core.QpStatus.__members__
+        _core.qp.QpStatus.__members__
     )
     with pytest.raises(ValueError, match="max_n"):
-        _core.QpSolver(0, 0, 0)
-    s = _core.QpSolver(3, 0, 0)
+        _core.qp.QpSolver(0, 0, 0)
+    s = _core.qp.QpSolver(3, 0, 0)
     with pytest.raises(ValueError, match="active_in"):
         s.set_warm_start(np.zeros(5, dtype=np.int32), np.zeros(0, dtype=np.int32))
     # invalid data is a status, not an exception, and x stays finite
     H = np.eye(3)
     H[0, 1] = np.nan
-    assert s.solve(H, np.ones(3)) == _core.QpStatus.INVALID_INPUT
+    assert s.solve(H, np.ones(3)) == _core.qp.QpStatus.INVALID_INPUT
     assert np.all(np.isfinite(s.x))
-    assert s.solve(-np.eye(3), np.ones(3)) == _core.QpStatus.NOT_POSITIVE_DEFINITE
+    assert s.solve(-np.eye(3), np.ones(3)) == _core.qp.QpStatus.NOT_POSITIVE_DEFINITE
     s.settings.regularization = 1.0
-    assert s.solve(np.zeros((3, 3)), np.ones(3)) == _core.QpStatus.OPTIMAL
+    assert s.solve(np.zeros((3, 3)), np.ones(3)) == _core.qp.QpStatus.OPTIMAL
     np.testing.assert_allclose(s.x, -np.ones(3), atol=1e-14)
 
 
@@ -94,12 +94,12 @@ def test_no_copy_inputs_match_converted_inputs() -> None:
     rng = np.random.default_rng(1)
     p = _random_problem(rng, 20, 4, 30)
     s1 = _solve(p)
-    s2 = _core.QpSolver(20, 4, 30)
+    s2 = _core.qp.QpSolver(20, 4, 30)
     st = s2.solve(np.asfortranarray(p.H), p.f, np.asfortranarray(p.A_eq), p.b_eq, np.asfortranarray(p.A), p.l, p.u, p.lb, p.ub)
-    assert st == _core.QpStatus.OPTIMAL
+    assert st == _core.qp.QpStatus.OPTIMAL
     np.testing.assert_allclose(s1.x, s2.x, atol=1e-12)
     # the empty call with the same arguments exists for overhead measurement
-    assert _core.QpSolver.overhead_probe(p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub) == 40
+    assert _core.qp.QpSolver.overhead_probe(p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub) == 40
 
 
 def test_kkt_on_random_and_family_problems() -> None:
@@ -133,13 +133,13 @@ def test_matches_reference_solvers(ref: str) -> None:
 
 def test_infeasible_names_conflicting_rows() -> None:
     # x0 + x1 >= 3 with x0 <= 1 and x1 <= 1 (bounds), plus an unrelated satisfiable row
-    s = _core.QpSolver(3, 0, 2)
+    s = _core.qp.QpSolver(3, 0, 2)
     A = np.array([[1.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
     st = s.solve(np.eye(3), np.zeros(3), A=A, l=np.array([3.0, -1.0]), u=np.array([np.inf, 1.0]),
                  lb=np.full(3, -np.inf), ub=np.array([1.0, 1.0, np.inf]))
-    assert st == _core.QpStatus.INFEASIBLE
+    assert st == _core.qp.QpStatus.INFEASIBLE
     got = {(c.kind, c.index, c.side) for c in s.conflicting()}
-    K, S = _core.ConstraintKind, _core.ConstraintSide
+    K, S = _core.qp.ConstraintKind, _core.qp.ConstraintSide
     assert got == {(K.INEQUALITY, 0, S.LOWER), (K.BOUND, 0, S.UPPER), (K.BOUND, 1, S.UPPER)}
     lam = np.asarray(s.infeasibility_certificate)
     assert lam.shape == (3,) and np.all(lam >= 0)
@@ -157,8 +157,8 @@ def test_infeasible_agrees_with_reference() -> None:
         p.A = np.vstack([p.A, a, a])
         p.l = np.concatenate([p.l, [c + 10, -np.inf]])
         p.u = np.concatenate([p.u, [np.inf, c - 10]])
-        s = _core.QpSolver(15, 2, 22)
-        assert s.solve(p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub) == _core.QpStatus.INFEASIBLE
+        s = _core.qp.QpSolver(15, 2, 22)
+        assert s.solve(p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub) == _core.qp.QpStatus.INFEASIBLE
         assert len(s.conflicting()) >= 2
         ok, *_ = bq.Quadprog(p, False).solve(p)
         assert not ok  # quadprog agrees: no solution
@@ -169,7 +169,7 @@ def test_warm_start_from_wrong_active_set() -> None:
     for _ in range(50):
         p = _random_problem(rng, 25, 3, 40)
         ref = _solve(p).x.copy()
-        s = _core.QpSolver(25, 3, 40)
+        s = _core.qp.QpSolver(25, 3, 40)
         s.set_warm_start(rng.integers(-1, 2, 40).astype(np.int32), rng.integers(-1, 2, 25).astype(np.int32))
         _solve(p, s)
         np.testing.assert_allclose(s.x, ref, atol=1e-9 * max(1.0, np.abs(ref).max()))
@@ -211,7 +211,7 @@ def test_solve_releases_the_gil() -> None:
     A = rng.standard_normal((m, n))
     f = 50.0 * rng.standard_normal(n)
     l, u = np.full(m, -np.inf), np.ones(m)
-    s = _core.QpSolver(n, 0, m)
+    s = _core.qp.QpSolver(n, 0, m)
     s.settings.warm_start = False
     gaps = []
     for _ in range(5):
@@ -223,7 +223,7 @@ def test_solve_releases_the_gil() -> None:
             st, ns = s.solve_timed(H, f, A=A, l=l, u=u)
             out["t1"] = time.perf_counter_ns()
             out["ns"] = ns
-            out["ok"] = int(st == _core.QpStatus.OPTIMAL)
+            out["ok"] = int(st == _core.qp.QpStatus.OPTIMAL)
             done.set()
 
         stamps: list[int] = []

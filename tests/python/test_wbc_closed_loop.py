@@ -116,12 +116,12 @@ def test_tight_torque_limit_is_respected_by_the_qp():
     d.qpos[:] = robot.standing_qpos(m)
     mujoco.mj_forward(m, d)
     g = robot.DynamicsGatherer(m, d)
-    c = _core.WholeBodyController(_core.WbcModel(**args), _core.WbcSettings())
+    c = _core.wbc.WholeBodyController(_core.wbc.WbcModel(**args), _core.wbc.WbcSettings())
     c.set_torso_reference(np.eye(3), np.zeros(3), np.zeros(3))
     for _ in range(50):
         mujoco.mj_step1(m, d)
         g.gather()
-        assert c.update(*g.update_args()) == _core.WbcStatus.OK
+        assert c.update(*g.update_args()) == _core.wbc.WbcStatus.OK
         assert np.all(np.abs(c.tau) <= args["tau_max"] + LIMIT_TOL)
         assert np.isclose(abs(c.tau[3]), 150.0, atol=1e-6)  # the cap binds
         d.ctrl[:] = c.tau
@@ -132,13 +132,13 @@ def test_bad_parameters_raise_value_error_naming_them():
     m = robot.load_model()
     args = robot.wbc_model_arguments(m)
     with pytest.raises(ValueError, match="mass"):
-        _core.WbcModel(**{**args, "mass": 0.0})
+        _core.wbc.WbcModel(**{**args, "mass": 0.0})
     with pytest.raises(ValueError, match="corners"):
-        _core.WbcModel(**{**args, "corners": np.zeros((2, 3, 3))})
-    s = _core.WbcSettings()
+        _core.wbc.WbcModel(**{**args, "corners": np.zeros((2, 3, 3))})
+    s = _core.wbc.WbcSettings()
     s.mu = -1.0
     with pytest.raises(ValueError, match="mu"):
-        _core.WholeBodyController(_core.WbcModel(**args), s)
+        _core.wbc.WholeBodyController(_core.wbc.WbcModel(**args), s)
 
 
 def test_nan_input_gives_status_and_finite_fallback():
@@ -148,11 +148,11 @@ def test_nan_input_gives_status_and_finite_fallback():
     mujoco.mj_forward(m, d)
     g = robot.DynamicsGatherer(m, d)
     g.gather()
-    c = _core.WholeBodyController(_core.WbcModel(**robot.wbc_model_arguments(m)))
-    assert c.update(*g.update_args()) == _core.WbcStatus.OK
+    c = _core.wbc.WholeBodyController(_core.wbc.WbcModel(**robot.wbc_model_arguments(m)))
+    assert c.update(*g.update_args()) == _core.wbc.WbcStatus.OK
     tau0 = c.tau.copy()
     g.h[0] = np.nan
-    assert c.update(*g.update_args()) == _core.WbcStatus.INVALID_INPUT
+    assert c.update(*g.update_args()) == _core.wbc.WbcStatus.INVALID_INPUT
     assert np.all(np.isfinite(c.tau))
     np.testing.assert_allclose(c.tau, 0.9 * tau0, rtol=1e-12)
 

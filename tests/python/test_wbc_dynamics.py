@@ -112,7 +112,7 @@ def _sway_run(wbc: WbcConfig, n_ticks: int = 2000, settle: int = 500):
     for i in range(n_ticks):
         t = i * cfg.sim.control_dt_s
         st = loop.tick(refs)
-        assert st == _core.WbcStatus.OK, (i, st)
+        assert st == _core.wbc.WbcStatus.OK, (i, st)
         if i >= settle:
             err.append(loop.d.qacc - loop.ctrl.qdd)
             qdd.append(loop.ctrl.qdd.copy())
