@@ -327,7 +327,8 @@ class RunLoop:
         self.z_land = params.z_floor_m + self.foot_height_m
         self.actual = [True, True]
         self.feet = self.cl.feet
-        self.core = self.cl.core
+        # the WBC enums: runsim._core.wbc (the bindings' submodule) or, in older builds, runsim._core itself
+        self.core = getattr(self.cl.core, "wbc", self.cl.core)
         del robot
 
     def contacts(self) -> tuple[list[bool], bool]:

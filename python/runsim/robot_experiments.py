@@ -8,6 +8,10 @@ by 3.0 s at 2 Hz), i.e. at 3.155 s. For each direction (24 every 15 deg, 0 deg =
 = to the robot's left), each duration (0.2 s, 0.8 s) and with / without CoP adaptation, the
 largest recoverable impulse J = F dt is found by bisection on F:
 
+Files: ``results.md`` (table), ``sweep.json`` (every trial), ``fig7_7_push_recovery.png`` and one
+full run folder (log, plots) of the largest recovered forward push; ``results.json`` maps that
+run's name to its results, as the other experiments do.
+
 * **recovered** = the robot has not fallen (docs/metrics.md, "Fell") by ``RECOVERY_WINDOW_S`` =
   3.0 s (six steps at 2 Hz) after the push ends; the run is simulated exactly that long;
 * **bracket** J in [0, ``J_HI_NS``] = [0, 200] N s (F up to 1000 N at 0.2 s, 250 N at 0.8 s;
@@ -152,6 +156,20 @@ def bisect_push(task: dict[str, Any]) -> dict[str, Any]:
             "censored": censored, "tol_ns": tol, "trials": trials}
 
 
+def _representative(out: Path, name: str, overrides: dict[str, Any]) -> dict[str, Any]:
+    """One full run folder (log.npz, results, plots) of a sweep's notable setting, as the other
+    experiments write; the experiment's results.json maps its name to the run's results."""
+    from .config import dump_toml
+    from .mujoco_run import run_main
+    from .record import write_meta
+
+    cfg = _base_config(dict(overrides, name=name))
+    run_dir = make_run_dir(name, out / name)
+    dump_toml(cfg, run_dir / "config.resolved.toml")
+    write_meta(run_dir, 0, {"job": "experiment", "run": name})
+    return run_main(run_dir, cfg)["results"]
+
+
 def _pool() -> Any:
     return mp.get_context("spawn").Pool(WORKERS)
 
@@ -222,7 +240,16 @@ def push_recovery(out: Path | None = None, quick: bool = False) -> int:
                "tol_ns": tol, "recovery_window_s": window, "push_after_s": PUSH_AFTER_S, "nocop_switch_s": NOCOP_SWITCH_S,
                "workers": WORKERS, "wall_s": wall, "runs": runs, "baseline": baseline, "results": results,
                "thesis": THESIS_PUSH}
-    (out / "results.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    (out / "sweep.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    # the largest recovered forward push of the first duration, with CoP adaptation, as a full run
+    look0 = {(r["angle_deg"], r["duration_s"], r["cop_adaptation"]): r for r in results}
+    best = look0.get((angles[0], durations[0], True))
+    reps = {}
+    if best is not None and best["j_max_ns"]:
+        name = f"largest-recovered-{angles[0]}deg-{durations[0]:g}s"
+        reps[name] = _representative(out, name, dict(_setting(True, durations[0], window), **{
+            "push.force_n": best["f_max_n"], "push.angle_deg": float(angles[0])}))
+    (out / "results.json").write_text(json.dumps(reps, indent=2, default=float) + "\n")
 
     def cell(r: dict[str, Any] | None) -> str:
         if r is None or r["j_max_ns"] is None:
@@ -232,7 +259,7 @@ def push_recovery(out: Path | None = None, quick: bool = False) -> int:
 
     look = {(r["angle_deg"], r["duration_s"], r["cop_adaptation"]): r for r in results}
     cols = [(d, c) for d, c in settings]
-    lines = ["# Push recovery while running at 0.5 m/s (thesis 7.1, Fig. 7.7)", "",
+    lines = ["# Experiment: push recovery while running at 0.5 m/s (thesis 7.1, Fig. 7.7)", "",
              f"J_max = largest recovered impulse F dt [N s] (force in brackets); bisection on F over J in "
              f"[0, {J_HI_NS:g}] N s to {tol:g} N s; recovered = not fallen (docs/metrics.md) {window:g} s after the "
              f"push ends. Push on the torso CoM, world frame, starting mid left stance at "
@@ -246,7 +273,8 @@ def push_recovery(out: Path | None = None, quick: bool = False) -> int:
     lines += ["", "Unpushed baselines over the same window:", ""]
     for k, b in baseline.items():
         lines.append(f"- {k}: " + (f"fell at {b['fell_at_s']:.2f} s ({b['reason']})" if b["fell"] else "no fall"))
-    lines += ["", f"{runs} runs in {wall:.0f} s wall on {WORKERS} workers. Figure: {fig.name}.",
+    lines += ["", f"{runs} runs in {wall:.0f} s wall on {WORKERS} workers. Figure: {fig.name}. Every trial: sweep.json; "
+              f"the largest recovered forward push as a full run (log, plots): {', '.join(reps) or 'none'}.",
               f"Command: `runsim experiment push-recovery{' --quick' if quick else ''}`. Reproduce one trial: "
               "`runsim mujoco run --duration 7 --set push.force_n=F --set push.angle_deg=A --set push.duration_s=DT`."]
     (out / "results.md").write_text("\n".join(lines) + "\n")
@@ -306,7 +334,7 @@ def top_speed(out: Path | None = None, quick: bool = False) -> int:
     wall = time.perf_counter() - t0
     summary: dict[str, Any] = {"quick": quick, "duration_s": dur, "speeds_mps": list(speeds), "wall_s": wall,
                                "workers": WORKERS, "thesis_top_speed_mps": THESIS_TOP_SPEED_MPS, "runs": runs, "top": {}}
-    lines = ["# Top speed from a standstill (thesis ch. 8: up to 2.1 m/s, limited by the torso's yaw moment)", "",
+    lines = ["# Experiment: top speed from a standstill (thesis ch. 8: up to 2.1 m/s, limited by the torso's yaw moment)", "",
              f"One run per commanded speed, constant v_ref from a standstill, {dur:g} s; top speed = highest v_ref that "
              "runs the whole time without falling with every lower grid speed also running.", "",
              "| v_ref [m/s] | " + " | ".join(f"{lim} limits: outcome | mean v_x last 2 s | max yaw [deg] | max torque ratio"
@@ -336,7 +364,14 @@ def top_speed(out: Path | None = None, quick: bool = False) -> int:
                         else "; no run of the grid fell"))
     lines += ["", f"{len(runs)} runs in {wall:.0f} s wall on {WORKERS} workers. "
               f"Command: `runsim experiment top-speed{' --quick' if quick else ''}`."]
-    (out / "results.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    (out / "sweep.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    # the top speed of the robot's limits (or the lowest speed) as a full run folder
+    v_top = summary["top"][limits[0]]["top_speed_mps"] or speeds[0]
+    name = f"v{v_top:g}-{limits[0]}-limits"
+    reps = {name: _representative(out, name, {"planner.v_ref_mps": [float(v_top), 0.0, 0.0], "duration_s": dur,
+                                              "wbc.torque_limits": limits[0]})}
+    (out / "results.json").write_text(json.dumps(reps, indent=2, default=float) + "\n")
+    lines[-1] += f" Every run: sweep.json; the top-speed run as a full run folder: {name}."
     (out / "results.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines[-len(limits) - 2:]))
     print(f"results in {out}/results.md ({wall:.0f} s)")

@@ -139,7 +139,7 @@ def test_bad_push_config_names_the_key(key, value, match):
 
 def test_push_recovery_quick_end_to_end(tmp_path):
     assert robot_experiments.push_recovery(out=tmp_path, quick=True) == 0
-    s = json.loads((tmp_path / "results.json").read_text())
+    s = json.loads((tmp_path / "sweep.json").read_text())
     assert s["angles_deg"] == [0, 90, 180, 270] and s["durations_s"] == [0.2]
     assert len(s["results"]) == 8  # 4 directions x with / without CoP
     for r in s["results"]:
@@ -163,11 +163,18 @@ def test_push_recovery_quick_end_to_end(tmp_path):
         assert r["impulse_ns"] == 0.0
     assert (tmp_path / "results.md").read_text().count("\n| ") >= 5
     assert (tmp_path / "fig7_7_push_recovery.png").stat().st_size > 0
+    # the largest recovered forward push as a full run: it got that impulse and did not fall
+    best = next(r for r in s["results"] if r["angle_deg"] == 0 and r["cop_adaptation"])
+    reps = json.loads((tmp_path / "results.json").read_text())
+    if best["j_max_ns"]:
+        (name, rep), = reps.items()
+        assert not rep["fell"] and rep["push_impulse_ns"] == pytest.approx(best["j_max_ns"])
+        assert (tmp_path / name / "log.npz").is_file()
 
 
 def test_top_speed_quick_end_to_end(tmp_path):
     assert robot_experiments.top_speed(out=tmp_path, quick=True) == 0
-    s = json.loads((tmp_path / "results.json").read_text())
+    s = json.loads((tmp_path / "sweep.json").read_text())
     runs = s["runs"]
     assert [r["speed_mps"] for r in runs] == [0.5, 1.0, 1.5]
     top = s["top"]["robot"]
@@ -180,3 +187,6 @@ def test_top_speed_quick_end_to_end(tmp_path):
         assert r["fell"] or r["simulated_s"] == pytest.approx(3.0)
     assert runs[0]["mean_speed_last_2s_mps"] == pytest.approx(0.5, abs=0.1)  # the default speed runs
     assert "top speed" in (tmp_path / "results.md").read_text()
+    reps = json.loads((tmp_path / "results.json").read_text())
+    (name, rep), = reps.items()
+    assert rep["v_ref_mps"][0] == (top["top_speed_mps"] or 0.5) and (tmp_path / name / "log.npz").is_file()
