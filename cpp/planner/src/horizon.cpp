@@ -58,18 +58,33 @@ void horizon_propagate(const HorizontalPhase* phases, const HorizonInputs& in,
   }
 }
 
-Eigen::VectorXd horizon_take_off_matrix_form(const HorizontalPhase* phases, const HorizonInputs& in,
-                                             int axis, const Eigen::VectorXd& x_ft) {
-  const int n = in.n, m = 2 * n;
-  // block-diagonal D_alpha, D_delta; D_beta = Z_1' d_beta,1; D_gamma = Z_N' d_gamma,n (eq. 3.21)
-  Eigen::MatrixXd Da = Eigen::MatrixXd::Zero(m, m), Dd = Eigen::MatrixXd::Zero(m, n);
+namespace {
+
+/// The stacked per-phase maps of eq. 3.21 (tests only, allocates): block-diagonal D_alpha
+/// (2n x 2n) and D_delta (2n x n), D_beta = Z_1' d_beta,1 and D_gamma = Z_N' d_gamma,n (2n).
+void stack_phase_maps(const HorizontalPhase* phases, int n, Eigen::MatrixXd& Da, Eigen::MatrixXd& Dd,
+                      Eigen::VectorXd& Db, Eigen::VectorXd& Dg) {
+  const int m = 2 * n;
+  Da = Eigen::MatrixXd::Zero(m, m);
+  Dd = Eigen::MatrixXd::Zero(m, n);
   for (int i = 0; i < n; ++i) {
     Da.block<2, 2>(2 * i, 2 * i) = phases[i].D.leftCols<2>();
     Dd.block<2, 1>(2 * i, i) = phases[i].D.col(4);
   }
-  Eigen::VectorXd Db = Eigen::VectorXd::Zero(m), Dg = Eigen::VectorXd::Zero(m);
+  Db = Eigen::VectorXd::Zero(m);
+  Dg = Eigen::VectorXd::Zero(m);
   Db.head<2>() = phases[0].D.col(2);
   Dg.tail<2>() = phases[n - 1].D.col(3);
+}
+
+}  // namespace
+
+Eigen::VectorXd horizon_take_off_matrix_form(const HorizontalPhase* phases, const HorizonInputs& in,
+                                             int axis, const Eigen::VectorXd& x_ft) {
+  const int n = in.n, m = 2 * n;
+  Eigen::MatrixXd Da, Dd;
+  Eigen::VectorXd Db, Dg;
+  stack_phase_maps(phases, n, Da, Dd, Db, Dg);
   // selection matrices (eq. 3.22, errata): Z_1 first state, Z_T states 2..n, Z_0 states 1..n-1
   Eigen::MatrixXd Z1 = Eigen::MatrixXd::Zero(2, m), ZT = Eigen::MatrixXd::Zero(m - 2, m),
                   Z0 = Eigen::MatrixXd::Zero(m - 2, m);
@@ -91,15 +106,10 @@ Eigen::VectorXd horizon_touch_down_matrix_form(const HorizontalPhase* phases,
                                                const HorizonInputs& in, int axis,
                                                const Eigen::VectorXd& x_ft,
                                                const Eigen::VectorXd& s_to) {
-  const int n = in.n, m = 2 * n;
-  Eigen::MatrixXd Da = Eigen::MatrixXd::Zero(m, m), Dd = Eigen::MatrixXd::Zero(m, n);
-  for (int i = 0; i < n; ++i) {
-    Da.block<2, 2>(2 * i, 2 * i) = phases[i].D.leftCols<2>();
-    Dd.block<2, 1>(2 * i, i) = phases[i].D.col(4);
-  }
-  Eigen::VectorXd Db = Eigen::VectorXd::Zero(m), Dg = Eigen::VectorXd::Zero(m);
-  Db.head<2>() = phases[0].D.col(2);
-  Dg.tail<2>() = phases[n - 1].D.col(3);
+  const int n = in.n;
+  Eigen::MatrixXd Da, Dd;
+  Eigen::VectorXd Db, Dg;
+  stack_phase_maps(phases, n, Da, Dd, Db, Dg);
   const Eigen::VectorXd rhs = s_to - Db * in.a_td1(axis) - Dg * in.a_ton(axis) - Dd * x_ft;
   return Da.partialPivLu().solve(rhs);
 }

@@ -10,32 +10,17 @@
 #include <cmath>
 
 #include "runsim/planner/running_planner.hpp"
+#include "planner_test_util.hpp"
 
 using namespace runsim;
 using namespace runsim::planner;
+using runsim::planner::test::feed_back;
+using runsim::planner::test::initial_state;
 
 namespace {
 
 /// QP feasibility is 1e-9 on rows with unit normals; the polygon is inscribed in the ellipse.
 constexpr double kRegionTol = 1e-7;
-
-PlannerInput initial_state(double vx, double vy) {
-  PlannerInput in;
-  in.com_pos = Vec3(0.0, 0.0, 0.85);
-  in.com_vel = Vec3(vx, vy, 0.0);
-  in.foot_pos[0] = Vec3(0.0, 0.1, 0.0);
-  in.foot_pos[1] = Vec3(0.0, -0.1, 0.0);
-  return in;
-}
-
-PlannerInput feed_back(const PlannerOutput& o) {
-  PlannerInput in;
-  in.com_pos = o.com_pos;
-  in.com_vel = o.com_vel;
-  in.com_acc = o.com_acc;
-  in.foot_pos = o.foot_pos;
-  return in;
-}
 
 struct RunStats {
   int ticks = 0, not_ok = 0, region_checks = 0;

@@ -2,6 +2,7 @@
 /// The online planner: plan continuity and ballistic flights, re-planning consistency, phase
 /// bookkeeping, desired footsteps, swing feet, outputs, bad input.
 #include "runsim/planner/running_planner.hpp"
+#include "planner_test_util.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,31 +12,14 @@
 
 using namespace runsim;
 using namespace runsim::planner;
+using runsim::planner::test::feed_back;
+using runsim::planner::test::initial_state;
 
 namespace {
 
 constexpr double g = kGravity;
 /// Boundary conditions and exact identities: 1e-9 (the requirement).
 constexpr double kBcTol = 1e-9;
-
-PlannerInput initial_state(double vx = 0.5, double vy = 0.0) {
-  PlannerInput in;
-  in.com_pos = Vec3(0.0, 0.0, 0.85);  // Table A.2
-  in.com_vel = Vec3(vx, vy, 0.0);
-  in.foot_pos[0] = Vec3(0.0, 0.1, 0.0);
-  in.foot_pos[1] = Vec3(0.0, -0.1, 0.0);
-  return in;
-}
-
-/// Ideal tracking (thesis ch. 5): the reference at t + dt is the next measured state.
-PlannerInput feed_back(const PlannerOutput& o) {
-  PlannerInput in;
-  in.com_pos = o.com_pos;
-  in.com_vel = o.com_vel;
-  in.com_acc = o.com_acc;
-  in.foot_pos = o.foot_pos;
-  return in;
-}
 
 /// State of the plan tau after the last update, as a measured input (feet from the output).
 PlannerInput state_on_plan(const RunningPlanner& p, double tau) {
