@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -113,8 +114,13 @@ PlannerStatus RunningPlanner::reset(double t0, const PlannerInput& state, Foot s
     return out_.status;
   }
   const int s = idx(stance_foot), o = 1 - s;
-  // phase 1 starts at its touch-down: t_p,1 = T_f
+  // phase 1 starts at its touch-down: t_p,1 = T_f. In floating point t0 - (t0 - T_f) can round
+  // below T_f (2.0 - (2.0 - 0.19) < 0.19), which would make the reset tick a flight tick (footstep
+  // 1 free, a ballistic touch-down prediction): step the phase start down by ulps until the reset
+  // tick is in stance (at most a few steps; t_p,1 then exceeds T_f by ~1e-16 s).
   phase_start_t_ = t0 - params_.flight_time_s;
+  while (t0 - phase_start_t_ < params_.flight_time_s)
+    phase_start_t_ = std::nextafter(phase_start_t_, -std::numeric_limits<double>::infinity());
   stance_foot_ = stance_foot;
   phase_count_ = 0;
   grid_foot0_ = stance_foot;

@@ -213,3 +213,50 @@ TEST(FootstepQp, HoppingStaysInRegionsAndBothFeetSupport) {
   p.reset(0.0, initial_state(0.0, 0.0), Foot::kLeft);
   EXPECT_TRUE(p.output().foot_contact[0] && p.output().foot_contact[1]);
 }
+
+TEST(FootstepQp, ResetMidRunIsATouchDownAtEveryTickTime) {
+  // A reset at t0 > 0 is phase 1's touch-down: stance from its first tick. With phase_start =
+  // t0 - T_f, t0 - phase_start rounds below T_f for many t0 (2.0 - (2.0 - 0.19) < 0.19), which made
+  // the reset tick a flight tick whose free footstep 1 was put W_min beside the stance foot (the
+  // MuJoCo planner switch at 2.0 s: CoP 0.15 m off the left foot for one tick).
+  // State: a left touch-down of the robot's 2 Hz gait (mujoco_run.toml at 2.0 s): the CoM beside
+  // and behind the stance foot, the right foot in the air behind.
+  PlannerInput in;
+  in.com_pos = Vec3(0.952, 0.114, 0.760);
+  in.com_vel = Vec3(0.468, 0.161, -0.946);
+  in.com_acc = Vec3(0.0, 0.0, -kGravity);
+  in.foot_pos[0] = Vec3(1.015, 0.175, 0.0);
+  in.foot_pos[1] = Vec3(0.751, 0.058, 0.043);
+  const Vec2 stance = in.foot_pos[0].head<2>();
+  for (bool cop : {false, true}) {
+    PlannerParams params;
+    params.stance_time_s = 0.31;  // Table A.3: 2 Hz, 62 % stance
+    params.flight_time_s = 0.19;
+    params.z_td_des_m = 0.76;
+    params.footstep_mode = FootstepMode::kOptimal;
+    params.alpha_ft_first_stance = 0.0;
+    params.cop_adaptation = cop;
+    const Vec2 half(0.5 * params.foot_length_m, 0.5 * params.foot_width_m);
+    int bad = 0;
+    for (int k = 0; k <= 10000; ++k) {  // every 1 kHz tick time of a 10 s run
+      const double t0 = k * params.dt_s;
+      RunningPlanner p(params);
+      ASSERT_EQ(p.reset(t0, in, Foot::kLeft), PlannerStatus::kOk) << "t0 " << t0;
+      const PlannerOutput& o = p.output();
+      // exact: the phase clock starts at T_f and footstep 1 is the captured stance foot (CoP off)
+      // or inside its support rectangle (CoP on; the QP's bound, up to its feasibility tolerance)
+      const double off = cop ? std::max({(stance - half - o.cop).maxCoeff(), (o.cop - stance - half).maxCoeff(), 0.0})
+                             : (o.cop - stance).lpNorm<Eigen::Infinity>();
+      constexpr double kCopTol = 1e-9;  // the equality / bound is held by the QP to ~1e-12
+      const bool ok = o.phase_time_s >= params.flight_time_s && off <= kCopTol;
+      if (!ok && bad++ < 5)
+        ADD_FAILURE() << "CoP " << (cop ? "on" : "off") << ", reset at t0 = " << t0
+                      << ": phase time " << o.phase_time_s << " (T_f " << params.flight_time_s
+                      << "), CoP " << o.cop.transpose() << " vs stance foot " << stance.transpose()
+                      << ", outside by " << off << " (tol " << kCopTol << ")";
+      // the touch-down state of phase 1 is the measured one (stance case), not a flight prediction
+      EXPECT_LE((o.touch_down.col(0).head<3>() - in.com_pos).lpNorm<Eigen::Infinity>(), 1e-12) << "t0 " << t0;
+    }
+    EXPECT_EQ(bad, 0) << "resets with a flight tick, CoP " << (cop ? "on" : "off");
+  }
+}
