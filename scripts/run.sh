@@ -7,4 +7,4 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 out="${1:-runs/main}"
 .venv/bin/runsim experiment standstill --out "$out"
-echo "== done: see $out/ (results.md, plots/*.png, log.npz)"
+echo "== done: $out/results.md, and $out/optimal-standstill/ (log.npz, results.json, plots/*.png)"

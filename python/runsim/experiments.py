@@ -69,7 +69,7 @@ def _fmt(v: Any, digits: int = 3) -> str:
 
 
 def _outdir(name: str, out: Path | None) -> Path:
-    return make_run_dir(f"experiment-{name}", out)
+    return make_run_dir(f"experiment-{name}", out, plots=False)
 
 
 def standstill(out: Path | None = None, quick: bool = False) -> int:
@@ -164,7 +164,7 @@ def hopping(out: Path | None = None, quick: bool = False) -> int:
 
 def run_all(out: Path | None = None, quick: bool = False) -> int:
     """Every experiment above, each in its own folder under out."""
-    base = make_run_dir("experiments", out)
+    base = make_run_dir("experiments", out, plots=False)
     for name, (func, _) in EXPERIMENTS.items():
         if name != "all":
             func(out=base / name, quick=quick)

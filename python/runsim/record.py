@@ -34,14 +34,15 @@ __all__ = ["LOG_SCHEMA_VERSION", "make_run_dir", "write_meta", "TickLog", "load_
 LOG_SCHEMA_VERSION = 1
 
 
-def make_run_dir(name: str, out: str | Path | None) -> Path:
-    """The run folder: ``out`` if given, else ``runs/<YYYYmmdd-HHMMSS>-<name>``; created, with plots/."""
+def make_run_dir(name: str, out: str | Path | None, plots: bool = True) -> Path:
+    """The run folder: ``out`` if given, else ``runs/<YYYYmmdd-HHMMSS>-<name>``; created, with plots/
+    unless ``plots`` is False (an experiment's folder, whose runs have their own)."""
     if out is None:
         stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
         path = Path("runs") / f"{stamp}-{name}"
     else:
         path = Path(out)
-    (path / "plots").mkdir(parents=True, exist_ok=True)
+    (path / "plots" if plots else path).mkdir(parents=True, exist_ok=True)
     return path
 
 

@@ -207,7 +207,7 @@ def _plot_polar(path: Path, results: list[dict[str, Any]], durations: tuple[floa
 
 def push_recovery(out: Path | None = None, quick: bool = False) -> int:
     """ch. 7.1: largest recoverable push impulse per direction while running at 0.5 m/s (Fig. 7.7)."""
-    out = make_run_dir("experiment-push-recovery", out)
+    out = make_run_dir("experiment-push-recovery", out, plots=False)
     angles = QUICK_ANGLES_DEG if quick else ANGLES_DEG
     durations = QUICK_DURATIONS_S if quick else DURATIONS_S
     tol = QUICK_J_TOL_NS if quick else J_TOL_NS
@@ -319,7 +319,7 @@ def _diagnose(r: dict[str, Any]) -> str:
 
 def top_speed(out: Path | None = None, quick: bool = False) -> int:
     """ch. 8: highest commanded speed that runs 10 s from a standstill (thesis: 2.1 m/s)."""
-    out = make_run_dir("experiment-top-speed", out)
+    out = make_run_dir("experiment-top-speed", out, plots=False)
     if quick:
         speeds, limits, dur = QUICK_SPEEDS_MPS, ("robot",), QUICK_SPEED_DURATION_S
     else:
