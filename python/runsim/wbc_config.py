@@ -40,7 +40,7 @@ class WbcConfig:
     w_link: float = spec(1000.0, min=0.0, doc="closed-linkage weight (Table A.5)")
     w_reg_tau: float = spec(1e-4, gt=0.0, doc="torque regularisation (our choice)")
     w_reg_force: float = spec(1e-3, gt=0.0, doc="contact-force regularisation (our choice: spreads the load over the corners, keeps the CoP off the sole edges)")
-    w_reg_link: float = spec(1e-6, gt=0.0, doc="linkage-force regularisation (our choice)")
+    w_reg_link: float = spec(1e-4, gt=0.0, doc="linkage-force regularisation (our choice; the only curvature in the 2 directions of lambda that the planar linkage's redundant connect rows leave without effect: 1e-6 made the QP's Hessian fail Cholesky once w_stance >= 1500, see WbcSettings.w_reg_link)")
     mu: float = spec(0.6, gt=0.0, max=2.0, doc="friction coefficient of the pyramid (our choice; floor has 1)")
     fz_max_n: float = spec(1000.0, gt=0.0, doc="max normal force per contact point (our choice)")
     fz_min_n: float = spec(0.0, min=0.0, doc="min normal force per contact point in stance (thesis: 0; ours keeps the CoP off the sole's edge)")

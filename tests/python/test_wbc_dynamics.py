@@ -135,3 +135,45 @@ def test_without_linkage_forces_the_prediction_is_wrong():
     err_ok, _ = _sway_run(WbcConfig(), n_ticks=700, settle=500)
     err_bad, _ = _sway_run(WbcConfig(w_link=0.0, w_reg_link=1e6), n_ticks=700, settle=500)
     assert np.abs(err_bad).max() > 10 * np.abs(err_ok).max(), (np.abs(err_bad).max(), np.abs(err_ok).max())
+
+
+# Rank of the linkage Jacobian: singular values below this count as zero (they are ~1e-16 of
+# the nonzero ones, which are O(1) m/m; any value far below the smallest nonzero 0.6 would do).
+LINK_RANK_TOL = 1e-9
+# Relative tolerance on "H's eigenvalue in a null direction of J_link' equals w_reg_link": the
+# eigensolver's error is ~eps * lambda_max ~ 1e-16 * 1e7 = 1e-9 absolute, 1e-5 of 1e-4.
+HESSIAN_NULL_EIG_RTOL = 1e-3
+
+
+def test_linkage_null_directions_are_held_by_the_regularisation_only():
+    # MuJoCo's connect of a planar linkage gives 3 rows of which 2 are independent: J_link
+    # (6 x nv) has rank 4, so lambda in null(J_link') does nothing and the QP's only curvature
+    # there is w_reg_link (WbcSettings.w_reg_link). With the 1e-6 of before this made H so
+    # ill-conditioned that its Cholesky failed once w_stance was raised to 1500.
+    cfg = StandConfig()
+    loop = wbc_sim.ClosedLoop(cfg.wbc, cfg.sim)
+    assert loop.tick() == _core.wbc.WbcStatus.OK
+    Jl = loop.gather.J_link
+    sv = np.linalg.svd(Jl, compute_uv=False)
+    rank = int(np.sum(sv > LINK_RANK_TOL * sv[0]))
+    assert rank == 4, f"J_link singular values {sv}"
+    _, _, Vt = np.linalg.svd(Jl.T)
+    null = Vt[rank:]  # directions of lambda with J_link' lambda = 0
+    # the QP is over the free variables; in double stance all are free and lambda is last
+    H = np.asarray(loop.ctrl.hessian)
+    assert H.shape[0] == loop.ctrl.nu
+    nl = Jl.shape[0]
+    Hll = H[-nl:, -nl:]
+    for v in null:
+        # a lambda-only direction: u = [0, 0, v]; H u = (D' W D + R) u and D u = 0
+        hu = H[:, -nl:] @ v
+        np.testing.assert_allclose(hu[-nl:], cfg.wbc.w_reg_link * v, rtol=0, atol=HESSIAN_NULL_EIG_RTOL * cfg.wbc.w_reg_link)
+        assert np.abs(hu[:-nl]).max() < HESSIAN_NULL_EIG_RTOL * cfg.wbc.w_reg_link
+    assert np.allclose(Hll, Hll.T)
+
+
+@pytest.mark.parametrize("w_stance", [1500.0, 10000.0])
+def test_stiffer_stance_weight_still_solves(w_stance):
+    # with w_reg_link = 1e-6 every tick failed (QpStatus NOT_POSITIVE_DEFINITE) at these weights
+    err, _ = _sway_run(WbcConfig(w_stance=w_stance), n_ticks=300, settle=200)  # asserts OK each tick
+    assert np.all(np.isfinite(err))

@@ -131,7 +131,15 @@ struct WbcSettings {
   /// soles; 1e-6 let the QP load sole edges, which the simulator then rolled (qacc mismatch
   /// up to 50 rad/s^2 at the ankle-roll joints vs 0.035 with 1e-3, tests/python/test_wbc_dynamics.py).
   double w_reg_force = 1e-3;
-  double w_reg_link = 1e-6;            ///< regularisation of linkage forces
+  /// Regularisation of linkage forces, 1/N^2. It is the only curvature of the QP in the
+  /// directions of lambda that do nothing: MuJoCo's `connect` of a planar linkage gives 3 rows
+  /// of which only 2 are independent (J_link of the Kangaroo model, 6 x 22, has rank 4), so
+  /// J_link' lambda = 0 on a 2-dimensional subspace and H has exactly the eigenvalue w_reg_link
+  /// there, against a largest eigenvalue of ~1e7 at Table A.5's weights. With 1e-6
+  /// (condition ~1e13) the Cholesky of H failed (QpStatus::kNotPositiveDefinite on every tick)
+  /// as soon as w_stance was raised from 1000 to 1500; 1e-4 keeps it at ~1e11 and changes the
+  /// forces that matter (J_link' lambda) by less than the other regularisation terms do.
+  double w_reg_link = 1e-4;
   double mu = 0.6;                     ///< friction coefficient of the pyramid (floor: 1)
   double fz_max = 1000.0;              ///< max normal force per contact point, N
   /// Min normal force per contact point in stance, N (scaled by s_k like fz_max). The thesis
