@@ -416,7 +416,7 @@ class Quadprog:
 
     def solve(self, p: Qp) -> Result:
         # C' x >= b: equalities first (meq), then finite lower sides (+a), finite upper sides (-a)
-        cols, b, owner = [p.A_eq.T], [p.b_eq], []
+        cols, b = [p.A_eq.T], [p.b_eq]
         il = np.flatnonzero(np.isfinite(p.l))
         iu = np.flatnonzero(np.isfinite(p.u))
         cols += [p.A[il].T, -p.A[iu].T]
@@ -492,7 +492,7 @@ def _overhead_ns(p: Qp, repeats: int = 2000) -> dict[str, float]:
         probe(*args)
         t.append(time.perf_counter_ns() - t0)
     s = _core.qp.QpSolver(p.n, max(p.b_eq.size, 1), max(p.l.size, 1))
-    wall, inner = [], []
+    wall = []
     for _ in range(repeats // 4):
         t0 = time.perf_counter_ns()
         _, ns = s.solve_timed(*args)

@@ -30,7 +30,7 @@ from typing import Any, TypeVar
 
 import tomli_w
 
-__all__ = ["ConfigError", "spec", "load_config", "from_dict", "to_dict", "dump_toml", "apply_overrides"]
+__all__ = ["ConfigError", "spec", "read_config_data", "load_config", "from_dict", "to_dict", "dump_toml", "apply_overrides"]
 
 T = TypeVar("T")
 
@@ -153,8 +153,11 @@ def from_dict(cls: type[T], data: typing.Mapping[str, Any], prefix: str = "") ->
     return obj
 
 
-def load_config(cls: type[T], path: str | Path | None = None, overrides: typing.Sequence[str] = ()) -> T:
-    """Load ``cls`` from a TOML file (defaults when ``path`` is None) and apply ``key=value`` overrides."""
+def read_config_data(path: str | Path | None = None, overrides: typing.Sequence[str] = ()) -> dict[str, Any]:
+    """The raw mapping of a TOML file ({} when ``path`` is None) with ``key=value`` overrides applied.
+
+    For callers that adjust the mapping before :func:`from_dict` validates it.
+    """
     data: dict[str, Any] = {}
     if path is not None:
         p = Path(path)
@@ -166,7 +169,12 @@ def load_config(cls: type[T], path: str | Path | None = None, overrides: typing.
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"{p}: not valid TOML ({exc})") from None
     apply_overrides(data, overrides)
-    return from_dict(cls, data)
+    return data
+
+
+def load_config(cls: type[T], path: str | Path | None = None, overrides: typing.Sequence[str] = ()) -> T:
+    """Load ``cls`` from a TOML file (defaults when ``path`` is None) and apply ``key=value`` overrides."""
+    return from_dict(cls, read_config_data(path, overrides))
 
 
 def apply_overrides(data: dict[str, Any], overrides: typing.Sequence[str]) -> None:

@@ -17,29 +17,12 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
-from typing import Any
 
-from .config import ConfigError, apply_overrides, dump_toml, from_dict
+from .config import ConfigError, dump_toml, from_dict, read_config_data
 
 __all__ = ["main", "JOBS"]
 
 JOBS = ("stand", "push", "swing", "run")
-
-
-def _load(cls: type, path: Path | None, overrides: list[str]) -> Any:
-    import tomllib
-
-    data: dict[str, Any] = {}
-    if path is not None:
-        try:
-            data = tomllib.loads(Path(path).read_text())
-        except FileNotFoundError:
-            raise ConfigError(f"{path}: config file not found") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{path}: not valid TOML ({exc})") from None
-    apply_overrides(data, overrides)
-    return data
 
 
 def main(args: argparse.Namespace) -> int:
@@ -56,7 +39,7 @@ def main(args: argparse.Namespace) -> int:
     from . import wbc_sim
     from .wbc_config import StandConfig, SwingConfig
 
-    data = _load(StandConfig if args.job != "swing" else SwingConfig, args.config, list(args.set or ()))
+    data = read_config_data(args.config, list(args.set or ()))
     if args.duration is not None:
         if args.job == "swing":
             raise ConfigError("--duration: the swing job's length follows from its phase times")
@@ -84,14 +67,14 @@ def _run_job(args: argparse.Namespace) -> int:
     from . import mujoco_run
     from .record import make_run_dir, write_meta
 
-    data = _load(mujoco_run.MujocoRunConfig, args.config, list(args.set or ()))
+    data = read_config_data(args.config, list(args.set or ()))
     if args.duration is not None:
         data["duration_s"] = args.duration
     if args.speed is not None:
         planner = data.setdefault("planner", {})
         planner["v_ref_mps"] = [float(args.speed), 0.0, 0.0]
     cfg = from_dict(mujoco_run.MujocoRunConfig, data)
-    run_dir = make_run_dir(f"mujoco-run", args.out)
+    run_dir = make_run_dir("mujoco-run", args.out)
     dump_toml(cfg, run_dir / "config.resolved.toml")
     write_meta(run_dir, 0, {"job": "mujoco run", "torque_limits": cfg.wbc.torque_limits})
     result = mujoco_run.run_main(run_dir, cfg, video=bool(args.video))
