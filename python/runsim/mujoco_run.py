@@ -44,7 +44,16 @@ The planner's own clock is not changed by an early or late touch-down: it captur
 foot at its planned touch-down tick (fixed timing, thesis 3.3.1) from the measured foot point.
 
 The swing weight rises linearly from ``w_swing_min`` at lift-off to ``w_swing_max`` at the
-planned touch-down (thesis ch. 7: alpha_ft,min -> alpha_ft,max).
+planned touch-down (thesis ch. 7: alpha_ft,min -> alpha_ft,max; the MuJoCo run's w_swing_max is
+1000, not Table A.5's 400, see below).
+
+Horizontal swing reference (ours, ``contact.swing_xy``, :meth:`RunLoop._swing_xy`): in the flight
+after its lift-off a swing foot cannot be brought forward (no contact), so at the other foot's
+touch-down it is ~10 cm behind the planner's quintic and its PD catch-up used to be paid by the
+stance foot in the next ~110 ms. With ``blend`` (default) the x, y reference restarts at the
+measured foot position and velocity at the first tick of the other foot's planned contact and
+blends back into the planner's by the planned touch-down (docs/mujoco_run.md, "Fix: the swing's
+horizontal reference"); ``planner`` restores the planner's quintic.
 """
 
 from __future__ import annotations
@@ -97,6 +106,14 @@ class ContactConfig:
                                        doc="downward foot speed at the planned touch-down: the descending half of the "
                                            "swing's z reference becomes a quintic ending at the floor with this speed "
                                            "(0: the planner's quintic, which ends at rest and creeps in)")
+    swing_xy: str = spec("blend", choices=("planner", "blend", "rebase"),
+                         doc="horizontal swing reference (module docstring, RunLoop._swing_xy): planner = the "
+                             "planner's quintic; blend = at the other foot's planned touch-down the reference "
+                             "restarts at the measured foot position and velocity and blends back (quintic offset) "
+                             "into the planner's by swing_xy_lead_s before the planned touch-down; rebase = from "
+                             "that tick a quintic re-planned each tick from its own state to the planner's target")
+    swing_xy_lead_s: float = spec(0.0, min=0.0, max=0.3,
+                                  doc="blend/rebase: the offset / quintic ends this long before the planned touch-down")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -163,7 +180,11 @@ class MujocoRunConfig:
     fall: FallConfig = spec(FallConfig())
     push: PushConfig = spec(PushConfig())
     planner_switch: PlannerSwitchConfig = spec(PlannerSwitchConfig())
-    wbc: WbcConfig = spec(WbcConfig())
+    # w_swing_max 1000 instead of Table A.5's 400 (ours, docs/mujoco_run.md "Swing-foot reference"): with the
+    # blended swing reference the landing foot otherwise overshoots its target in the last flight
+    # (placement 21 mm, touch-downs 8.5 ms late); a [wbc] table in a TOML file rebuilds WbcConfig from its
+    # own defaults, so the shipped mujoco_run*.toml files state it too
+    wbc: WbcConfig = spec(WbcConfig(w_swing_max=1000.0))
     sim: SimConfig = spec(SimConfig())
 
 
@@ -321,6 +342,16 @@ class RunLoop:
         self.foot_vel = np.zeros((2, 3))
         self.foot_acc = np.zeros((2, 3))
         self.v_land = cfg.contact.landing_velocity_mps
+        # horizontal swing reference of ContactConfig.swing_xy (blend/rebase, RunLoop._swing_xy)
+        self.xy_mode = cfg.contact.swing_xy
+        self.xy_lead = cfg.contact.swing_xy_lead_s
+        self.xy_on = [False, False]  # past the rebase tick of this swing
+        self.xy_state = np.zeros((2, 3, 2))  # per foot (x, y): blend: offset p, v, a at te_r; rebase: own state
+        self.xy_t0 = [0.0, 0.0]  # the rebase tick t_r
+        self.xy_T = [0.0, 0.0]  # te_end - te_r
+        self.xy_sref = [0.0, 0.0]  # rebase: reference time of the own state, minus te_r
+        self._xy_tmp = np.zeros((3, 2))
+        self.zero2 = np.zeros(2)
         # a late foot keeps descending, no slower than it arrived (no velocity jump at the plan)
         self.v_late = max(cfg.contact.late_descent_mps, self.v_land)
         self.z_apex = params.z_floor_m + self.foot_height_m + pc.swing_apex_height_m
@@ -392,6 +423,74 @@ class RunLoop:
         vel[2] = (dz * db - vh * dc) / H
         acc[2] = (dz * ddb - vh * ddc) / (H * H)
 
+    @staticmethod
+    def _quintic_to_rest(p0: np.ndarray, v0: np.ndarray, a0: np.ndarray, p1: np.ndarray, T: float, s: float,
+                         pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
+        """Quintic from (p0, v0, a0) at 0 to (p1, 0, 0) at T, evaluated at s in [0, T] into pos/vel/acc."""
+        h = p1 - p0
+        T2 = T * T
+        c3 = (20.0 * h - 12.0 * v0 * T - 3.0 * a0 * T2) / (2.0 * T2 * T)
+        c4 = (-30.0 * h + 16.0 * v0 * T + 3.0 * a0 * T2) / (2.0 * T2 * T2)
+        c5 = (12.0 * h - 6.0 * v0 * T - a0 * T2) / (2.0 * T2 * T2 * T)
+        pos[:] = p0 + s * (v0 + s * (0.5 * a0 + s * (c3 + s * (c4 + s * c5))))
+        vel[:] = v0 + s * (a0 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))
+        acc[:] = a0 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))
+
+    def _swing_xy(self, f: int, sw: "ContactSwitch", t: float, prow: np.ndarray, pos: np.ndarray,
+                  vel: np.ndarray, acc: np.ndarray) -> None:
+        """Horizontal swing reference of ``contact.swing_xy`` = blend / rebase (x, y of pos/vel/acc).
+
+        Until the other foot's planned contact begins (the flight after lift-off) the reference is
+        the planner's. At the first tick t_r with the other foot's planned contact (its touch-down,
+        or the lift-off itself when the other foot stands, e.g. the first step) the measured foot
+        point p_m and velocity v_m = J_foot qdot (x, y) are taken; with te = t + dt (the planner's
+        reference time) and te_end = t_td_planned + dt - swing_xy_lead_s:
+
+        * blend: reference = planner's + d(te), with d the quintic from (p_m - p_ref, v_m - v_ref, 0)
+          at te_r = t_r + dt to (0, 0, 0) at te_end (p_ref, v_ref: the planner's at t_r): the reference
+          equals the measured state at t_r and is the planner's again from te_end on;
+        * rebase: like the planner's own swing, a quintic re-planned each tick from its own state at
+          the previous reference time to the planner's current target footstep x_tgt (footstep 1
+          for phase 1's stance foot, else footstep 2; log row 39 + 2 k) with zero velocity and
+          acceleration at te_end, starting from (p_m, v_m, 0) at t_r; x_tgt at rest after te_end.
+        """
+        o = 1 - f
+        st = self.xy_state[f]
+        if not self.xy_on[f]:
+            if prow[30 + o] <= 0.5:
+                return
+            g = self.g
+            st[0] = g.foot_pos[f, :2]
+            st[1] = g.J_feet[6 * f: 6 * f + 2] @ g.d.qvel
+            st[2] = 0.0
+            self.xy_on[f] = True
+            self.xy_t0[f] = t
+            self.xy_T[f] = sw.t_td_planned - self.xy_lead - t
+            if self.xy_mode == "blend":
+                st[0] -= pos[:2]
+                st[1] -= vel[:2]
+        T, s = self.xy_T[f], t - self.xy_t0[f]
+        tmp = self._xy_tmp
+        if self.xy_mode == "blend":
+            if T > 1e-9 and s < T:
+                self._quintic_to_rest(st[0], st[1], st[2], self.zero2, T, s, tmp[0], tmp[1], tmp[2])
+                pos[:2] += tmp[0]
+                vel[:2] += tmp[1]
+                acc[:2] += tmp[2]
+            return
+        k = 0 if f == int(round(prow[33])) else 1
+        tgt = prow[39 + 2 * k: 41 + 2 * k]
+        # rebase: own state st at reference time t_r + s_ref (s_ref = -dt at t_r: the measured state at t_r)
+        s_ref = self.xy_sref[f] if s > 0.0 else -self.dt
+        T_rem, ds = T - s_ref, s - s_ref
+        if T_rem <= 1e-9 or s >= T:
+            pos[:2], vel[:2], acc[:2] = tgt, 0.0, 0.0
+        else:
+            self._quintic_to_rest(st[0], st[1], st[2], tgt, T_rem, min(ds, T_rem), tmp[0], tmp[1], tmp[2])
+            pos[:2], vel[:2], acc[:2] = tmp[0], tmp[1], tmp[2]
+        st[0], st[1], st[2] = pos[:2], vel[:2], acc[:2]
+        self.xy_sref[f] = s
+
     def tick(self, prow: np.ndarray) -> tuple[Any, Any]:
         """One control tick at t = k dt; writes the planner's log row into ``prow``."""
         mj, m, d, g = self._mj, self.m, self.d, self.g
@@ -439,6 +538,7 @@ class RunLoop:
             self.planned_prev[f] = planned
             if not sw.stance:
                 if sw.step(t, planned, actual[f]):
+                    self.xy_on[f] = False
                     ctrl.set_foot_mode(self.feet[f], core.FootMode.STANCE)
                     continue
                 pos = self.foot_ref[f]
@@ -447,6 +547,8 @@ class RunLoop:
                 pos[:] = prow[12 + 3 * f: 15 + 3 * f]
                 vel[:] = prow[18 + 3 * f: 21 + 3 * f]
                 acc[:] = prow[24 + 3 * f: 27 + 3 * f]
+                if self.xy_mode != "planner":
+                    self._swing_xy(f, sw, t, prow, pos, vel, acc)
                 if self.v_land > 0.0:
                     self._landing_z(sw, t, pos, vel, acc)
                 late = t - sw.t_td_planned

@@ -230,6 +230,10 @@ def test_configs_load(configs_dir):
     assert default.planner.stance_time_s == pytest.approx(0.31) and default.planner.flight_time_s == pytest.approx(0.19)
     assert default.planner.chidot_to_n_des_mps == (0.2, 0.0) and default.planner.n_preview == 5
     assert default.planner.footstep_mode == "optimal" and default.planner.alpha_ft_first_stance == 0.0
+    # a [wbc] table rebuilds WbcConfig from its own defaults (Table A.5's w_swing_max 400): the shipped
+    # run configs state the MuJoCo run's swing weight themselves
+    for p in configs_dir.glob("mujoco_run*.toml"):
+        assert load_config(mujoco_run.MujocoRunConfig, p).wbc.w_swing_max == default.wbc.w_swing_max, p.name
 
 
 def test_bad_config_names_the_key():
@@ -323,3 +327,119 @@ def test_landing_profile_reaches_the_floor_at_the_plan(v):
         assert abs(fd_v - vz) < 1e-6 and abs(fd_a - az) < 1e-4, (t, fd_v, vz, fd_a, az)
     # 20 ms before the landing the foot is still about v * 20 ms above the floor
     assert z(te_land - 0.02)[0] - loop.z_land > 0.8 * v * 0.02
+
+
+# --- horizontal swing reference (ContactConfig.swing_xy, RunLoop._swing_xy) -------------------------
+
+class _Gathered:
+    """The gathered quantities _swing_xy reads: the right foot at p, moving at v = J qdot (J = [I 0])."""
+
+    def __init__(self, p, v):
+        self.foot_pos = np.zeros((2, 3))
+        self.foot_pos[1, :2] = p
+        self.J_feet = np.zeros((12, 3))
+        self.J_feet[6:8, :2] = np.eye(2)
+        self.d = argparse.Namespace(qvel=np.r_[v, 0.0])
+
+
+def _planner_ref(t):
+    """A smooth made-up planner reference (x, y) and its derivatives."""
+    w = np.array([3.0, 5.0])
+    return (np.array([0.2 + 0.4 * t, 0.1]) + 0.01 * np.sin(w * t), np.array([0.4, 0.0]) + 0.01 * w * np.cos(w * t),
+            -0.01 * w**2 * np.sin(w * t))
+
+
+def _swing_loop(mode, lead, p_m=(0.1, 0.08), v_m=(-0.27, 0.05)):
+    cfg = mujoco_run.MujocoRunConfig(duration_s=0.1, contact=mujoco_run.ContactConfig(swing_xy=mode, swing_xy_lead_s=lead))
+    loop = mujoco_run.RunLoop(cfg)
+    loop.g = _Gathered(np.array(p_m), np.array(v_m))
+    sw = mujoco_run.ContactSwitch(cfg.contact, True, loop.dt)
+    sw.lift(0.0, 0.69)
+    prow = np.zeros(loop.prow_size)
+    return loop, sw, prow
+
+def _xy(loop, sw, prow, t, planner=True):
+    pos, vel, acc = np.zeros(3), np.zeros(3), np.zeros(3)
+    if planner:
+        pos[:2], vel[:2], acc[:2] = _planner_ref(t + loop.dt)
+    loop._swing_xy(1, sw, t, prow, pos, vel, acc)
+    return pos[:2], vel[:2], acc[:2]
+
+
+@pytest.mark.parametrize("lead", [0.0, 0.19])
+def test_blend_starts_at_the_measured_foot_and_returns_to_the_planner(lead):
+    # blend: untouched before the other foot's planned contact; at its first tick the reference is the
+    # measured foot state; from t_td - lead on it is the planner's again; in between the offset is C2
+    # (central differences of the offset against its velocity and acceleration)
+    loop, sw, prow = _swing_loop("blend", lead)
+    t_r = 0.19
+    for t in (0.0, 0.1, 0.189):
+        np.testing.assert_array_equal(np.r_[_xy(loop, sw, prow, t)], np.r_[_planner_ref(t + loop.dt)])
+    prow[30] = 1.0  # the left foot's planned contact begins
+    p, v, a = _xy(loop, sw, prow, t_r)
+    np.testing.assert_allclose(p, loop.g.foot_pos[1, :2], atol=1e-15)
+    np.testing.assert_allclose(v, loop.g.d.qvel[:2], atol=1e-15)
+    np.testing.assert_allclose(a, _planner_ref(t_r + loop.dt)[2], atol=1e-15)  # offset acceleration 0
+    loop.g = _Gathered(np.zeros(2), np.zeros(2))  # later measurements are not read any more
+    t_end = sw.t_td_planned - lead
+    for t in (t_end, t_end + 0.003, sw.t_td_planned):
+        np.testing.assert_allclose(np.r_[_xy(loop, sw, prow, t)], np.r_[_planner_ref(t + loop.dt)], atol=1e-12)
+
+    def offset(t):
+        return [x - y for x, y in zip(_xy(loop, sw, prow, t), _planner_ref(t + loop.dt))]
+
+    h = 1e-6
+    for t in np.linspace(t_r + 0.01, t_end - 0.01, 9):
+        d0, dm, dp = offset(t), offset(t - h), offset(t + h)
+        np.testing.assert_allclose((dp[0] - dm[0]) / (2 * h), d0[1], atol=1e-6)
+        np.testing.assert_allclose((dp[1] - dm[1]) / (2 * h), d0[2], atol=1e-4)
+    # the offset decays: smaller than at the rebase halfway through
+    assert np.linalg.norm(offset(0.5 * (t_r + t_end))[0]) < np.linalg.norm(offset(t_r)[0])
+
+
+def test_rebase_replans_one_quintic_to_the_target():
+    # rebase: with a fixed target the tick-by-tick re-planning from its own state is one quintic from
+    # the measured state (at t_r) to the target at rest at t_td - lead (coefficients solved here from
+    # the six boundary conditions), then the target at rest
+    lead = 0.05
+    loop, sw, prow = _swing_loop("rebase", lead)
+    dt, t_r = loop.dt, 0.19
+    prow[30], prow[33] = 1.0, 0.0  # left foot planned in contact and phase 1's stance foot: right -> footstep 2
+    tgt = np.array([0.62, -0.09])
+    prow[41:43] = tgt
+    p_m, v_m = loop.g.foot_pos[1, :2].copy(), loop.g.d.qvel[:2].copy()
+    T = sw.t_td_planned - lead - t_r + dt  # from the measurement at t_r to the end, reference time te_end
+
+    def row(s, d):
+        return [math.factorial(k) / math.factorial(k - d) * s ** (k - d) if k >= d else 0.0 for k in range(6)]
+
+    A = np.array([row(0, 0), row(0, 1), row(0, 2), row(T, 0), row(T, 1), row(T, 2)])
+    C = np.linalg.solve(A, np.array([p_m, v_m, np.zeros(2), tgt, np.zeros(2), np.zeros(2)]))
+    n = int(round((sw.t_td_planned - t_r) / dt)) + 3
+    for j in range(n):
+        t = t_r + j * dt
+        p, v, a = _xy(loop, sw, prow, t, planner=False)
+        s = t + dt - t_r  # reference time t + dt minus the measurement's time t_r
+        if s < T - 1e-9:
+            np.testing.assert_allclose(p, np.array(row(s, 0)) @ C, atol=1e-9)
+            np.testing.assert_allclose(v, np.array(row(s, 1)) @ C, atol=1e-8)
+            np.testing.assert_allclose(a, np.array(row(s, 2)) @ C, atol=1e-6)
+        else:
+            np.testing.assert_array_equal(np.r_[p, v, a], np.r_[tgt, 0.0, 0.0, 0.0, 0.0])
+
+
+def test_swing_reference_restarts_at_the_measured_foot_in_the_run(run3):
+    # the default run (blend): at the first tick of each swing that has the other foot's planned contact
+    # (its touch-down; lift-off for the first step) the WBC's horizontal swing reference is the
+    # measured foot point of that tick
+    cfg, out, data, _ = run3
+    assert cfg.contact.swing_xy == "blend"
+    n = 0
+    for f in range(2):
+        on = (data["wbc_stance"][:, f] < 0.5) & (data["foot_contact"][:, 1 - f] > 0.5)
+        first = on & ~np.r_[False, on[:-1]]
+        for k in np.flatnonzero(first):
+            np.testing.assert_allclose(data["wbc_foot_ref"][k, 3 * f: 3 * f + 2], data["foot_pos"][k, 3 * f: 3 * f + 2],
+                                       atol=1e-12, err_msg=f"foot {f} tick {k}")
+            n += 1
+    assert n >= 6, f"only {n} swings with a rebase in 3 s (one per 0.5 s phase)"
