@@ -31,15 +31,13 @@ def _builtin_config(name: str) -> Path:
 
 def _cmd_pointmass(args: argparse.Namespace) -> int:
     from . import pointmass
-    from .config import dump_toml, load_config
+    from .config import load_config
     from .planner_config import PointMassConfig
-    from .record import make_run_dir, write_meta
+    from .record import start_run
 
     path = args.config if args.config else _builtin_config("pointmass.toml")
     cfg = load_config(PointMassConfig, path, args.set or ())
-    run_dir = make_run_dir(cfg.name, args.out)
-    dump_toml(cfg, run_dir / "config.resolved.toml")
-    write_meta(run_dir, cfg.sim.seed, {"job": "pointmass", "config": str(path)})
+    run_dir = start_run(cfg.name, args.out, cfg, cfg.sim.seed, {"job": "pointmass", "config": str(path)})
     results = pointmass.run(cfg, run_dir)
     _print_outcome(results, run_dir)
     return EXIT_DIVERGED if results["outcome"] == "diverged" and not args.allow_divergence else EXIT_OK

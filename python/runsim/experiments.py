@@ -11,9 +11,9 @@ import json
 from pathlib import Path
 from typing import Any, Callable
 
-from .config import dump_toml, from_dict, to_dict
+from .config import from_dict, to_dict
 from .planner_config import PointMassConfig
-from .record import make_run_dir, write_meta
+from .record import make_run_dir, start_run
 from .robot_experiments import push_recovery, top_speed
 
 __all__ = ["EXPERIMENTS", "run_pointmass_variant"]
@@ -38,9 +38,7 @@ def run_pointmass_variant(out: Path, name: str, data: dict[str, Any]) -> dict[st
     data = json.loads(json.dumps(data))  # deep copy
     data["name"] = name
     cfg = from_dict(PointMassConfig, data)
-    run_dir = make_run_dir(name, out / name)
-    dump_toml(cfg, run_dir / "config.resolved.toml")
-    write_meta(run_dir, cfg.sim.seed, {"job": "experiment", "run": name})
+    run_dir = start_run(name, out / name, cfg, cfg.sim.seed, {"job": "experiment", "run": name})
     results = pointmass.run(cfg, run_dir)
     state = "diverged at %.2f s (%s)" % (results["diverged_at_s"], results["reason"]) \
         if results["outcome"] == "diverged" else ("converged" if results["converged"] else "completed")

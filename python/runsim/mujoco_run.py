@@ -743,18 +743,17 @@ def plot_run(log_path: str | Path, out_dir: str | Path, title: str = "") -> list
 
     fig, ax = plt.subplots(figsize=(11, 4.2))
     plots._draw_com(ax, pos[:, 0], pos[:, 1], stance, label="CoM (measured)")
-    colors = {"left": "tab:blue", "right": "tab:orange"}
     for s in steps:
-        fx, fy = s["measured_foot_m"]
-        ax.add_patch(plt.Rectangle((fx - plots.FOOT_LENGTH_M / 2, fy - plots.FOOT_WIDTH_M / 2), plots.FOOT_LENGTH_M,
-                                   plots.FOOT_WIDTH_M, color=colors[s["foot"]], alpha=0.35))
+        plots.draw_footprint(ax, *s["measured_foot_m"], s["foot"])
         ax.plot(*s["desired_m"], "o", mfc="none", color="k", ms=6)
         if s["target_before_m"] is not None:
             ax.plot(*s["target_before_m"], "x", color="k", ms=6)
     ax.plot([], [], "o", mfc="none", color="k", label="desired footstep")
     ax.plot([], [], "x", color="k", label="target footstep (planner, before touch-down)")
-    ax.add_patch(plt.Rectangle((0, 0), 0, 0, color="tab:blue", alpha=0.35, label="left foot (measured)"))
-    ax.add_patch(plt.Rectangle((0, 0), 0, 0, color="tab:orange", alpha=0.35, label="right foot (measured)"))
+    for foot in ("left", "right"):
+        # zero-size patch: a legend entry only
+        ax.add_patch(plt.Rectangle((0, 0), 0, 0, color=plots._FOOT_COLORS[foot], alpha=0.35,
+                                   label=f"{foot} foot (measured)"))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")

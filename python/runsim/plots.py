@@ -9,7 +9,7 @@ import numpy as np
 
 from .record import load_log
 
-__all__ = ["plot_pointmass", "plot_adjustment_comparison", "FOOT_LENGTH_M", "FOOT_WIDTH_M"]
+__all__ = ["draw_footprint", "plot_pointmass", "plot_adjustment_comparison", "FOOT_LENGTH_M", "FOOT_WIDTH_M"]
 
 #: Foot contact rectangle of the thesis (Table A.2), used to draw footsteps.
 FOOT_LENGTH_M = 0.21
@@ -43,6 +43,13 @@ def _draw_com(ax: Any, t_x: np.ndarray, t_y: np.ndarray, stance: np.ndarray, lab
         first = False
 
 
+def draw_footprint(ax: Any, x: float, y: float, foot: str, label: str | None = None) -> None:
+    """The foot's contact rectangle (FOOT_LENGTH_M x FOOT_WIDTH_M) centred at (x, y), coloured by foot."""
+    plt = _plt()
+    ax.add_patch(plt.Rectangle((x - FOOT_LENGTH_M / 2, y - FOOT_WIDTH_M / 2), FOOT_LENGTH_M, FOOT_WIDTH_M,
+                               color=_FOOT_COLORS[foot], alpha=0.35, label=label))
+
+
 def plot_pointmass(log_path: str | Path, out_dir: str | Path, title: str = "") -> list[Path]:
     """Top view, side view, CoM against time, leg forces and footstep adjustment of one log."""
     from . import metrics
@@ -64,9 +71,7 @@ def plot_pointmass(log_path: str | Path, out_dir: str | Path, title: str = "") -
     for s in steps:
         x, y = s["placed_m"]
         for fx, fy in s["feet_m"]:
-            rect = plt.Rectangle((fx - FOOT_LENGTH_M / 2, fy - FOOT_WIDTH_M / 2), FOOT_LENGTH_M, FOOT_WIDTH_M,
-                                 color=_FOOT_COLORS[s["foot"]], alpha=0.35)
-            ax.add_patch(rect)
+            draw_footprint(ax, fx, fy, s["foot"])
         ax.plot(*s["desired_m"], "o", mfc="none", color="k", ms=6)
         ax.plot(x, y, "x", color="k", ms=6)
     if len(t):

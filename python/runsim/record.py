@@ -28,7 +28,7 @@ import numpy as np
 
 from . import __version__
 
-__all__ = ["LOG_SCHEMA_VERSION", "make_run_dir", "write_meta", "TickLog", "load_log", "write_results"]
+__all__ = ["LOG_SCHEMA_VERSION", "make_run_dir", "start_run", "write_meta", "TickLog", "load_log", "write_results"]
 
 #: Version of the log.npz layout (docs/log_format.md). Bump on incompatible changes.
 LOG_SCHEMA_VERSION = 1
@@ -44,6 +44,17 @@ def make_run_dir(name: str, out: str | Path | None, plots: bool = True) -> Path:
         path = Path(out)
     (path / "plots" if plots else path).mkdir(parents=True, exist_ok=True)
     return path
+
+
+def start_run(name: str, out: str | Path | None, cfg: Any, seed: int, meta: dict[str, Any]) -> Path:
+    """A run's folder (:func:`make_run_dir`) with its ``config.resolved.toml`` and ``meta.json``
+    written before the run starts, so that a run that fails still says what it was."""
+    from .config import dump_toml
+
+    run_dir = make_run_dir(name, out)
+    dump_toml(cfg, run_dir / "config.resolved.toml")
+    write_meta(run_dir, seed, meta)
+    return run_dir
 
 
 def _git_sha() -> str:

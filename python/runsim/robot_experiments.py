@@ -50,7 +50,7 @@ from typing import Any
 import numpy as np
 
 from .config import from_dict, to_dict
-from .record import make_run_dir
+from .record import make_run_dir, start_run
 
 __all__ = ["PUSH_AFTER_S", "RECOVERY_WINDOW_S", "J_HI_NS", "J_TOL_NS", "THESIS_PUSH", "push_recovery",
            "top_speed", "push_trial", "bisect_push", "speed_trial"]
@@ -159,14 +159,10 @@ def bisect_push(task: dict[str, Any]) -> dict[str, Any]:
 def _representative(out: Path, name: str, overrides: dict[str, Any]) -> dict[str, Any]:
     """One full run folder (log.npz, results, plots) of a sweep's notable setting, as the other
     experiments write; the experiment's results.json maps its name to the run's results."""
-    from .config import dump_toml
     from .mujoco_run import run_main
-    from .record import write_meta
 
     cfg = _base_config(dict(overrides, name=name))
-    run_dir = make_run_dir(name, out / name)
-    dump_toml(cfg, run_dir / "config.resolved.toml")
-    write_meta(run_dir, 0, {"job": "experiment", "run": name})
+    run_dir = start_run(name, out / name, cfg, 0, {"job": "experiment", "run": name})
     return run_main(run_dir, cfg)["results"]
 
 

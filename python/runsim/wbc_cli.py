@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from .config import ConfigError, dump_toml, from_dict, read_config_data
+from .config import ConfigError, from_dict, read_config_data
 
 __all__ = ["main", "JOBS"]
 
@@ -27,7 +27,7 @@ JOBS = ("stand", "push", "swing", "run")
 
 def main(args: argparse.Namespace) -> int:
     """Dispatch a ``runsim mujoco`` job; returns the exit status."""
-    from .record import make_run_dir, write_meta
+    from .record import start_run
     from .video import select_gl_backend
 
     if args.job not in JOBS:
@@ -49,9 +49,8 @@ def main(args: argparse.Namespace) -> int:
     if args.job == "push":
         data.setdefault("push_duration_s", 0.2)
     cfg = from_dict(SwingConfig if args.job == "swing" else StandConfig, data)
-    run_dir = make_run_dir(f"mujoco-{args.job}", args.out)
-    dump_toml(cfg, run_dir / "config.resolved.toml")
-    write_meta(run_dir, 0, {"job": f"mujoco {args.job}", "torque_limits": cfg.wbc.torque_limits})
+    run_dir = start_run(f"mujoco-{args.job}", args.out, cfg, 0,
+                        {"job": f"mujoco {args.job}", "torque_limits": cfg.wbc.torque_limits})
     run = wbc_sim.swing_main if args.job == "swing" else wbc_sim.stand_main
     result = run(run_dir, cfg, video=bool(args.video))
     metrics = result["metrics"]
@@ -65,7 +64,7 @@ def _run_job(args: argparse.Namespace) -> int:
     import os
 
     from . import mujoco_run
-    from .record import make_run_dir, write_meta
+    from .record import start_run
 
     data = read_config_data(args.config, list(args.set or ()))
     if args.duration is not None:
@@ -74,9 +73,7 @@ def _run_job(args: argparse.Namespace) -> int:
         planner = data.setdefault("planner", {})
         planner["v_ref_mps"] = [float(args.speed), 0.0, 0.0]
     cfg = from_dict(mujoco_run.MujocoRunConfig, data)
-    run_dir = make_run_dir("mujoco-run", args.out)
-    dump_toml(cfg, run_dir / "config.resolved.toml")
-    write_meta(run_dir, 0, {"job": "mujoco run", "torque_limits": cfg.wbc.torque_limits})
+    run_dir = start_run("mujoco-run", args.out, cfg, 0, {"job": "mujoco run", "torque_limits": cfg.wbc.torque_limits})
     result = mujoco_run.run_main(run_dir, cfg, video=bool(args.video))
     r = result["results"]
     keys = ("outcome", "reason", "simulated_s", "torque_limits", "steps", "converged", "time_to_converge_s",
