@@ -1,6 +1,6 @@
 """Closed-loop running tick (planner + WBC + MuJoCo, runsim.mujoco_run): bare RunLoop.tick vs simulate() with the full log; 5 interleaved repetitions of 2 s from a standstill, robot limits. Run: python3 benchmarks/python/bench_mujoco_run.py"""
 import time, numpy as np, statistics as st
-from runsim.mujoco_run import MujocoRunConfig, RunLoop, simulate
+from runsim.sim.mujoco_run import MujocoRunConfig, RunLoop, simulate
 cfg = MujocoRunConfig(duration_s=2.0)
 bare, logged = [], []
 for rep in range(5):

@@ -31,8 +31,8 @@ def main() -> None:
     n = ap.parse_args().ticks
     import mujoco
 
-    from runsim import wbc_sim
-    from runsim.wbc_config import StandConfig
+    from runsim.sim import wbc_sim
+    from runsim.config.wbc import StandConfig
 
     cfg = StandConfig()
     loop = wbc_sim.ClosedLoop(cfg.wbc, cfg.sim)

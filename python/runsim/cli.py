@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from .config import ConfigError
+from runsim.config.base import ConfigError
 
 __all__ = ["main"]
 
@@ -30,10 +30,10 @@ def _builtin_config(name: str) -> Path:
 
 
 def _cmd_pointmass(args: argparse.Namespace) -> int:
-    from . import pointmass
-    from .config import load_config
-    from .planner_config import PointMassConfig
-    from .record import start_run
+    from runsim.sim import pointmass
+    from runsim.config.base import load_config
+    from runsim.config.planner import PointMassConfig
+    from runsim.record.log import start_run
 
     path = args.config if args.config else _builtin_config("pointmass.toml")
     cfg = load_config(PointMassConfig, path, args.set or ())
@@ -54,7 +54,7 @@ def _print_outcome(results: dict[str, Any], run_dir: Path) -> None:
 
 
 def _cmd_experiment(args: argparse.Namespace) -> int:
-    from . import experiments
+    from runsim.experiments import pointmass as experiments
 
     if args.list or not args.name:
         for name, (_, doc) in experiments.EXPERIMENTS.items():
@@ -67,20 +67,38 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     return int(func(out=args.out, quick=args.quick))
 
 
+def _benchmark_script(what: str) -> Path:
+    """benchmarks/python/bench_<what>.py of the source checkout (benchmarks are not installed).
+
+    Looked up under $RUNSIM_REPO, the current folder and its parents, then the package's own
+    checkout (an editable install)."""
+    import os
+
+    name = Path("benchmarks") / "python" / f"bench_{what}.py"
+    roots = [Path(os.environ["RUNSIM_REPO"])] if os.environ.get("RUNSIM_REPO") else []
+    cwd = Path.cwd().resolve()
+    roots += [cwd, *cwd.parents, *Path(__file__).resolve().parents]
+    for root in roots:
+        if (root / name).is_file():
+            return root / name
+    raise ConfigError(f"bench {what}: {name} not found; benchmarks live in the source checkout, not the installed "
+                      "package: run from the repository or set RUNSIM_REPO")
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
-    if args.what == "qp":
-        from . import bench_qp
+    import importlib.util
 
-        print(bench_qp.markdown(bench_qp.run(args.out or "runs/bench-qp", quick=args.quick)))
-        return EXIT_OK
-    from . import bench
-
-    bench.planner(args.out or "runs/bench-planner", quick=args.quick)
-    return EXIT_OK
+    path = _benchmark_script(args.what)
+    spec = importlib.util.spec_from_file_location(f"runsim_bench_{args.what}", path)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    argv = (["--quick"] if args.quick else []) + (["--out", str(args.out)] if args.out else [])
+    return int(mod.main(argv) or 0)
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from . import plots
+    from runsim.plots import pointmass as plots
 
     log = Path(args.log)
     if not log.is_file():
@@ -92,7 +110,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 
 def _cmd_mujoco(args: argparse.Namespace) -> int:
-    from . import wbc_cli
+    from runsim import cli_mujoco as wbc_cli
 
     return int(wbc_cli.main(args))
 

@@ -11,8 +11,8 @@ import pytest
 pytest.importorskip("runsim._core")
 
 from runsim.cli import main  # noqa: E402
-from runsim.pointmass import log_channels  # noqa: E402
-from runsim.record import LOG_SCHEMA_VERSION, load_log  # noqa: E402
+from runsim.sim.pointmass import log_channels  # noqa: E402
+from runsim.record.log import LOG_SCHEMA_VERSION, load_log  # noqa: E402
 
 
 def _runsim(*args: str) -> subprocess.CompletedProcess:

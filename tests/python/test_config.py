@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 
-from runsim.config import ConfigError, dump_toml, from_dict, load_config, to_dict
-from runsim.planner_config import PointMassConfig
+from runsim.config.base import ConfigError, dump_toml, from_dict, load_config, to_dict
+from runsim.config.planner import PointMassConfig
 
 
 @pytest.mark.parametrize(

@@ -7,7 +7,7 @@ import pytest
 
 pytest.importorskip("runsim._core")
 
-from runsim import experiments  # noqa: E402
+from runsim.experiments import pointmass as experiments  # noqa: E402
 from runsim.cli import main  # noqa: E402
 
 

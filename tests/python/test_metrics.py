@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from runsim.metrics import CONVERGED_ADJ_SPREAD_M, DivergenceDetector, convergence, steps_from_log
-from runsim.planner_config import DivergenceConfig
+from runsim.analysis.metrics import CONVERGED_ADJ_SPREAD_M, DivergenceDetector, convergence, steps_from_log
+from runsim.config.planner import DivergenceConfig
 
 
 def _synthetic_log(adjustments, n=2, ticks_per_phase=10, flight_ticks=4):

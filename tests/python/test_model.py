@@ -10,7 +10,7 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from runsim import robot  # noqa: E402
+from runsim.sim import robot  # noqa: E402
 
 # fact table: per-body masses (kg); the model must carry them exactly (they are typed in)
 FACT_TOTAL_MASS_KG = 41.21  # printed with 2 decimals -> tolerance 0.005 kg

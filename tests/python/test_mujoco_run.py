@@ -14,10 +14,12 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 _core = pytest.importorskip("runsim._core")
 
-from runsim import metrics, mujoco_run, robot  # noqa: E402
-from runsim.config import ConfigError, from_dict, load_config  # noqa: E402
-from runsim.record import load_log  # noqa: E402
-from runsim.robot_metrics import robot_steps, run_results  # noqa: E402
+from runsim.analysis import metrics
+from runsim.sim import mujoco_run
+from runsim.sim import robot  # noqa: E402
+from runsim.config.base import ConfigError, from_dict, load_config  # noqa: E402
+from runsim.record.log import load_log  # noqa: E402
+from runsim.analysis.robot_metrics import robot_steps, run_results  # noqa: E402
 
 # QP feasibility tolerance on forces of ~100-1000 N plus round-off (the WBC's solver: 1e-9 relative)
 LIMIT_TOL = 1e-6
@@ -130,7 +132,7 @@ def test_wbc_modes_follow_planned_contacts(run3):
 
 def test_log_format_matches_pointmass_channels(run3):
     cfg, _, data, schema = run3
-    from runsim.pointmass import log_channels
+    from runsim.sim.pointmass import log_channels
 
     for name, cols in log_channels(cfg.planner.n_preview).items():
         assert schema["channels"][name] == cols
@@ -244,7 +246,7 @@ def test_bad_config_names_the_key():
 
 
 def test_cli_run_job(tmp_path):
-    from runsim import wbc_cli
+    from runsim import cli_mujoco as wbc_cli
 
     args = argparse.Namespace(job="run", config=None, out=tmp_path / "r", duration=0.6, speed=0.4, video=False,
                               set=["planner.n_preview=4"])

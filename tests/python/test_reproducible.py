@@ -7,7 +7,7 @@ import pytest
 pytest.importorskip("runsim._core")
 
 from runsim.cli import main  # noqa: E402
-from runsim.record import load_log  # noqa: E402
+from runsim.record.log import load_log  # noqa: E402
 
 
 def _assert_same_logs(a: Path, b: Path) -> None:

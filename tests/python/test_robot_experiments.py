@@ -18,9 +18,10 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 _core = pytest.importorskip("runsim._core")
 
-from runsim import mujoco_run, robot_experiments  # noqa: E402
-from runsim.config import ConfigError, from_dict  # noqa: E402
-from runsim.record import load_log  # noqa: E402
+from runsim.sim import mujoco_run
+from runsim.experiments import robot as robot_experiments  # noqa: E402
+from runsim.config.base import ConfigError, from_dict  # noqa: E402
+from runsim.record.log import load_log  # noqa: E402
 
 # the push starts at the middle of the first left stance at or after 1.0 s: left touch-downs are
 # at 0, 1.0, 2.0 s (2 Hz, the planner starts at a left touch-down), the middle T_s / 2 = 0.155 s later

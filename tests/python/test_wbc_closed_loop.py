@@ -11,8 +11,10 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 _core = pytest.importorskip("runsim._core")
 
-from runsim import robot, video, wbc_sim  # noqa: E402
-from runsim.wbc_config import StandConfig, SwingConfig, WbcConfig  # noqa: E402
+from runsim.sim import robot
+from runsim.record import video
+from runsim.sim import wbc_sim  # noqa: E402
+from runsim.config.wbc import StandConfig, SwingConfig, WbcConfig  # noqa: E402
 
 # constraint tolerance of the QP (feasibility 1e-9 on forces of ~100 N, plus round-off)
 LIMIT_TOL = 1e-6

@@ -13,8 +13,9 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 _core = pytest.importorskip("runsim._core")
 
-from runsim import robot, wbc_sim  # noqa: E402
-from runsim.wbc_config import StandConfig, WbcConfig  # noqa: E402
+from runsim.sim import robot
+from runsim.sim import wbc_sim  # noqa: E402
+from runsim.config.wbc import StandConfig, WbcConfig  # noqa: E402
 
 
 def _perturbed_state(seed: int = 0):

@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from .config import ConfigError, from_dict, read_config_data
+from runsim.config.base import ConfigError, from_dict, read_config_data
 
 __all__ = ["main", "JOBS"]
 
@@ -27,8 +27,8 @@ JOBS = ("stand", "push", "swing", "run")
 
 def main(args: argparse.Namespace) -> int:
     """Dispatch a ``runsim mujoco`` job; returns the exit status."""
-    from .record import start_run
-    from .video import select_gl_backend
+    from runsim.record.log import start_run
+    from runsim.record.video import select_gl_backend
 
     if args.job not in JOBS:
         raise ConfigError(f"mujoco job {args.job!r}: unknown (known: {', '.join(JOBS)})")
@@ -36,8 +36,8 @@ def main(args: argparse.Namespace) -> int:
     select_gl_backend()
     if args.job == "run":
         return _run_job(args)
-    from . import wbc_sim
-    from .wbc_config import StandConfig, SwingConfig
+    from runsim.sim import wbc_sim
+    from runsim.config.wbc import StandConfig, SwingConfig
 
     data = read_config_data(args.config, list(args.set or ()))
     if args.duration is not None:
@@ -63,8 +63,8 @@ def _run_job(args: argparse.Namespace) -> int:
     """``runsim mujoco run``: closed-loop running from a standstill (runsim.mujoco_run)."""
     import os
 
-    from . import mujoco_run
-    from .record import start_run
+    from runsim.sim import mujoco_run
+    from runsim.record.log import start_run
 
     data = read_config_data(args.config, list(args.set or ()))
     if args.duration is not None:

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from . import metrics
+from runsim.analysis import metrics
 
 __all__ = ["MEAN_SPEED_WINDOW_S", "ACTUATORS", "robot_steps", "run_results"]
 

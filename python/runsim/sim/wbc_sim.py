@@ -25,8 +25,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from runsim import robot
-from runsim.wbc_config import SimConfig, StandConfig, SwingConfig, WbcConfig, to_settings
+from runsim.sim import robot
+from runsim.config.wbc import SimConfig, StandConfig, SwingConfig, WbcConfig, to_settings
 
 __all__ = ["ClosedLoop", "RunResult", "run_stand", "run_swing", "stand_main", "swing_main", "quintic", "plot_result"]
 
@@ -376,7 +376,7 @@ def _write(res: RunResult, out_dir: Path, video: bool) -> dict[str, Any]:
     (out_dir / "metrics.json").write_text(json.dumps(res.metrics, indent=2))
     files: dict[str, Any] = {"log": str(out_dir / "log.npz"), "plots": [str(p) for p in plot_result(res, out_dir / "plots")]}
     if video:
-        from runsim import video as vid
+        from runsim.record import video as vid
 
         m = robot.load_model(res.config.sim.model)
         files["video"] = str(vid.render_mp4(m, res.qpos, out_dir / "video" / f"{res.name}.mp4", fps=res.config.video_fps))
@@ -389,7 +389,7 @@ def stand_main(out_dir: str | Path, cfg: StandConfig = StandConfig(), *, video: 
     Sets MUJOCO_GL=egl unless set (effective only if MuJoCo is not imported yet: the CLI should
     call :func:`runsim.video.select_gl_backend` first).
     """
-    from runsim import video as vid
+    from runsim.record import video as vid
 
     vid.select_gl_backend()
     res = run_stand(cfg)
@@ -398,7 +398,7 @@ def stand_main(out_dir: str | Path, cfg: StandConfig = StandConfig(), *, video: 
 
 def swing_main(out_dir: str | Path, cfg: SwingConfig = SwingConfig(), *, video: bool = True) -> dict[str, Any]:
     """Run :func:`run_swing` and write its outputs into out_dir (as :func:`stand_main`)."""
-    from runsim import video as vid
+    from runsim.record import video as vid
 
     vid.select_gl_backend()
     res = run_swing(cfg)

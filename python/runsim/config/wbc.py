@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from runsim.config import spec
+from runsim.config.base import spec
 
 __all__ = ["WbcConfig", "SimConfig", "StandConfig", "SwingConfig", "to_settings"]
 

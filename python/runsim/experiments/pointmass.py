@@ -11,10 +11,10 @@ import json
 from pathlib import Path
 from typing import Any, Callable
 
-from .config import from_dict, to_dict
-from .planner_config import PointMassConfig
-from .record import make_run_dir, start_run
-from .robot_experiments import push_recovery, top_speed
+from runsim.config.base import from_dict, to_dict
+from runsim.config.planner import PointMassConfig
+from runsim.record.log import make_run_dir, start_run
+from runsim.experiments.robot import push_recovery, top_speed
 
 __all__ = ["EXPERIMENTS", "run_pointmass_variant"]
 
@@ -33,7 +33,7 @@ def _base(quick: bool, duration_s: float) -> dict[str, Any]:
 
 def run_pointmass_variant(out: Path, name: str, data: dict[str, Any]) -> dict[str, Any]:
     """One point-mass run of the config mapping ``data`` into ``out/name``; its results."""
-    from . import pointmass
+    from runsim.sim import pointmass
 
     data = json.loads(json.dumps(data))  # deep copy
     data["name"] = name
@@ -125,7 +125,7 @@ def _hard_start_runs(out: Path, quick: bool) -> dict[str, dict[str, Any]]:
 
 def hard_starts(out: Path | None = None, quick: bool = False) -> int:
     """(c)+(d) three hard starts with and without CoP adaptation (Figs. 5.8-5.12)."""
-    from .plots import plot_adjustment_comparison
+    from runsim.plots.pointmass import plot_adjustment_comparison
 
     out = _outdir("hard-starts", out)
     print("experiment hard-starts: v_ini in", HARD_STARTS, "with and without CoP adaptation")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .config import ConfigError, spec
+from runsim.config.base import ConfigError, spec
 
 __all__ = ["PlannerConfig", "DivergenceConfig", "PointMassSimConfig", "PointMassConfig", "make_planner_params"]
 
@@ -121,7 +121,7 @@ def make_planner_params(cfg: PlannerConfig, dt_s: float):  # -> runsim._core.pla
     """Translate a PlannerConfig into the C++ PlannerParams."""
     import numpy as np
 
-    from ._core import planner as pl
+    from runsim._core import planner as pl
 
     p = pl.PlannerParams()
     p.dt_s = dt_s

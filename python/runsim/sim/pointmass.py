@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from . import metrics
-from .planner_config import PointMassConfig, make_planner_params
-from .record import TickLog
+from runsim.analysis import metrics
+from runsim.config.planner import PointMassConfig, make_planner_params
+from runsim.record.log import TickLog
 
 __all__ = ["PointMassResult", "make_log", "simulate", "run", "log_channels"]
 
@@ -87,7 +87,7 @@ def simulate(cfg: PointMassConfig, log: TickLog | None = None) -> PointMassResul
     Ticks are written into ``log`` (made by :func:`make_log` when None) as they happen, so a
     caller that saves it in a ``finally`` keeps every tick even if the run raises.
     """
-    from ._core import planner as core
+    from runsim._core import planner as core
 
     sim, pcfg = cfg.sim, cfg.planner
     dt = sim.dt_s
@@ -150,8 +150,8 @@ def simulate(cfg: PointMassConfig, log: TickLog | None = None) -> PointMassResul
 
 def run(cfg: PointMassConfig, run_dir: Path) -> dict[str, Any]:
     """Simulate, then write log.npz, results and plots into run_dir; return the results."""
-    from . import plots
-    from .record import write_results
+    from runsim.plots import pointmass as plots
+    from runsim.record.log import write_results
 
     log = make_log(cfg)
     try:

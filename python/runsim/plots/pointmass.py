@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .record import load_log
+from runsim.record.log import load_log
 
 __all__ = ["draw_footprint", "plot_pointmass", "plot_adjustment_comparison", "FOOT_LENGTH_M", "FOOT_WIDTH_M"]
 
@@ -52,7 +52,7 @@ def draw_footprint(ax: Any, x: float, y: float, foot: str, label: str | None = N
 
 def plot_pointmass(log_path: str | Path, out_dir: str | Path, title: str = "") -> list[Path]:
     """Top view, side view, CoM against time, leg forces and footstep adjustment of one log."""
-    from . import metrics
+    from runsim.analysis import metrics
 
     plt = _plt()
     data, schema = load_log(log_path)

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__
+from runsim import __version__
 
 __all__ = ["LOG_SCHEMA_VERSION", "make_run_dir", "start_run", "write_meta", "TickLog", "load_log", "write_results"]
 
@@ -49,7 +49,7 @@ def make_run_dir(name: str, out: str | Path | None, plots: bool = True) -> Path:
 def start_run(name: str, out: str | Path | None, cfg: Any, seed: int, meta: dict[str, Any]) -> Path:
     """A run's folder (:func:`make_run_dir`) with its ``config.resolved.toml`` and ``meta.json``
     written before the run starts, so that a run that fails still says what it was."""
-    from .config import dump_toml
+    from runsim.config.base import dump_toml
 
     run_dir = make_run_dir(name, out)
     dump_toml(cfg, run_dir / "config.resolved.toml")

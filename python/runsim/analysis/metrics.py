@@ -30,8 +30,8 @@ from typing import Any
 
 import numpy as np
 
-from .planner_config import DivergenceConfig, PointMassConfig
-from .record import TickLog
+from runsim.config.planner import DivergenceConfig, PointMassConfig
+from runsim.record.log import TickLog
 
 __all__ = ["CONVERGED_ADJ_SPREAD_M", "CONVERGED_SPEED_TOL_MPS", "DivergenceDetector", "steps_from_log",
            "convergence", "pointmass_results"]

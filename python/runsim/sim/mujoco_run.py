@@ -66,9 +66,9 @@ from typing import Any
 
 import numpy as np
 
-from .config import spec
-from .planner_config import PlannerConfig, make_planner_params
-from .wbc_config import SimConfig, WbcConfig
+from runsim.config.base import spec
+from runsim.config.planner import PlannerConfig, make_planner_params
+from runsim.config.wbc import SimConfig, WbcConfig
 
 __all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "MujocoRunConfig", "ContactSwitch", "RunLoop",
            "simulate", "run_channels", "RunOutcome", "plot_run", "run_main", "view"]
@@ -249,7 +249,7 @@ class ContactSwitch:
 
 def run_channels(n: int) -> dict[str, list[str]]:
     """Channels of a MuJoCo run log: the point-mass channels (docs/log_format.md) plus robot channels."""
-    from .pointmass import log_channels
+    from runsim.sim.pointmass import log_channels
 
     ch = log_channels(n)
     xyz = ["x", "y", "z"]
@@ -283,9 +283,9 @@ class RunLoop:
     def __init__(self, cfg: MujocoRunConfig) -> None:
         import mujoco
 
-        from . import robot
-        from ._core import planner as pcore
-        from .wbc_sim import ClosedLoop
+        from runsim.sim import robot
+        from runsim._core import planner as pcore
+        from runsim.sim.wbc_sim import ClosedLoop
 
         self.cfg = cfg
         self._mj = mujoco
@@ -616,7 +616,7 @@ def _fall_reason(cfg: FallConfig, loop: RunLoop) -> str:
 
 def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = True) -> RunOutcome:
     """Run the closed loop for cfg.duration_s (stopping at a fall); fill a TickLog (run_channels)."""
-    from .record import TickLog
+    from runsim.record.log import TickLog
 
     loop = RunLoop(cfg)
     dt = loop.dt
@@ -724,9 +724,9 @@ def plot_run(log_path: str | Path, out_dir: str | Path, title: str = "") -> list
     robot_torques.png (7.6: joint torques with their limits), plus the point-mass figures of
     runsim.plots (same channels) for the planner's view.
     """
-    from . import plots
-    from .record import load_log
-    from .robot_metrics import ACTUATORS, robot_steps
+    from runsim.plots import pointmass as plots
+    from runsim.record.log import load_log
+    from runsim.analysis.robot_metrics import ACTUATORS, robot_steps
 
     plt = plots._plt()
     data, schema = load_log(log_path)
@@ -845,9 +845,9 @@ def plot_run(log_path: str | Path, out_dir: str | Path, title: str = "") -> list
 
 def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dict[str, Any]:
     """Simulate, write log.npz, results.json/.md, plots/ and (video) video/run.mp4 into run_dir."""
-    from . import robot
-    from .record import write_results
-    from .robot_metrics import run_results
+    from runsim.sim import robot
+    from runsim.record.log import write_results
+    from runsim.analysis.robot_metrics import run_results
 
     run_dir = Path(run_dir)
     (run_dir / "plots").mkdir(parents=True, exist_ok=True)
@@ -883,7 +883,7 @@ def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dic
     write_results(run_dir, results, title=f"{cfg.name}: MuJoCo run ({cfg.wbc.torque_limits} torque limits)")
     files: dict[str, Any] = {"plots": [str(p) for p in plot_run(run_dir / "log.npz", run_dir / "plots", title=cfg.name)]}
     if video and len(out.frames):
-        from . import video as vid
+        from runsim.record import video as vid
 
         m = robot.load_model(cfg.sim.model)
         files["video"] = str(vid.render_mp4(m, out.frames, run_dir / "video" / "run.mp4", fps=cfg.video_fps))
@@ -903,8 +903,8 @@ def view(log_path: str | Path, cfg: MujocoRunConfig, *, speed: float = 1.0) -> b
     import mujoco
     import mujoco.viewer
 
-    from . import robot
-    from .record import load_log
+    from runsim.sim import robot
+    from runsim.record.log import load_log
 
     data, schema = load_log(log_path)
     m = robot.load_model(cfg.sim.model)

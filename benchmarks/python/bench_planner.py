@@ -1,4 +1,4 @@
-"""``runsim bench planner``: time the planner tick through the Python binding.
+"""``runsim bench planner`` (or ``python benchmarks/python/bench_planner.py``): time the planner tick through the Python binding.
 
 The pure C++ figure comes from the C++ benchmark binary (benchmarks/cpp, see BENCHMARKS.md); this
 one measures what a Python simulation loop pays per tick, and, in the same run, the cost of a
@@ -38,9 +38,9 @@ def _stats(ns: np.ndarray) -> dict[str, float]:
 
 
 def _time_mode(mode: str, ticks: int) -> dict[str, Any]:
-    from ._core import planner as pl
-    from .config import from_dict
-    from .planner_config import PointMassConfig, make_planner_params
+    from runsim._core import planner as pl
+    from runsim.config.base import from_dict
+    from runsim.config.planner import PointMassConfig, make_planner_params
 
     cfg = from_dict(PointMassConfig, {"planner": {"footstep_mode": mode}})
     planner = pl.RunningPlanner(make_planner_params(cfg.planner, cfg.sim.dt_s))
@@ -88,3 +88,18 @@ def planner(out: str | Path, quick: bool = False) -> dict[str, Any]:
     print(table)
     print(f"(machine: {results['machine']}; written to {out})")
     return results
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="bench_planner", description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer ticks (smoke test)")
+    ap.add_argument("--out", type=Path, default=Path("runs/bench-planner"))
+    args = ap.parse_args(argv)
+    planner(args.out, quick=args.quick)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -49,8 +49,8 @@ from typing import Any
 
 import numpy as np
 
-from .config import from_dict, to_dict
-from .record import make_run_dir, start_run
+from runsim.config.base import from_dict, to_dict
+from runsim.record.log import make_run_dir, start_run
 
 __all__ = ["PUSH_AFTER_S", "RECOVERY_WINDOW_S", "J_HI_NS", "J_TOL_NS", "THESIS_PUSH", "push_recovery",
            "top_speed", "push_trial", "bisect_push", "speed_trial"]
@@ -83,7 +83,7 @@ THESIS_TOP_SPEED_MPS = 2.1
 
 
 def _base_config(overrides: dict[str, Any]) -> Any:
-    from .mujoco_run import MujocoRunConfig
+    from runsim.sim.mujoco_run import MujocoRunConfig
 
     data = to_dict(from_dict(MujocoRunConfig, {}))
     for key, value in overrides.items():
@@ -118,7 +118,7 @@ def _setting(cop: bool, dt_push: float, window_s: float) -> dict[str, Any]:
 
 def push_trial(overrides: dict[str, Any]) -> dict[str, Any]:
     """One run with these config overrides; whether (and why) it fell, and the push it got."""
-    from .mujoco_run import simulate
+    from runsim.sim.mujoco_run import simulate
 
     cfg = _base_config(overrides)
     out = simulate(cfg, record_frames=False)
@@ -159,7 +159,7 @@ def bisect_push(task: dict[str, Any]) -> dict[str, Any]:
 def _representative(out: Path, name: str, overrides: dict[str, Any]) -> dict[str, Any]:
     """One full run folder (log.npz, results, plots) of a sweep's notable setting, as the other
     experiments write; the experiment's results.json maps its name to the run's results."""
-    from .mujoco_run import run_main
+    from runsim.sim.mujoco_run import run_main
 
     cfg = _base_config(dict(overrides, name=name))
     run_dir = start_run(name, out / name, cfg, 0, {"job": "experiment", "run": name})
@@ -175,7 +175,7 @@ def _key(dt_push: float, cop: bool) -> str:
 
 
 def _plot_polar(path: Path, results: list[dict[str, Any]], durations: tuple[float, ...]) -> Path:
-    from . import plots
+    from runsim.plots import pointmass as plots
 
     plt = plots._plt()
     fig, axes = plt.subplots(1, len(durations), subplot_kw={"projection": "polar"}, figsize=(5.5 * len(durations), 5.2))
@@ -280,8 +280,8 @@ def push_recovery(out: Path | None = None, quick: bool = False) -> int:
 
 def speed_trial(task: dict[str, Any]) -> dict[str, Any]:
     """One run from a standstill at v_ref = task['speed'] for task['duration_s'], with its diagnosis."""
-    from .mujoco_run import simulate
-    from .robot_metrics import ACTUATORS
+    from runsim.sim.mujoco_run import simulate
+    from runsim.analysis.robot_metrics import ACTUATORS
 
     cfg = _base_config({"planner.v_ref_mps": [float(task["speed"]), 0.0, 0.0], "duration_s": task["duration_s"],
                         "wbc.torque_limits": task["limits"]})

@@ -1,0 +1,1 @@
+"""Figures drawn from saved logs only (matplotlib, Agg backend)."""
