@@ -12,7 +12,8 @@ to converge) and adds the robot's own (docs/metrics.md, "MuJoCo running runs"):
   forces, max(|f_x|, |f_y|) / (mu f_z) over loaded corners (<= 1 by the QP's constraints);
 * **mean speed**: mean measured horizontal CoM velocity over the last ``MEAN_SPEED_WINDOW_S``
   of the run (a whole number of strides), and over the last stride;
-* **fell** (see docs/metrics.md): the run's stop reason from runsim.mujoco_run.
+* **fell** (see docs/metrics.md): the run's stop reason from runsim.mujoco_run; a run stopped by
+  SIGINT/SIGTERM (runsim.record.interrupt) has ``"outcome": "interrupted"``.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from runsim.analysis import metrics
+from runsim.record.interrupt import INTERRUPTED
 
 __all__ = ["MEAN_SPEED_WINDOW_S", "ACTUATORS", "robot_steps", "run_results"]
 
@@ -76,7 +78,7 @@ def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_tim
     win = t > t[-1] - MEAN_SPEED_WINDOW_S if rows else np.zeros(0, dtype=bool)
     mean_v = np.mean(data["com_vel"][win, :2], axis=0) if rows else np.full(2, math.nan)
     out: dict[str, Any] = {
-        "outcome": "fell" if fell else "completed",
+        "outcome": "fell" if fell else (INTERRUPTED if reason == INTERRUPTED else "completed"),
         "fell": bool(fell),
         "fell_at_s": fell_at_s,
         "reason": reason,

@@ -69,6 +69,7 @@ import numpy as np
 from runsim.config.base import spec
 from runsim.config.planner import PlannerConfig, make_planner_params
 from runsim.config.wbc import SimConfig, WbcConfig
+from runsim.record.interrupt import INTERRUPTED, poll
 
 __all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "MujocoRunConfig", "ContactSwitch", "RunLoop",
            "simulate", "run_channels", "RunOutcome", "plot_run", "run_main", "view"]
@@ -679,6 +680,9 @@ def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = Tru
             why = _fall_reason(cfg.fall, loop)
             if why:
                 fell, fell_at, reason = True, (k + 1) * dt, why
+                break
+            if poll(k + 1):  # SIGINT/SIGTERM under the CLI (runsim.record.interrupt): stop at this tick boundary
+                reason = INTERRUPTED
                 break
     finally:
         wall = time.perf_counter() - t0

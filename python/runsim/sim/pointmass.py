@@ -16,6 +16,7 @@ import numpy as np
 from runsim.analysis import metrics
 from runsim.config.planner import PointMassConfig, make_planner_params
 from runsim.record.log import TickLog
+from runsim.record.interrupt import INTERRUPTED, poll
 
 __all__ = ["PointMassResult", "make_log", "simulate", "run", "log_channels"]
 
@@ -145,6 +146,9 @@ def simulate(cfg: PointMassConfig, log: TickLog | None = None) -> PointMassResul
         vel = np.array(out.com_vel)
         acc = np.array(out.com_acc)
         feet = np.array(out.foot_pos)
+        if poll(k + 1):  # SIGINT/SIGTERM under the CLI (runsim.record.interrupt): stop at this tick boundary
+            reason = INTERRUPTED
+            break
     return PointMassResult(log=log, diverged=diverged, diverged_at_s=when, reason=reason)
 
 
@@ -161,5 +165,6 @@ def run(cfg: PointMassConfig, run_dir: Path) -> dict[str, Any]:
         log.save(run_dir / "log.npz")
     results = metrics.pointmass_results(result.log, cfg, result.diverged, result.diverged_at_s, result.reason)
     write_results(run_dir, results, title=f"{cfg.name}: point-mass run")
-    plots.plot_pointmass(run_dir / "log.npz", run_dir / "plots", title=cfg.name)
+    if results["outcome"] != INTERRUPTED:  # a stopped job does not wait for its figures (runsim plot draws them)
+        plots.plot_pointmass(run_dir / "log.npz", run_dir / "plots", title=cfg.name)
     return results
