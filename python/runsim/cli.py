@@ -1,18 +1,25 @@
 """The ``runsim`` command line: one console script, one subcommand per job.
 
-    runsim pointmass [--config F] [--out DIR] [--set KEY=VALUE ...]
-    runsim experiment NAME [--out DIR] [--quick]      (runsim experiment --list)
-    runsim mujoco stand|run ...                        (whole-body runs in MuJoCo)
+    runsim pointmass [--config F|NAME] [--out DIR] [--force] [--set KEY=VALUE ...]
+    runsim experiment NAME [--out DIR] [--force|--resume] [--quick]   (runsim experiment --list)
+    runsim mujoco stand|push|swing|run [--config F|NAME] [--video] ... (whole-body runs in MuJoCo)
+    runsim config list | show NAME                                     (the built-in configs)
     runsim bench qp|planner [--quick] [--out DIR]
-    runsim plot LOG [--out DIR]
+    runsim plot LOG|RUN_DIR [--out DIR]
 
-Configuration errors print one line naming the key and exit with status 2.
+Every job writes one run folder (default: a fresh runs/<date>-<name>; an existing non-empty
+--out is refused unless --force clears it). Long jobs show a progress bar on stderr (-q: none).
+
+Exit status: 0 done; 1 the run diverged or the robot fell; 2 a user error (one line naming the
+problem: a config key, a file, a folder); 70 an internal error (a bug: traceback shown);
+130 / 143 stopped by SIGINT (Ctrl-C) / SIGTERM, with the log and partial results saved.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import traceback
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -23,27 +30,38 @@ __all__ = ["main"]
 EXIT_OK = 0
 EXIT_DIVERGED = 1
 EXIT_USAGE = 2
+EXIT_BUG = 70  # sysexits.h EX_SOFTWARE
 
+def claim_out(args: argparse.Namespace, name: str, *, resume: bool = False) -> Path:
+    """The job's run folder from ``--out``/``--force``/``--resume`` (runsim.record.rundir)."""
+    from runsim.record.rundir import claim_run_dir
 
-def _builtin_config(name: str) -> Path:
-    return Path(__file__).resolve().parent / "configs" / name
+    return claim_run_dir(args.out, name, force=bool(getattr(args, "force", False)),
+                         resume=resume and bool(getattr(args, "resume", False)))
 
 
 def _cmd_pointmass(args: argparse.Namespace) -> int:
     from runsim.sim import pointmass
     from runsim.config.base import load_config
+    from runsim.config.builtin import builtin_path
+    from runsim.config.check import preflight
     from runsim.config.planner import PointMassConfig
+    from runsim.record import progress
     from runsim.record.log import start_run
 
-    path = args.config if args.config else _builtin_config("pointmass.toml")
+    path = args.config if args.config else builtin_path("pointmass")
     cfg = load_config(PointMassConfig, path, args.set or ())
-    run_dir = start_run(cfg.name, args.out, cfg, cfg.sim.seed, {"job": "pointmass", "config": str(path)})
-    results = pointmass.run(cfg, run_dir)
+    preflight(cfg)
+    run_dir = start_run(cfg.name, claim_out(args, cfg.name), cfg, cfg.sim.seed, {"job": "pointmass", "config": str(path)})
+    with progress.track(int(round(cfg.sim.duration_s / cfg.sim.dt_s)), cfg.name, unit="s", scale=cfg.sim.dt_s):
+        results = pointmass.run(cfg, run_dir)
     _print_outcome(results, run_dir)
     return EXIT_DIVERGED if results["outcome"] == "diverged" and not args.allow_divergence else EXIT_OK
 
 
 def _print_outcome(results: dict[str, Any], run_dir: Path) -> None:
+    if results["outcome"] == "interrupted":
+        return  # main() prints the one line
     if results["outcome"] == "diverged":
         print(f"{results['name']}: diverged at t = {results['diverged_at_s']:.3f} s after "
               f"{results['steps']} steps: {results['reason']}")
@@ -63,8 +81,25 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     if args.name not in experiments.EXPERIMENTS:
         known = ", ".join(experiments.EXPERIMENTS)
         raise ConfigError(f"experiment {args.name!r}: unknown (known: {known})")
-    func, _ = experiments.EXPERIMENTS[args.name]
-    return int(func(out=args.out, quick=args.quick))
+    out = claim_out(args, f"experiment-{args.name}", resume=True)
+    return experiments.run_experiment(args.name, out, quick=args.quick, resume=bool(args.resume))
+
+
+def _cmd_config(args: argparse.Namespace) -> int:
+    from runsim.config.builtin import builtin_path, describe, list_configs
+
+    if args.action == "list":
+        for name in list_configs():
+            print(f"{name:32s} {describe(name)}")
+        return EXIT_OK
+    if not args.name:
+        raise ConfigError("config show: name a config (runsim config list shows them)")
+    path = builtin_path(args.name)
+    if path is None:
+        raise ConfigError(f"config {args.name!r}: no such built-in config (known: {', '.join(list_configs())})")
+    print(f"# {path}")
+    sys.stdout.write(path.read_text(encoding="utf-8"))
+    return EXIT_OK
 
 
 def _benchmark_script(what: str) -> Path:
@@ -98,13 +133,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from runsim.plots import pointmass as plots
+    from runsim.plots.by_kind import plot_log
 
     log = Path(args.log)
-    if not log.is_file():
-        raise ConfigError(f"{log}: no such log file")
+    if log.is_dir() and (log / "log.npz").is_file():
+        log = log / "log.npz"
     out = Path(args.out) if args.out else log.parent / "plots"
-    for p in plots.plot_pointmass(log, out, title=log.parent.name):
+    for p in plot_log(log, out, title=log.parent.name):
         print(p)
     return EXIT_OK
 
@@ -122,8 +157,8 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("pointmass", help="point-mass run with ideal tracking (thesis ch. 5)",
                        description="Run the planner on a point mass with ideal tracking; write log, results, plots.")
-    p.add_argument("--config", type=Path, help="TOML config (default: the built-in configs/pointmass.toml)")
-    p.add_argument("--out", type=Path, help="run folder (default: runs/<date>-<name>)")
+    p.add_argument("--config", help="TOML file or built-in config name (default: pointmass; runsim config list)")
+    _out_args(p)
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a config value, e.g. --set planner.n_preview=4 (repeatable)")
     p.add_argument("--allow-divergence", action="store_true", help="exit 0 even when the run diverges")
@@ -132,9 +167,16 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("experiment", help="a named experiment of the thesis (runsim experiment --list)")
     p.add_argument("name", nargs="?", help="experiment name")
     p.add_argument("--list", action="store_true", help="list the experiments")
-    p.add_argument("--out", type=Path, help="output folder (default: runs/<date>-experiment-<name>)")
+    _out_args(p, "output folder (default: a fresh runs/<date>-experiment-<name>)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue in an existing --out: keep the runs that finished, redo the others")
     p.add_argument("--quick", action="store_true", help="short runs (smoke test)")
     p.set_defaults(func=_cmd_experiment)
+
+    p = sub.add_parser("config", help="the built-in configs: runsim config list | show NAME")
+    p.add_argument("action", choices=("list", "show"))
+    p.add_argument("name", nargs="?", help="config name (show)")
+    p.set_defaults(func=_cmd_config)
 
     p = sub.add_parser("bench", help="benchmarks (results go to BENCHMARKS.md by hand)")
     p.add_argument("what", choices=("qp", "planner"))
@@ -142,32 +184,72 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path)
     p.set_defaults(func=_cmd_bench)
 
-    p = sub.add_parser("plot", help="redraw the figures of a point-mass log")
-    p.add_argument("log", help="path to log.npz")
+    p = sub.add_parser("plot", help="redraw the figures of a log (point mass, MuJoCo run, stand/push/swing)")
+    p.add_argument("log", help="path to log.npz, or its run folder")
     p.add_argument("--out", type=Path)
     p.set_defaults(func=_cmd_plot)
 
     p = sub.add_parser("mujoco", help="whole-body runs of the Kangaroo-like biped in MuJoCo")
     p.add_argument("job", help="stand | push | swing | run")
-    p.add_argument("--config", type=Path)
-    p.add_argument("--out", type=Path)
+    p.add_argument("--config", help="TOML file or built-in config name (run: default mujoco_run)")
+    _out_args(p)
     p.add_argument("--duration", type=float)
     p.add_argument("--speed", type=float)
-    p.add_argument("--video", action="store_true", help="render an MP4 off-screen")
+    p.add_argument("--video", action="store_true", help="render an MP4 off-screen (in a second process)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE")
     p.set_defaults(func=_cmd_mujoco)
+    for sp in sub.choices.values():
+        sp.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
     return parser
 
 
+def _out_args(p: argparse.ArgumentParser, help_out: str = "run folder (default: a fresh runs/<date>-<name>)") -> None:
+    p.add_argument("--out", type=Path, help=help_out)
+    p.add_argument("--force", action="store_true", help="clear a non-empty --out run folder first")
+
+
+def _stopped_line(signum: int) -> str:
+    from runsim.record.interrupt import signal_name
+    from runsim.record.rundir import claimed
+
+    run_dir = claimed()
+    where = f"; log and partial results (outcome 'interrupted') in {run_dir}" if run_dir is not None else ""
+    return f"runsim: stopped by {signal_name(signum)}{where}"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = _parser()
-    args = parser.parse_args(argv)
+    """The ``runsim`` command; returns the exit status (module docstring)."""
+    from runsim.record import interrupt, progress, rundir
+
+    args = _parser().parse_args(argv)
     func: Callable[[argparse.Namespace], int] = args.func
-    try:
-        return func(args)
-    except ConfigError as exc:
-        print(f"runsim: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+    progress.set_enabled(not args.quiet)
+    rundir.forget()
+    with interrupt.catch_signals():
+        try:
+            code = func(args)
+        except ConfigError as exc:
+            print(f"runsim: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        except (interrupt.Interrupted, KeyboardInterrupt) as exc:
+            signum = getattr(exc, "signum", None) or interrupt.stop_signal() or 2
+            print(_stopped_line(signum), file=sys.stderr)
+            return interrupt.exit_status(signum)
+        except Exception:  # noqa: BLE001 - anything else is ours to fix
+            return _bug()
+        if interrupt.stop_requested():
+            signum = interrupt.stop_signal()
+            assert signum is not None
+            print(_stopped_line(signum), file=sys.stderr)
+            return interrupt.exit_status(signum)
+        return code
+
+
+def _bug() -> int:
+    traceback.print_exc()
+    print("runsim: internal error: this is a bug in runsim, not in your input; please report it with the "
+          "traceback above", file=sys.stderr)
+    return EXIT_BUG
 
 
 if __name__ == "__main__":

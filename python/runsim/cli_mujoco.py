@@ -8,9 +8,10 @@ Jobs:
             log.npz, results.json/.md, plots/ (Figs. 7.3-7.6) and, with --video, video/run.mp4;
             --view opens mujoco.viewer where a display exists (RUNSIM_VIEW=1)
 
-Each run writes its folder (``--out``, default ``runs/<date>-mujoco-<job>``) with
-``config.resolved.toml``, ``meta.json``, ``log.npz``, ``metrics.json``, ``plots/`` and, with
-``--video``, ``video/<job>.mp4`` rendered off-screen.
+Each run writes its folder (``--out``, default a fresh ``runs/<date>-mujoco-<job>``) with
+``config.resolved.toml``, ``meta.json``, ``log.npz`` (with its schema: ``runsim plot`` draws
+it), ``results.json``, ``results.md``, ``plots/`` and, with ``--video``, ``video/<job>.mp4``
+rendered off-screen in a second process (runsim.record.video).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import argparse
 import json
 
 from runsim.config.base import ConfigError, from_dict, read_config_data
+from runsim.record.interrupt import INTERRUPTED
 
 __all__ = ["main", "JOBS"]
 
@@ -27,6 +29,8 @@ JOBS = ("stand", "push", "swing", "run")
 
 def main(args: argparse.Namespace) -> int:
     """Dispatch a ``runsim mujoco`` job; returns the exit status."""
+    from runsim.cli import claim_out
+    from runsim.config.check import preflight
     from runsim.record.log import start_run
     from runsim.record.video import select_gl_backend
 
@@ -49,20 +53,27 @@ def main(args: argparse.Namespace) -> int:
     if args.job == "push":
         data.setdefault("push_duration_s", 0.2)
     cfg = from_dict(SwingConfig if args.job == "swing" else StandConfig, data)
-    run_dir = start_run(f"mujoco-{args.job}", args.out, cfg, 0,
+    preflight(cfg)
+    run_dir = start_run(f"mujoco-{args.job}", claim_out(args, f"mujoco-{args.job}"), cfg, 0,
                         {"job": f"mujoco {args.job}", "torque_limits": cfg.wbc.torque_limits})
-    run = wbc_sim.swing_main if args.job == "swing" else wbc_sim.stand_main
-    result = run(run_dir, cfg, video=bool(args.video))
-    metrics = result["metrics"]
-    print(json.dumps({k: v for k, v in metrics.items() if not isinstance(v, (list, dict))}, indent=2))
-    print(f"log, metrics and plots in {run_dir}" + (f"; video {result['video']}" if "video" in result else ""))
-    return 1 if metrics.get("fell_at_s", -1.0) >= 0 else 0
+    if args.job == "swing":
+        result = wbc_sim.swing_main(run_dir, cfg, video=bool(args.video))
+    else:
+        result = wbc_sim.stand_main(run_dir, cfg, video=bool(args.video), name=args.job)
+    r = result["results"]
+    if r["outcome"] == INTERRUPTED:
+        return 0  # runsim.cli.main prints the one line and exits 130 / 143
+    print(json.dumps({k: v for k, v in r.items() if not isinstance(v, (list, dict))}, indent=2))
+    print(f"log, results and plots in {run_dir}" + (f"; video {result['video']}" if "video" in result else ""))
+    return 1 if r["outcome"] == "fell" else 0
 
 
 def _run_job(args: argparse.Namespace) -> int:
     """``runsim mujoco run``: closed-loop running from a standstill (runsim.mujoco_run)."""
     import os
 
+    from runsim.cli import claim_out
+    from runsim.config.check import preflight
     from runsim.sim import mujoco_run
     from runsim.record.log import start_run
 
@@ -73,9 +84,13 @@ def _run_job(args: argparse.Namespace) -> int:
         planner = data.setdefault("planner", {})
         planner["v_ref_mps"] = [float(args.speed), 0.0, 0.0]
     cfg = from_dict(mujoco_run.MujocoRunConfig, data)
-    run_dir = start_run("mujoco-run", args.out, cfg, 0, {"job": "mujoco run", "torque_limits": cfg.wbc.torque_limits})
+    preflight(cfg)
+    run_dir = start_run(cfg.name, claim_out(args, cfg.name), cfg, 0,
+                        {"job": "mujoco run", "torque_limits": cfg.wbc.torque_limits})
     result = mujoco_run.run_main(run_dir, cfg, video=bool(args.video))
     r = result["results"]
+    if r["outcome"] == INTERRUPTED:
+        return 0  # runsim.cli.main prints the one line and exits 130 / 143
     keys = ("outcome", "reason", "simulated_s", "torque_limits", "steps", "converged", "time_to_converge_s",
             "mean_speed_x_mps", "mean_td_height_error_mm", "placement_error_max_mm", "max_torque_ratio",
             "max_friction_ratio", "real_time_factor")

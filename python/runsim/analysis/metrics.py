@@ -9,7 +9,9 @@ Definitions (also in docs/metrics.md):
 * **Diverged** (point mass): the first tick at which any of these holds, after which the run
   stops: the planner reports a failure status or a non-finite value; the horizontal CoM distance
   from the stance footstep exceeds ``max_com_foot_offset_m`` in stance; the horizontal CoM speed
-  differs from the commanded one by more than ``max_speed_error_mps``; the CoM is lower than
+  differs from the commanded one by more than ``max_speed_error_mps`` (once it has been within
+  that; a start far from the command may not drift further than that from its initial error:
+  :class:`DivergenceDetector`); the CoM is lower than
   ``min_com_height_m``; or the planned leg force leaves the friction cone in stance
   (``|F_xy| > mu F_z + tolerance``).
 * **Converged**: the run did not diverge, it has at least 4 steps, the footstep adjustments of
@@ -31,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from runsim.config.planner import DivergenceConfig, PointMassConfig
+from runsim.record.interrupt import INTERRUPTED
 from runsim.record.log import TickLog
 
 __all__ = ["CONVERGED_ADJ_SPREAD_M", "CONVERGED_SPEED_TOL_MPS", "DivergenceDetector", "steps_from_log",
@@ -43,11 +46,19 @@ CONVERGED_SPEED_TOL_MPS = 0.05
 
 
 class DivergenceDetector:
-    """Checks one tick of a point-mass run against DivergenceConfig; returns the reason or ''."""
+    """Checks one tick of a point-mass run against DivergenceConfig; returns the reason or ''.
 
-    def __init__(self, cfg: DivergenceConfig, v_ref_xy: np.ndarray):
-        self.cfg = cfg
-        self.v_ref_xy = np.asarray(v_ref_xy, dtype=float)
+    The speed-error rule allows for the acceleration from the start: it is *armed* once the
+    horizontal speed error first falls to ``max_speed_error_mps``; until then (a start far from
+    v_ref, e.g. v_ref >= 2 m/s from a standstill) it trips only if the error grows by more than
+    ``max_speed_error_mps`` above its value at the first checked tick.
+    """
+
+    def __init__(self, cfg: DivergenceConfig | None = None, v_ref_xy: Any = (0.5, 0.0)):
+        self.cfg = cfg if cfg is not None else DivergenceConfig()
+        self.v_ref_xy = np.asarray(v_ref_xy, dtype=float)[:2]
+        self.initial_speed_error: float | None = None
+        self.speed_rule_armed = False
 
     def check(self, com_pos: Any, com_vel: Any, leg_force: Any, stance: bool, stance_foot_xy: Any) -> str:
         pos = np.asarray(com_pos, dtype=float)
@@ -59,8 +70,15 @@ class DivergenceDetector:
         if pos[2] < c.min_com_height_m:
             return f"CoM height {pos[2]:.3f} m below {c.min_com_height_m} m"
         speed_err = float(np.linalg.norm(vel[:2] - self.v_ref_xy))
-        if speed_err > c.max_speed_error_mps:
+        if self.initial_speed_error is None:
+            self.initial_speed_error = speed_err
+        if speed_err <= c.max_speed_error_mps:
+            self.speed_rule_armed = True
+        elif self.speed_rule_armed:
             return f"horizontal speed error {speed_err:.2f} m/s above {c.max_speed_error_mps} m/s"
+        elif speed_err > self.initial_speed_error + c.max_speed_error_mps:
+            return (f"horizontal speed error {speed_err:.2f} m/s grew by more than {c.max_speed_error_mps} m/s "
+                    f"from its start ({self.initial_speed_error:.2f} m/s)")
         if stance:
             offset = float(np.linalg.norm(pos[:2] - np.asarray(stance_foot_xy, dtype=float)))
             if offset > c.max_com_foot_offset_m:
@@ -144,7 +162,7 @@ def pointmass_results(log: TickLog, cfg: PointMassConfig, diverged: bool, diverg
         "footstep_mode": cfg.planner.footstep_mode,
         "gait": cfg.planner.gait,
         "cop_adaptation": cfg.planner.cop_adaptation,
-        "outcome": "diverged" if diverged else "completed",
+        "outcome": "diverged" if diverged else (INTERRUPTED if reason == INTERRUPTED else "completed"),
         "reason": reason,
         "diverged_at_s": diverged_at_s,
         "simulated_s": float(rows * cfg.sim.dt_s),

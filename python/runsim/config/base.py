@@ -156,18 +156,29 @@ def from_dict(cls: type[T], data: typing.Mapping[str, Any], prefix: str = "") ->
 def read_config_data(path: str | Path | None = None, overrides: typing.Sequence[str] = ()) -> dict[str, Any]:
     """The raw mapping of a TOML file ({} when ``path`` is None) with ``key=value`` overrides applied.
 
+    ``path`` may name a built-in config (``mujoco_run``: :mod:`runsim.config.builtin`).
+
     For callers that adjust the mapping before :func:`from_dict` validates it.
     """
     data: dict[str, Any] = {}
     if path is not None:
-        p = Path(path)
+        from runsim.config.builtin import list_configs, resolve_config_path
+
+        p = resolve_config_path(path)
         try:
-            with p.open("rb") as fh:
-                data = tomllib.load(fh)
+            data = tomllib.loads(p.read_bytes().decode("utf-8"))
         except FileNotFoundError:
-            raise ConfigError(f"{p}: config file not found") from None
+            raise ConfigError(f"{p}: config file not found (built-in configs: {', '.join(list_configs())})") from None
+        except IsADirectoryError:
+            raise ConfigError(f"{p}: is a folder, not a config file") from None
+        except PermissionError:
+            raise ConfigError(f"{p}: config file not readable (permission denied)") from None
+        except UnicodeDecodeError as exc:
+            raise ConfigError(f"{p}: not a text (UTF-8) TOML file (byte {exc.start}: {exc.reason})") from None
         except tomllib.TOMLDecodeError as exc:
             raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+        except OSError as exc:
+            raise ConfigError(f"{p}: cannot read the config file ({exc.strerror or exc})") from None
     apply_overrides(data, overrides)
     return data
 

@@ -71,7 +71,7 @@ class StandConfig:
     push_force_n: Vec3 = spec((50.0, 0.0, 0.0), length=3, doc="push on the torso, world frame, N")
     push_start_s: float = spec(3.0, min=0.0)
     push_duration_s: float = spec(0.0, min=0.0, doc="0: no push; the issue's push is 0.2 s")
-    video_fps: int = spec(30, min=1, max=120)
+    video_fps: int = spec(25, min=1, max=120, doc="--video frames per second (25 divides the 1 kHz tick)")
     wbc: WbcConfig = spec(WbcConfig())
     sim: SimConfig = spec(SimConfig())
 
@@ -90,7 +90,7 @@ class SwingConfig:
     apex_m: float = spec(0.08, gt=0.0, max=0.3, doc="apex height above the start (errata 3.32: 0.10 default there)")
     hold_time_s: float = spec(1.0, min=0.0, doc="double stance after touch-down")
     com_margin_m: float = spec(0.0, doc="lateral CoM offset from the stance foot centre")
-    video_fps: int = spec(30, min=1, max=120)
+    video_fps: int = spec(25, min=1, max=120, doc="--video frames per second (25 divides the 1 kHz tick)")
     wbc: WbcConfig = spec(WbcConfig())
     sim: SimConfig = spec(SimConfig())
 

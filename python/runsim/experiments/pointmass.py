@@ -3,6 +3,12 @@
 Each experiment writes its runs (one folder each: log.npz, results, plots), its figures, and an
 experiment-level ``results.json`` and ``results.md`` that set our numbers beside the thesis's.
 "Converged", "diverged" and "fell" are decided by :mod:`runsim.metrics` (docs/metrics.md).
+
+A stop (SIGINT/SIGTERM, runsim.record.interrupt) ends the experiment after the run in progress
+has saved its log and partial results: the experiment's ``results.json`` then holds
+``"outcome": "interrupted"`` and every finished run. ``runsim experiment NAME --out DIR
+--resume`` continues it: runs whose results.json exists and is not interrupted are kept, the
+others run again.
 """
 
 from __future__ import annotations
@@ -13,10 +19,20 @@ from typing import Any, Callable
 
 from runsim.config.base import from_dict, to_dict
 from runsim.config.planner import PointMassConfig
+from runsim.record import interrupt
 from runsim.record.log import make_run_dir, start_run
 from runsim.experiments.robot import push_recovery, top_speed
 
-__all__ = ["EXPERIMENTS", "run_pointmass_variant"]
+__all__ = ["EXPERIMENTS", "run_pointmass_variant", "run_experiment", "Stopped"]
+
+#: Runs finished by the experiment in progress (name -> results), and whether to keep the runs
+#: an earlier, interrupted call finished (--resume).
+_finished: dict[str, dict[str, Any]] = {}
+_resume = False
+
+
+class Stopped(Exception):
+    """A stop was requested during a run of an experiment (its log and results are saved)."""
 
 #: Thesis Fig. 5.12: converged footstep adjustment without / with CoP adaptation.
 THESIS_CONVERGED_ADJ_MM = {"without CoP": 9.0, "with CoP": 1.8}
@@ -34,12 +50,27 @@ def _base(quick: bool, duration_s: float) -> dict[str, Any]:
 def run_pointmass_variant(out: Path, name: str, data: dict[str, Any]) -> dict[str, Any]:
     """One point-mass run of the config mapping ``data`` into ``out/name``; its results."""
     from runsim.sim import pointmass
+    from runsim.record import progress
+    from runsim.record.rundir import clear_run_dir
 
     data = json.loads(json.dumps(data))  # deep copy
     data["name"] = name
     cfg = from_dict(PointMassConfig, data)
+    done = out / name / "results.json"
+    if _resume and done.is_file():
+        kept = json.loads(done.read_text())
+        if kept.get("outcome") != interrupt.INTERRUPTED:
+            print(f"  {name}: kept from the earlier call (--resume)")
+            _finished[name] = kept
+            return kept
+    if (out / name).is_dir():
+        clear_run_dir(out / name)  # an interrupted run of an earlier call: run it again
     run_dir = start_run(name, out / name, cfg, cfg.sim.seed, {"job": "experiment", "run": name})
-    results = pointmass.run(cfg, run_dir)
+    with progress.track(int(round(cfg.sim.duration_s / cfg.sim.dt_s)), name, unit="s", scale=cfg.sim.dt_s):
+        results = pointmass.run(cfg, run_dir)
+    if results["outcome"] == interrupt.INTERRUPTED:
+        raise Stopped(name)
+    _finished[name] = results
     state = "diverged at %.2f s (%s)" % (results["diverged_at_s"], results["reason"]) \
         if results["outcome"] == "diverged" else ("converged" if results["converged"] else "completed")
     print(f"  {name}: {results['steps']} steps, {state}")
@@ -169,12 +200,44 @@ def run_all(out: Path | None = None, quick: bool = False) -> int:
     return 0
 
 
+def run_experiment(name: str, out: Path, quick: bool = False, resume: bool = False) -> int:
+    """Run experiment ``name`` into ``out``; on a stop, write its partial results (module docstring)."""
+    global _resume
+    func, _ = EXPERIMENTS[name]
+    _finished.clear()
+    _resume = resume
+    try:
+        return int(func(out=out, quick=quick))
+    except Stopped as exc:
+        stopped_in = str(exc)
+        summary = {"outcome": interrupt.INTERRUPTED, "interrupted_run": stopped_in, "finished": dict(_finished)}
+        (out / "results.json").write_text(json.dumps(summary, indent=2, sort_keys=True, default=float) + "\n")
+        lines = [f"# Experiment {name}: interrupted", "", f"Stopped during run {stopped_in} (its log and partial "
+                 "results are in its folder). Finished runs:", ""]
+        lines += [f"- {k}: {v.get('outcome')}" for k, v in _finished.items()] or ["- none"]
+        lines += ["", f"Continue with `runsim experiment {name} --out {out} --resume`."]
+        (out / "results.md").write_text("\n".join(lines) + "\n")
+        return 0
+    finally:
+        _resume = False
+
+
+def _unpolled(func: Callable[..., int]) -> Callable[..., int]:
+    """A job whose loops do not poll runsim.record.interrupt (the robot sweeps on a process pool):
+    a signal stops it at once (runsim.record.interrupt.unpolled)."""
+    def call(*args: Any, **kwargs: Any) -> int:
+        with interrupt.unpolled():
+            return func(*args, **kwargs)
+    call.__doc__ = func.__doc__
+    return call
+
+
 EXPERIMENTS: dict[str, tuple[Callable[..., int], str]] = {
     "standstill": (standstill, standstill.__doc__ or ""),
     "analytic-vs-optimal": (analytic_vs_optimal, analytic_vs_optimal.__doc__ or ""),
     "hard-starts": (hard_starts, hard_starts.__doc__ or ""),
     "hopping": (hopping, hopping.__doc__ or ""),
-    "push-recovery": (push_recovery, push_recovery.__doc__ or ""),
-    "top-speed": (top_speed, top_speed.__doc__ or ""),
+    "push-recovery": (_unpolled(push_recovery), push_recovery.__doc__ or ""),
+    "top-speed": (_unpolled(top_speed), top_speed.__doc__ or ""),
     "all": (run_all, run_all.__doc__ or ""),
 }

@@ -24,7 +24,7 @@ import signal
 import threading
 from typing import Iterator
 
-__all__ = ["Interrupted", "catch_signals", "poll", "stop_requested", "stop_signal", "exit_status", "request_stop",
+__all__ = ["Interrupted", "catch_signals", "unpolled", "poll", "stop_requested", "stop_signal", "exit_status", "request_stop",
            "progress", "signal_name", "INTERRUPTED"]
 
 #: The ``outcome`` and ``reason`` of a job stopped by a signal.
@@ -32,6 +32,7 @@ INTERRUPTED = "interrupted"
 
 _signum: int | None = None
 _done = 0
+_unpolled = 0
 
 
 class Interrupted(Exception):
@@ -88,10 +89,23 @@ def request_stop(signum: int = signal.SIGINT) -> None:
 
 def _handler(signum: int, frame: object) -> None:
     global _signum
-    if _signum is not None:
-        # a second signal: stop now, wherever the job is
+    if _signum is not None or _unpolled:
+        # a second signal, or code that does not poll: stop now, wherever the job is
+        _signum = int(signum) if _signum is None else _signum
         raise Interrupted(signum)
     _signum = int(signum)
+
+
+@contextlib.contextmanager
+def unpolled() -> Iterator[None]:
+    """A block that does not poll (e.g. one waiting on a process pool): a signal inside it raises
+    :class:`Interrupted` at once instead of waiting for a tick boundary that never comes."""
+    global _unpolled
+    _unpolled += 1
+    try:
+        yield
+    finally:
+        _unpolled -= 1
 
 
 @contextlib.contextmanager

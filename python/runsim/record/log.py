@@ -114,10 +114,50 @@ class TickLog:
 
 
 def load_log(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Read a log.npz: (channels, schema)."""
-    with np.load(Path(path), allow_pickle=False) as npz:
-        schema = json.loads(str(npz["schema"]))
-        data = {k: npz[k] for k in npz.files if k != "schema"}
+    """Read a log.npz: (channels, schema).
+
+    A file that is missing, not a zip archive, truncated, or not a runsim log (no valid
+    ``schema``, a newer schema version, channels that do not match their schema) raises
+    :class:`runsim.config.ConfigError` with one line saying which.
+    """
+    import zipfile
+
+    from runsim.config.base import ConfigError
+
+    p = Path(path)
+    if p.is_dir():
+        raise ConfigError(f"{p}: is a folder, not a log file (give its log.npz)")
+    if not p.is_file():
+        raise ConfigError(f"{p}: no such log file")
+    try:
+        with np.load(p, allow_pickle=False) as npz:
+            if not hasattr(npz, "files"):
+                raise ConfigError(f"{p}: a single .npy array, not a runsim log.npz")
+            if "schema" not in npz.files:
+                raise ConfigError(f"{p}: not a runsim log (no 'schema' entry; arrays: {', '.join(npz.files[:6])})")
+            try:
+                schema = json.loads(str(npz["schema"]))
+            except json.JSONDecodeError:
+                raise ConfigError(f"{p}: not a runsim log (its 'schema' entry is not JSON)") from None
+            data = {k: npz[k] for k in npz.files if k != "schema"}
+    except ConfigError:
+        raise
+    except (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError) as exc:
+        # np.load: not a zip/npy (ValueError, "pickled"), truncated (BadZipFile/EOFError), CRC errors
+        raise ConfigError(f"{p}: not a readable log.npz (corrupt or truncated: {type(exc).__name__}: "
+                          f"{str(exc).splitlines()[0] if str(exc) else 'no detail'})") from None
+    if not isinstance(schema, dict) or not isinstance(schema.get("channels"), dict):
+        raise ConfigError(f"{p}: not a runsim log (its schema has no channel table)")
+    version = schema.get("schema_version")
+    if not isinstance(version, int) or version > LOG_SCHEMA_VERSION:
+        raise ConfigError(f"{p}: log schema version {version!r}, this runsim reads up to {LOG_SCHEMA_VERSION}")
+    rows = schema.get("rows")
+    for name, cols in schema["channels"].items():
+        arr = data.get(name)
+        if arr is None:
+            raise ConfigError(f"{p}: channel {name!r} of its schema is missing (truncated or edited log)")
+        if arr.ndim != 2 or arr.shape[1] != len(cols) or (isinstance(rows, int) and arr.shape[0] != rows):
+            raise ConfigError(f"{p}: channel {name!r} has shape {arr.shape}, its schema says ({rows}, {len(cols)})")
     return data, schema
 
 

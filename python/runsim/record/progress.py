@@ -57,9 +57,10 @@ def track(total: int, desc: str, *, unit: str = "ticks", scale: float = 1.0) -> 
     stop = threading.Event()
 
     def draw() -> None:
-        last = 0.0
+        last: float = 0
         while not stop.wait(_REFRESH_S):
-            now = min(interrupt.progress() * scale, shown_total)
+            done = min(interrupt.progress(), total)
+            now = done * scale if scale != 1.0 else done
             if now > last:
                 bar.update(now - last)
                 last = now

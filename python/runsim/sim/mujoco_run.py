@@ -175,7 +175,8 @@ class MujocoRunConfig:
     leg_length_m: float = spec(0.56, min=0.3, max=0.714,
                                doc="initial standing leg length (0.56 m: CoM at 0.72 m, so that the first "
                                    "stance's rise of ~0.11 m stays within the legs' reach)")
-    video_fps: int = spec(30, min=1, max=120)
+    video_fps: int = spec(25, min=1, max=120, doc="frames per second of --video; 25 or 50 divide the 1 kHz tick "
+                          "exactly (runsim.record.video)")
     planner: RobotPlannerConfig = spec(RobotPlannerConfig())
     contact: ContactConfig = spec(ContactConfig())
     fall: FallConfig = spec(FallConfig())
@@ -848,8 +849,13 @@ def plot_run(log_path: str | Path, out_dir: str | Path, title: str = "") -> list
 
 
 def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dict[str, Any]:
-    """Simulate, write log.npz, results.json/.md, plots/ and (video) video/run.mp4 into run_dir."""
-    from runsim.sim import robot
+    """Simulate, write log.npz, results.json/.md, plots/ and (video) video/run.mp4 into run_dir.
+
+    The video is rendered from log.npz in a second process (runsim.record.video) while this one
+    writes the results and plots. A run stopped by SIGINT/SIGTERM (runsim.record.interrupt)
+    keeps its log and results (outcome "interrupted") and skips plots and video.
+    """
+    from runsim.record import progress
     from runsim.record.log import write_results
     from runsim.analysis.robot_metrics import run_results
 
@@ -857,7 +863,9 @@ def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dic
     (run_dir / "plots").mkdir(parents=True, exist_ok=True)
     out = None
     try:
-        out = simulate(cfg)
+        with progress.track(int(round(cfg.duration_s / cfg.sim.control_dt_s)), cfg.name, unit="s",
+                            scale=cfg.sim.control_dt_s):
+            out = simulate(cfg, record_frames=False)
     finally:
         if out is not None:
             out.log.attrs["tau_max"] = [float(v) for v in out.tau_max]
@@ -885,12 +893,25 @@ def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dic
                           tau_max=out.tau_max, fell=out.fell, fell_at_s=out.fell_at_s, reason=out.reason,
                           wall_s=out.wall_s, extra=extra)
     write_results(run_dir, results, title=f"{cfg.name}: MuJoCo run ({cfg.wbc.torque_limits} torque limits)")
-    files: dict[str, Any] = {"plots": [str(p) for p in plot_run(run_dir / "log.npz", run_dir / "plots", title=cfg.name)]}
-    if video and len(out.frames):
-        from runsim.record import video as vid
+    if out.reason == INTERRUPTED:
+        return {"results": results, "plots": []}
+    from runsim.record import video as vid
 
-        m = robot.load_model(cfg.sim.model)
-        files["video"] = str(vid.render_mp4(m, out.frames, run_dir / "video" / "run.mp4", fps=cfg.video_fps))
+    mp4 = run_dir / "video" / "run.mp4"
+    proc = vid.start_render(run_dir / "log.npz", mp4, vid.VideoSettings(fps=cfg.video_fps), cfg.sim.model) \
+        if video else None
+    files: dict[str, Any] = {}
+    try:
+        files["plots"] = [str(p) for p in plot_run(run_dir / "log.npz", run_dir / "plots", title=cfg.name)]
+    finally:
+        if proc is not None:
+            code = vid.finish_render(proc)
+            if code == 0:
+                files["video"] = str(mp4)
+            elif code < 128:
+                from runsim.config.base import ConfigError
+
+                raise ConfigError(f"--video: rendering {mp4} failed (exit {code}; the message above says why)")
     return {"results": results, **files}
 
 

@@ -11,14 +11,16 @@ Without the running planner the CoM acceleration command comes from a CoM PD law
 xdd_des = kp (c_ref - c) + kd (v_ref - v) + a_ref (our choice; gains in StandConfig).
 
 Public entry points (for the CLI): :func:`run_stand`, :func:`run_swing` return a
-:class:`RunResult`; :func:`stand_main` / :func:`swing_main` also write ``log.npz``, plots and
-an MP4 into an output folder.
+:class:`RunResult`; :func:`stand_main` / :func:`swing_main` also write the run folder:
+``log.npz`` (with its schema, kind ``stand``, ``push`` or ``swing``: :func:`to_ticklog`),
+``results.json``/``results.md``, ``plots/`` (:func:`plot_log`, also ``runsim plot``) and, with
+video, ``video/<name>.mp4``. Both loops poll :func:`runsim.record.interrupt.poll` at every tick
+boundary: a stopped run keeps the ticks done, ``"outcome": "interrupted"``.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -27,8 +29,10 @@ import numpy as np
 
 from runsim.sim import robot
 from runsim.config.wbc import SimConfig, StandConfig, SwingConfig, WbcConfig, to_settings
+from runsim.record.interrupt import INTERRUPTED, poll
 
-__all__ = ["ClosedLoop", "RunResult", "run_stand", "run_swing", "stand_main", "swing_main", "quintic", "plot_result"]
+__all__ = ["ClosedLoop", "RunResult", "run_stand", "run_swing", "stand_main", "swing_main", "quintic", "plot_result",
+           "to_ticklog", "plot_log", "log_channels"]
 
 FALL_HEIGHT_M = 0.6  # base below this height: fallen (standing base height is about 0.93 m)
 FALL_TILT_RAD = 0.6  # torso tilt beyond this: fallen
@@ -122,17 +126,23 @@ class RunResult:
     qpos: np.ndarray  # (n_frames, nq) for the video, sampled at video_fps
     frame_times: np.ndarray
     wall_s: float
+    outcome: str = "completed"  # completed | interrupted (a fall does not stop these runs: metrics.fell_at_s)
 
 
-def _alloc(n: int, nv: int) -> dict[str, np.ndarray]:
+def _alloc(n: int, nv: int, nq: int) -> dict[str, np.ndarray]:
     return {
         "t": np.zeros(n), "com": np.zeros((n, 3)), "com_ref": np.zeros((n, 3)), "com_vel": np.zeros((n, 3)),
         "base_pos": np.zeros((n, 3)), "torso_tilt": np.zeros(n), "tau": np.zeros((n, 12)),
         "f_ctrl": np.zeros((n, 24)), "fz_mujoco": np.zeros((n, 2)), "status": np.zeros(n, dtype=np.int32),
         "qp_iterations": np.zeros(n, dtype=np.int32), "qacc": np.zeros((n, nv)), "qdd_pred": np.zeros((n, nv)),
         "foot_pos": np.zeros((n, 2, 3)), "foot_ref": np.zeros((n, 2, 3)), "scale": np.zeros((n, 2)),
-        "push": np.zeros((n, 3)), "xdd_des": np.zeros((n, 3)),
+        "push": np.zeros((n, 3)), "xdd_des": np.zeros((n, 3)), "qpos": np.zeros((n, nq)),
     }
+
+
+def _trim(log: dict[str, np.ndarray], rows: int) -> dict[str, np.ndarray]:
+    """The first ``rows`` ticks of a log (a stopped run)."""
+    return {k: v[:rows] for k, v in log.items()}
 
 
 def _record(log: dict[str, np.ndarray], i: int, loop: ClosedLoop, t: float, com_ref: np.ndarray,
@@ -158,6 +168,7 @@ def _record(log: dict[str, np.ndarray], i: int, loop: ClosedLoop, t: float, com_
     log["foot_ref"][i] = foot_ref
     log["scale"][i] = (c.contact_scale(loop.feet[0]), c.contact_scale(loop.feet[1]))
     log["push"][i] = d.xfrc_applied[loop.base_id, :3]
+    log["qpos"][i] = d.qpos
 
 
 def _limit_metrics(log: dict[str, np.ndarray], tau_max: np.ndarray, mu: float) -> dict[str, float]:
@@ -174,12 +185,14 @@ def _limit_metrics(log: dict[str, np.ndarray], tau_max: np.ndarray, mu: float) -
     }
 
 
-def run_stand(cfg: StandConfig = StandConfig(), *, contacts: bool = True) -> RunResult:
-    """Stand for ``cfg.duration_s`` with a fixed CoM reference; push the torso if configured."""
+def run_stand(cfg: StandConfig = StandConfig(), *, contacts: bool = True, name: str = "stand") -> RunResult:
+    """Stand for ``cfg.duration_s`` with a fixed CoM reference; push the torso if configured.
+
+    ``name`` ("stand" or "push") names the run in its log, plots and video."""
     loop = ClosedLoop(cfg.wbc, cfg.sim, cfg.leg_length_m)
     dt = cfg.sim.control_dt_s
     n = int(round(cfg.duration_s / dt))
-    log = _alloc(n, loop.m.nv)
+    log = _alloc(n, loop.m.nv, loop.m.nq)
     com_ref = loop.com0.copy()
     com_ref[:2] = 0.5 * (loop.foot0[0, :2] + loop.foot0[1, :2])  # centre of the support polygon
     kp, kd = np.asarray(cfg.kp_com), np.asarray(cfg.kd_com)
@@ -207,7 +220,11 @@ def run_stand(cfg: StandConfig = StandConfig(), *, contacts: bool = True) -> Run
         _record(log, i, loop, t, com_ref, xdd, loop.foot0, st, contacts)
         if fell_at < 0 and (loop.d.qpos[2] < FALL_HEIGHT_M or log["torso_tilt"][i] > FALL_TILT_RAD):
             fell_at = t
+        if poll(i + 1):  # SIGINT/SIGTERM under the CLI (runsim.record.interrupt)
+            log = _trim(log, i + 1)
+            break
     wall = time.perf_counter() - t0
+    stopped = len(log["t"]) < n
     metrics = _limit_metrics(log, loop.tau_max, cfg.wbc.mu)
     err = log["com"][:, :2] - com_ref[:2]
     metrics.update({
@@ -217,9 +234,10 @@ def run_stand(cfg: StandConfig = StandConfig(), *, contacts: bool = True) -> Run
         "min_base_height_m": float(np.min(log["base_pos"][:, 2])),
         "max_torso_tilt_rad": float(np.max(log["torso_tilt"])),
         "n_not_ok": int(np.sum(log["status"] != 0)),
-        "real_time_factor": cfg.duration_s / wall,
+        "real_time_factor": len(log["t"]) * dt / wall,
     })
-    return RunResult("stand", log, metrics, cfg, np.array(frames), np.array(ftimes), wall)
+    return RunResult(name, log, metrics, cfg, np.array(frames), np.array(ftimes), wall,
+                     INTERRUPTED if stopped else "completed")
 
 
 def run_swing(cfg: SwingConfig = SwingConfig(), *, contacts: bool = True) -> RunResult:
@@ -238,7 +256,7 @@ def run_swing(cfg: SwingConfig = SwingConfig(), *, contacts: bool = True) -> Run
     t_td = t_lift + cfg.swing_time_s
     T = t_td + cfg.hold_time_s
     n = int(round(T / dt))
-    log = _alloc(n, loop.m.nv)
+    log = _alloc(n, loop.m.nv, loop.m.nq)
     c_start = loop.com0.copy()
     c_start[:2] = 0.5 * (loop.foot0[0, :2] + loop.foot0[1, :2])
     c_goal = c_start.copy()
@@ -294,38 +312,60 @@ def run_swing(cfg: SwingConfig = SwingConfig(), *, contacts: bool = True) -> Run
         _record(log, i, loop, t, state["com_ref"], xdd, state["foot_ref"], st, contacts)
         if fell_at < 0 and (loop.d.qpos[2] < FALL_HEIGHT_M or log["torso_tilt"][i] > FALL_TILT_RAD):
             fell_at = t
+        if poll(i + 1):  # SIGINT/SIGTERM under the CLI (runsim.record.interrupt)
+            log = _trim(log, i + 1)
+            break
     wall = time.perf_counter() - t0
+    stopped = len(log["t"]) < n
     metrics = _limit_metrics(log, loop.tau_max, cfg.wbc.mu)
     tt = log["t"]
     swing = (tt >= t_lift + cfg.wbc.ramp_time_s) & (tt < t_td)
     ferr = np.linalg.norm(log["foot_pos"][:, 1] - log["foot_ref"][:, 1], axis=1)
-    end = int(np.searchsorted(tt, t_td)) - 1
+    end = min(int(np.searchsorted(tt, t_td)) - 1, len(tt) - 1)
+    some = bool(np.any(swing))
     metrics.update({
         "fell_at_s": fell_at,
-        "swing_rms_error_m": float(np.sqrt(np.mean(ferr[swing] ** 2))),
-        "swing_max_error_m": float(np.max(ferr[swing])),
-        "swing_end_error_m": float(ferr[end]),
-        "swing_apex_height_m": float(np.max(log["foot_pos"][swing, 1, 2]) - p0[2]),
-        "swing_mujoco_fz_max_n": float(np.max(log["fz_mujoco"][swing, 1])) if contacts else float("nan"),
+        # a run stopped before its swing has no swing metrics (None)
+        "swing_rms_error_m": float(np.sqrt(np.mean(ferr[swing] ** 2))) if some else None,
+        "swing_max_error_m": float(np.max(ferr[swing])) if some else None,
+        "swing_end_error_m": float(ferr[end]) if some else None,
+        "swing_apex_height_m": float(np.max(log["foot_pos"][swing, 1, 2]) - p0[2]) if some else None,
+        "swing_mujoco_fz_max_n": (float(np.max(log["fz_mujoco"][swing, 1])) if contacts else float("nan")) if some else None,
         "final_foot_error_m": float(ferr[-1]),
         "n_not_ok": int(np.sum(log["status"] != 0)),
         "min_base_height_m": float(np.min(log["base_pos"][:, 2])),
         "max_torso_tilt_rad": float(np.max(log["torso_tilt"])),
-        "real_time_factor": T / wall,
+        "real_time_factor": len(tt) * dt / wall,
         "t_lift_s": t_lift, "t_touchdown_s": t_td,
     })
-    return RunResult("swing", log, metrics, cfg, np.array(frames), np.array(ftimes), wall)
+    return RunResult("swing", log, metrics, cfg, np.array(frames), np.array(ftimes), wall,
+                     INTERRUPTED if stopped else "completed")
 
 
 def plot_result(res: RunResult, out_dir: Path) -> list[Path]:
     """Plots of a run (CoM, forces, torques, foot tracking) as PNG files in ``out_dir``."""
+    return _plot(res.log, res.name, res.config.wbc.torque_limits, Path(out_dir), res.name)
+
+
+def plot_log(log_path: str | Path, out_dir: str | Path, title: str = "") -> list[Path]:
+    """The plots of :func:`plot_result`, drawn from a saved stand/push/swing log.npz only."""
+    from runsim.record.log import load_log
+
+    data, schema = load_log(log_path)
+    attrs = schema["attrs"]
+    L = {k: (v[:, 0] if v.shape[1] == 1 else v) for k, v in data.items()}
+    L["foot_pos"] = data["foot_pos"].reshape(-1, 2, 3)
+    L["foot_ref"] = data["foot_ref"].reshape(-1, 2, 3)
+    return _plot(L, attrs["kind"], attrs["torque_limits"], Path(out_dir), title or attrs["kind"])
+
+
+def _plot(L: dict[str, np.ndarray], name: str, torque_limits: str, out_dir: Path, title: str) -> list[Path]:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    L = res.log
     t = L["t"]
     paths = []
     fig, ax = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
@@ -347,13 +387,13 @@ def plot_result(res: RunResult, out_dir: Path) -> list[Path]:
     ax[3].plot(t, 100 * L["torso_tilt"], label="torso tilt [crad]")
     ax[3].set_xlabel("t [s]")
     ax[3].legend(loc="upper right", fontsize=8)
-    fig.suptitle(f"{res.name}: torque limits = {res.config.wbc.torque_limits}")
+    fig.suptitle(f"{title}: torque limits = {torque_limits}")
     fig.tight_layout()
-    p = out_dir / f"{res.name}_overview.png"
+    p = out_dir / f"{name}_overview.png"
     fig.savefig(p, dpi=110)
     plt.close(fig)
     paths.append(p)
-    if res.name == "swing":
+    if name == "swing":
         fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
         for j, lab in enumerate("xyz"):
             ax[j].plot(t, L["foot_pos"][:, 1, j], label=f"right foot {lab}")
@@ -370,36 +410,106 @@ def plot_result(res: RunResult, out_dir: Path) -> list[Path]:
     return paths
 
 
+def log_channels(nv: int, nq: int) -> dict[str, list[str]]:
+    """Channels of a stand/push/swing log.npz (docs/log_format.md) and their column labels."""
+    from runsim.analysis.robot_metrics import ACTUATORS
+
+    xyz = ["x", "y", "z"]
+    feet = [f"{foot}.{a}" for foot in ("left", "right") for a in xyz]
+    corners = [f"{foot}{c}.{a}" for foot in ("l", "r") for c in range(1, 5) for a in ("fx", "fy", "fz")]
+    return {
+        "t": ["t"], "com": xyz, "com_ref": xyz, "com_vel": xyz, "base_pos": xyz, "torso_tilt": ["rad"],
+        "tau": list(ACTUATORS), "f_ctrl": corners, "fz_mujoco": ["left", "right"], "status": ["status"],
+        "qp_iterations": ["iterations"], "qacc": [f"v{i}" for i in range(nv)], "qdd_pred": [f"v{i}" for i in range(nv)],
+        "foot_pos": feet, "foot_ref": feet, "scale": ["left", "right"], "push": xyz, "xdd_des": xyz,
+        "qpos": [f"q{i}" for i in range(nq)],
+    }
+
+
+def to_ticklog(res: RunResult) -> Any:
+    """The run's log as a :class:`runsim.record.log.TickLog` (schema kind = res.name)."""
+    from runsim.record.log import TickLog
+
+    L = res.log
+    rows = len(L["t"])
+    channels = log_channels(L["qacc"].shape[1], L["qpos"].shape[1])
+    dt = res.config.sim.control_dt_s
+    log = TickLog(rows, channels, attrs={"kind": res.name, "dt_s": dt, "torque_limits": res.config.wbc.torque_limits,
+                                         "outcome": res.outcome})
+    for name, cols in channels.items():
+        log.data[name][:] = np.asarray(L[name], dtype=float).reshape(rows, len(cols))
+    log.rows = rows
+    return log
+
+
+def run_results(res: RunResult) -> dict[str, Any]:
+    """The results.json of a stand/push/swing run: its metrics, outcome and length."""
+    fell = res.metrics.get("fell_at_s", -1.0) >= 0
+    outcome = INTERRUPTED if res.outcome == INTERRUPTED else ("fell" if fell else "completed")
+    dt = res.config.sim.control_dt_s
+    return {"name": res.name, "outcome": outcome, "reason": INTERRUPTED if outcome == INTERRUPTED else
+            (f"fell at {res.metrics['fell_at_s']:.3f} s" if fell else "completed"),
+            "simulated_s": len(res.log["t"]) * dt, "ticks": len(res.log["t"]), "torque_limits": res.config.wbc.torque_limits,
+            "wall_s": res.wall_s, **res.metrics}
+
+
 def _write(res: RunResult, out_dir: Path, video: bool) -> dict[str, Any]:
+    from runsim.record.log import write_results
+
     out_dir.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(out_dir / "log.npz", **res.log)
-    (out_dir / "metrics.json").write_text(json.dumps(res.metrics, indent=2))
-    files: dict[str, Any] = {"log": str(out_dir / "log.npz"), "plots": [str(p) for p in plot_result(res, out_dir / "plots")]}
-    if video:
+    log_path = out_dir / "log.npz"
+    to_ticklog(res).save(log_path)
+    results = run_results(res)
+    files: dict[str, Any] = {"results": results, "log": str(log_path)}
+    proc = None
+    if video and res.outcome != INTERRUPTED:
         from runsim.record import video as vid
 
-        m = robot.load_model(res.config.sim.model)
-        files["video"] = str(vid.render_mp4(m, res.qpos, out_dir / "video" / f"{res.name}.mp4", fps=res.config.video_fps))
+        mp4 = out_dir / "video" / f"{res.name}.mp4"
+        proc = vid.start_render(log_path, mp4, vid.VideoSettings(fps=res.config.video_fps), res.config.sim.model)
+    write_results(out_dir, results, title=f"{res.name}: MuJoCo {res.name} ({res.config.wbc.torque_limits} torque limits)")
+    try:
+        if res.outcome != INTERRUPTED:
+            files["plots"] = [str(p) for p in plot_log(log_path, out_dir / "plots", title=res.name)]
+    finally:
+        if proc is not None:
+            from runsim.record import video as vid
+
+            code = vid.finish_render(proc)
+            if code == 0:
+                files["video"] = str(mp4)
+            elif code < 128:
+                from runsim.config.base import ConfigError
+
+                raise ConfigError(f"--video: rendering {mp4} failed (exit {code}; the message above says why)")
     return files
 
 
-def stand_main(out_dir: str | Path, cfg: StandConfig = StandConfig(), *, video: bool = True) -> dict[str, Any]:
-    """Run :func:`run_stand`, write log.npz, metrics.json, plots/ and video/stand.mp4 into out_dir.
+def _main(run: Callable[[], RunResult], n_ticks: int, dt: float, name: str, out_dir: str | Path,
+          video: bool) -> dict[str, Any]:
+    from runsim.record import progress
+    from runsim.record import video as vid
+
+    vid.select_gl_backend()
+    with progress.track(n_ticks, name, unit="s", scale=dt):
+        res = run()
+    return {"metrics": res.metrics, **_write(res, Path(out_dir), video)}
+
+
+def stand_main(out_dir: str | Path, cfg: StandConfig = StandConfig(), *, video: bool = True,
+               name: str = "stand") -> dict[str, Any]:
+    """Run :func:`run_stand` and write its run folder into out_dir (module docstring); ``name`` is
+    "stand" or "push" (the push job: video/push.mp4, plots titled "push").
 
     Sets MUJOCO_GL=egl unless set (effective only if MuJoCo is not imported yet: the CLI should
     call :func:`runsim.video.select_gl_backend` first).
     """
-    from runsim.record import video as vid
-
-    vid.select_gl_backend()
-    res = run_stand(cfg)
-    return {"metrics": res.metrics, **_write(res, Path(out_dir), video)}
+    n = int(round(cfg.duration_s / cfg.sim.control_dt_s))
+    return _main(lambda: run_stand(cfg, name=name), n, cfg.sim.control_dt_s, name, out_dir, video)
 
 
 def swing_main(out_dir: str | Path, cfg: SwingConfig = SwingConfig(), *, video: bool = True) -> dict[str, Any]:
-    """Run :func:`run_swing` and write its outputs into out_dir (as :func:`stand_main`)."""
-    from runsim.record import video as vid
-
-    vid.select_gl_backend()
-    res = run_swing(cfg)
-    return {"metrics": res.metrics, **_write(res, Path(out_dir), video)}
+    """Run :func:`run_swing` and write its run folder into out_dir (as :func:`stand_main`)."""
+    T = cfg.shift_time_s + cfg.settle_time_s + cfg.swing_time_s + cfg.hold_time_s
+    n = int(round(T / cfg.sim.control_dt_s))
+    return _main(lambda: run_swing(cfg), n, cfg.sim.control_dt_s, "swing", out_dir, video)

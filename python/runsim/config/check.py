@@ -1,0 +1,72 @@
+"""Values that pass the Python validation but that the C++ side rejects, named by their config key.
+
+The C++ components check their parameters when they are built and throw
+``std::invalid_argument("PlannerParams.alpha_ft: must be finite and > 0")`` (Python sees a
+ValueError). :func:`cxx_config_error` turns such a message into a :class:`ConfigError` that names
+the config key (``planner.alpha_ft: must be finite and > 0 (rejected by the C++ planner)``);
+:func:`preflight` builds the C++ parameter objects of a config before its run folder exists, so
+that such an error stops the job before anything is written.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+from runsim.config.base import ConfigError
+
+__all__ = ["cxx_config_error", "preflight"]
+
+#: C++ parameter struct -> (config section, C++ field -> config key where the names differ).
+_STRUCTS: dict[str, tuple[str, dict[str, str]]] = {
+    "PlannerParams": ("planner", {"stance_time_s": "stance_fraction", "flight_time_s": "stance_fraction",
+                                  "v_ref": "v_ref_mps", "chidot_to_n_des": "chidot_to_n_des_mps",
+                                  "chiddot_to_n_des": "chiddot_to_n_des_mps2", "dt_s": "sim.dt_s"}),
+    "WbcSettings": ("wbc", {"fz_max": "fz_max_n", "fz_min": "fz_min_n", "ramp_time": "ramp_time_s",
+                            "dt": "sim.control_dt_s"}),
+}
+_MESSAGE = re.compile(r"^(?P<struct>[A-Za-z]+)\.(?P<field>[A-Za-z_0-9]+): (?P<what>.+)$", re.S)
+
+
+def cxx_config_error(exc: BaseException, prefix: str = "") -> ConfigError | None:
+    """The ConfigError for a C++ parameter rejection (``exc``'s message), or None if it is not one.
+
+    ``prefix`` is the config path of the section's parent (``""`` for the top level).
+    """
+    if not isinstance(exc, ValueError) or isinstance(exc, ConfigError):
+        return None
+    m = _MESSAGE.match(str(exc).strip())
+    if m is None or m["struct"] not in _STRUCTS:
+        return None
+    section, renames = _STRUCTS[m["struct"]]
+    field = m["field"]
+    key = renames.get(field, field)
+    path = key if "." in key else f"{section}.{key}"
+    if prefix:
+        path = f"{prefix}.{path}"
+    what = m["what"].splitlines()[0]
+    return ConfigError(f"{path}: {what} (rejected by the C++ {m['struct']}.{field})")
+
+
+def preflight(cfg: Any) -> None:
+    """Build the C++ parameter objects of ``cfg`` (a point-mass, MuJoCo run or stand/swing config)
+    so that a value the C++ side rejects raises a ConfigError naming its key, before any run."""
+    try:
+        planner = getattr(cfg, "planner", None)
+        if planner is not None:
+            from runsim._core import planner as pcore
+            from runsim.config.planner import make_planner_params
+
+            sim = cfg.sim
+            dt = getattr(sim, "dt_s", None) or getattr(sim, "control_dt_s")
+            pcore.RunningPlanner(make_planner_params(planner, dt))
+        wbc = getattr(cfg, "wbc", None)
+        if wbc is not None:
+            from runsim.config.wbc import to_settings
+
+            to_settings(wbc, cfg.sim.control_dt_s)
+    except ValueError as exc:
+        err = cxx_config_error(exc)
+        if err is None:
+            raise
+        raise err from None
