@@ -43,13 +43,13 @@ def claim_out(args: argparse.Namespace, name: str, *, resume: bool = False) -> P
 def _cmd_pointmass(args: argparse.Namespace) -> int:
     from runsim.sim import pointmass
     from runsim.config.base import load_config
-    from runsim.config.builtin import builtin_path
+    from runsim.config.builtin import builtin_path, resolve_config_path
     from runsim.config.check import preflight
     from runsim.config.planner import PointMassConfig
     from runsim.record import progress
     from runsim.record.log import start_run
 
-    path = args.config if args.config else builtin_path("pointmass")
+    path = resolve_config_path(args.config) if args.config else builtin_path("pointmass")
     cfg = load_config(PointMassConfig, path, args.set or ())
     preflight(cfg)
     run_dir = start_run(cfg.name, claim_out(args, cfg.name), cfg, cfg.sim.seed, {"job": "pointmass", "config": str(path)})
