@@ -29,8 +29,13 @@
     conditioned at a 1 ms step.
   * Link inertias come from the primitive shapes at the given masses (the facts give only the
     torso's inertia); the torso's inertial element is the fact table's, verbatim.
-  * Only the soles collide, and only with the floor (feet: contype 2 conaffinity 0; floor:
-    contype 0 conaffinity 2): no self-collision, as in a controller test bench.
+  * Only the soles and, for fall detection, the torso and the legs collide, and only with the
+    floor: soles contype 2 conaffinity 0 (the sole/floor contact the controller stands on);
+    torso, pelvis, hips, thighs, leg-length rods, femurs and knees class "body" (contype 4
+    conaffinity 0); floor contype 0 conaffinity 6. No self-collision, as in a controller test
+    bench; a body geom touching the floor is a fall (runsim.mujoco_run.FallConfig.body_contact).
+    The small joint spheres at the hips and ankles do not collide (an ankle sits 4 cm above the
+    sole's bottom and would touch the floor in a normal step's heel strike).
   * Simulation: timestep 1 ms (the thesis's 1 kHz; PAL uses 0.5 ms: runsim.robot.load_model
     takes the timestep and wbc_sim runs n substeps per control tick), implicitfast integrator,
     Newton solver, 50 iterations, tolerance 1e-10, pyramidal cone, dense Jacobians (as PAL).
@@ -54,6 +59,9 @@
       <geom type="box" contype="2" conaffinity="0" condim="3" friction="1 0.005 0.0001"
             solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.2 0.2 0.25 1"/>
     </default>
+    <default class="body">
+      <geom contype="4" conaffinity="0" condim="3"/>
+    </default>
     <default class="corner">
       <site size="0.006" rgba="1 0.3 0.1 1" group="4"/>
     </default>
@@ -74,7 +82,7 @@
 
   <worldbody>
     <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true" diffuse="0.8 0.8 0.8"/>
-    <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="0" conaffinity="2"
+    <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="0" conaffinity="6"
           condim="3" friction="1 0.005 0.0001"/>
 
     <body name="base" pos="0 0 0.933">
@@ -82,23 +90,23 @@
       <!-- torso: the fact table's mass, CoM and inertia -->
       <inertial pos="-0.0705 0.0017 0.1635" mass="16.768"
                 fullinertia="0.5087 0.4673 0.1975 1.3e-4 2.6e-4 0.0256"/>
-      <geom name="torso" type="box" pos="-0.06 0 0.19" size="0.11 0.14 0.26" rgba="0.85 0.45 0.15 1"/>
-      <geom name="pelvis" type="box" pos="-0.02 0 -0.03" size="0.07 0.13 0.04"/>
+      <geom name="torso" class="body" type="box" pos="-0.06 0 0.19" size="0.11 0.14 0.26" rgba="0.85 0.45 0.15 1"/>
+      <geom name="pelvis" class="body" type="box" pos="-0.02 0 -0.03" size="0.07 0.13 0.04"/>
       <site name="torso" pos="0 0 0" size="0.01"/>
 
       <!-- ================= left leg ================= -->
       <body name="leg_l_1" pos="-0.01602 0.08 -0.0585">
         <joint name="hip_yaw_l" type="hinge" axis="0 0 1" range="-0.261799 0.698132"/>
-        <geom type="capsule" fromto="0 0 0 0 0 -0.08" size="0.04" mass="2.895"/>
+        <geom class="body" type="capsule" fromto="0 0 0 0 0 -0.08" size="0.04" mass="2.895"/>
         <body name="leg_l_2" pos="0.015024 0 -0.0925">
           <joint name="hip_pitch_l" type="hinge" axis="0 1 0" range="-0.741765 0.741765"/>
           <geom type="sphere" size="0.03" mass="0.0905"/>
           <body name="leg_l_3">
             <joint name="hip_roll_l" type="hinge" axis="1 0 0" range="-0.471239 0.471239"/>
-            <geom type="capsule" fromto="0 0 0 0 0.0669 -0.09" size="0.045" mass="3.452"/>
+            <geom class="body" type="capsule" fromto="0 0 0 0 0.0669 -0.09" size="0.045" mass="3.452"/>
             <body name="leg_l_length" pos="0 0.0669 -0.09" quat="0 0 1 0">
               <joint name="leg_length_l" type="slide" axis="0 0 1" range="0.132 0.714"/>
-              <geom type="capsule" fromto="0 0 0 0 0 -0.12" size="0.015" mass="0.1"/>
+              <geom class="body" type="capsule" fromto="0 0 0 0 0 -0.12" size="0.015" mass="0.1"/>
               <body name="leg_l_4" quat="0 0 1 0">
                 <joint name="ankle_pitch_l" type="hinge" axis="0 1 0" range="-0.741765 0.741765"/>
                 <geom type="sphere" size="0.022" mass="0.0906"/>
@@ -116,10 +124,10 @@
             </body>
             <body name="leg_l_femur" pos="0 0.0669 -0.09" euler="0 -1.221730 0">
               <joint name="femur_l" class="passive" type="hinge" axis="0 1 0" range="0.174533 1.221730"/>
-              <geom type="capsule" fromto="0 0 0 0.129945 0 -0.357092" size="0.03" mass="3.946"/>
+              <geom class="body" type="capsule" fromto="0 0 0 0.129945 0 -0.357092" size="0.03" mass="3.946"/>
               <body name="leg_l_knee" pos="0.129945 0 -0.357092" euler="0 2.443461 0">
                 <joint name="knee_l" class="passive" type="hinge" axis="0 -1 0" range="0.349066 2.443461"/>
-                <geom type="capsule" fromto="0 0 0 -0.130 0 -0.357" size="0.022" mass="1.024"/>
+                <geom class="body" type="capsule" fromto="0 0 0 -0.130 0 -0.357" size="0.022" mass="1.024"/>
                 <site name="link_shank_l" pos="-0.130 0 -0.357" size="0.008"/>
               </body>
             </body>
@@ -130,16 +138,16 @@
       <!-- ================= right leg (mirror of the left in y) ================= -->
       <body name="leg_r_1" pos="-0.01602 -0.08 -0.0585">
         <joint name="hip_yaw_r" type="hinge" axis="0 0 1" range="-0.698132 0.261799"/>
-        <geom type="capsule" fromto="0 0 0 0 0 -0.08" size="0.04" mass="2.895"/>
+        <geom class="body" type="capsule" fromto="0 0 0 0 0 -0.08" size="0.04" mass="2.895"/>
         <body name="leg_r_2" pos="0.015024 0 -0.0925">
           <joint name="hip_pitch_r" type="hinge" axis="0 1 0" range="-0.741765 0.741765"/>
           <geom type="sphere" size="0.03" mass="0.0905"/>
           <body name="leg_r_3">
             <joint name="hip_roll_r" type="hinge" axis="1 0 0" range="-0.471239 0.471239"/>
-            <geom type="capsule" fromto="0 0 0 0 -0.0669 -0.09" size="0.045" mass="3.452"/>
+            <geom class="body" type="capsule" fromto="0 0 0 0 -0.0669 -0.09" size="0.045" mass="3.452"/>
             <body name="leg_r_length" pos="0 -0.0669 -0.09" quat="0 0 1 0">
               <joint name="leg_length_r" type="slide" axis="0 0 1" range="0.132 0.714"/>
-              <geom type="capsule" fromto="0 0 0 0 0 -0.12" size="0.015" mass="0.1"/>
+              <geom class="body" type="capsule" fromto="0 0 0 0 0 -0.12" size="0.015" mass="0.1"/>
               <body name="leg_r_4" quat="0 0 1 0">
                 <joint name="ankle_pitch_r" type="hinge" axis="0 1 0" range="-0.741765 0.741765"/>
                 <geom type="sphere" size="0.022" mass="0.0906"/>
@@ -157,10 +165,10 @@
             </body>
             <body name="leg_r_femur" pos="0 -0.0669 -0.09" euler="0 -1.221730 0">
               <joint name="femur_r" class="passive" type="hinge" axis="0 1 0" range="0.174533 1.221730"/>
-              <geom type="capsule" fromto="0 0 0 0.129945 0 -0.357092" size="0.03" mass="3.946"/>
+              <geom class="body" type="capsule" fromto="0 0 0 0.129945 0 -0.357092" size="0.03" mass="3.946"/>
               <body name="leg_r_knee" pos="0.129945 0 -0.357092" euler="0 2.443461 0">
                 <joint name="knee_r" class="passive" type="hinge" axis="0 -1 0" range="0.349066 2.443461"/>
-                <geom type="capsule" fromto="0 0 0 -0.130 0 -0.357" size="0.022" mass="1.024"/>
+                <geom class="body" type="capsule" fromto="0 0 0 -0.130 0 -0.357" size="0.022" mass="1.024"/>
                 <site name="link_shank_r" pos="-0.130 0 -0.357" size="0.008"/>
               </body>
             </body>
