@@ -49,7 +49,9 @@ void expose_qp(py::module_& parent) {
       .value("INFEASIBLE", QpStatus::kInfeasible, "constraints conflict; see conflicting()")
       .value("MAX_ITERATIONS", QpStatus::kMaxIterations, "iteration limit reached; x is the last iterate")
       .value("INVALID_INPUT", QpStatus::kInvalidInput, "NaN/Inf data, l > u, or sizes that do not fit")
-      .value("NOT_POSITIVE_DEFINITE", QpStatus::kNotPositiveDefinite, "H + regularization*I is not positive definite");
+      .value("NOT_POSITIVE_DEFINITE", QpStatus::kNotPositiveDefinite, "H + regularization*I is not positive definite")
+      .value("INACCURATE", QpStatus::kInaccurate,
+             "refinement could not meet the tolerances; kkt carries the residuals and error estimate");
 
   py::enum_<qp::ConstraintKind>(m, "ConstraintKind", "Kind of constraint a ConstraintId names.")
       .value("EQUALITY", qp::ConstraintKind::kEquality)
@@ -71,7 +73,15 @@ void expose_qp(py::module_& parent) {
   py::class_<qp::QpSettings>(m, "QpSettings", "Solver settings (absolute tolerances, problem units).")
       .def(py::init<>())
       .def_readwrite("max_iterations", &qp::QpSettings::max_iterations, "active-set changes allowed per solve")
-      .def_readwrite("feasibility_tol", &qp::QpSettings::feasibility_tol, "accepted constraint violation")
+      .def_readwrite("feasibility_tol", &qp::QpSettings::feasibility_tol, "accepted constraint violation (absolute)")
+      .def_readwrite("stationarity_tol", &qp::QpSettings::stationarity_tol,
+                     "accepted ||Hx + f + A_eq'y + A'z + z_box||inf relative to max(1, ||f||, ||Hx||)")
+      .def_readwrite("dual_tol", &qp::QpSettings::dual_tol,
+                     "accepted wrong-sign multiplier relative to max(1, ||f||, ||Hx||)")
+      .def_readwrite("accuracy_tol", &qp::QpSettings::accuracy_tol,
+                     "accepted estimated forward error of x relative to max(1, ||x||inf)")
+      .def_readwrite("max_refinement_steps", &qp::QpSettings::max_refinement_steps,
+                     "iterative-refinement steps per factorisation")
       .def_readwrite("regularization", &qp::QpSettings::regularization, "added to H's diagonal")
       .def_readwrite("infinity", &qp::QpSettings::infinity, "bounds beyond +-infinity count as absent")
       .def_readwrite("warm_start", &qp::QpSettings::warm_start, "start from the previous active set");
@@ -80,7 +90,13 @@ void expose_qp(py::module_& parent) {
       .def_readonly("stationarity", &qp::KktResiduals::stationarity)
       .def_readonly("primal", &qp::KktResiduals::primal)
       .def_readonly("dual", &qp::KktResiduals::dual)
-      .def_readonly("complementarity", &qp::KktResiduals::complementarity);
+      .def_readonly("complementarity", &qp::KktResiduals::complementarity)
+      .def_readonly("error_estimate", &qp::KktResiduals::error_estimate,
+                    "estimated forward error of x relative to max(1, ||x||inf)")
+      .def_readonly("refinement_steps", &qp::KktResiduals::refinement_steps)
+      .def_readonly("refactorized", &qp::KktResiduals::refactorized)
+      .def_readonly("proximal_shift", &qp::KktResiduals::proximal_shift,
+                    "relative diagonal shift the factorisation needed (0: none)");
 
   const RowMat empty_mat(0, 0);
   const Vec empty_vec(0);

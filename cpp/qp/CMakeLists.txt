@@ -5,7 +5,7 @@ target_include_directories(runsim_qp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(runsim_qp PUBLIC runsim::common)
 
 if(RUNSIM_BUILD_TESTS)
-  add_executable(qp_tests tests/qp_solver_test.cpp)
+  add_executable(qp_tests tests/qp_solver_test.cpp tests/qp_accuracy_test.cpp)
   target_include_directories(qp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   target_link_libraries(qp_tests PRIVATE runsim::qp GTest::gtest_main)
   gtest_discover_tests(qp_tests)

@@ -45,8 +45,21 @@ constexpr double kDependenceTol = 1e-10;
 constexpr double kRatioTol = 1e-12;
 /// A working-set member belongs to an infeasibility ray when |r_k| > kConflictTol * max|r|.
 constexpr double kConflictTol = 1e-9;
-/// Cholesky pivots below kPivotTol * max_i H_ii mean "not positive definite" (cond(H) > ~1e13).
-constexpr double kPivotTol = 1e-13;
+/// A Cholesky pivot counts as lost when L_ii^2 < kPivotRel * H_ii: the part of column i not
+/// explained by the columns before it is below the rounding of the elimination (~n eps H_ii).
+/// Relative to column i's own diagonal, so that a diagonal scaling of H (an ill-conditioned
+/// but well-scaled diagonal H, cond 1e14) does not trigger it.
+constexpr double kPivotRel = 1e-15;
+/// Proximal fallback: when the Cholesky of H fails with a positive diagonal, H + delta diag(H)
+/// is factorised with these relative shifts in turn (the last one failing means "not positive
+/// definite"); iterative refinement against the unshifted H then removes the shift's effect
+/// (it converges while delta * cond(H) < 1).
+constexpr double kProxShifts[] = {1e-14, 1e-12, 1e-9};
+/// Resumptions of the active-set loop after the verification found a violated constraint or a
+/// wrong-sign multiplier at the refined point.
+constexpr int kMaxResumes = 4;
+/// Refinement steps that do not shrink the correction by this factor count as stagnation.
+constexpr double kRefineRate = 0.5;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -88,6 +101,7 @@ const char* to_string(QpStatus status) {
     case QpStatus::kMaxIterations: return "max_iterations";
     case QpStatus::kInvalidInput: return "invalid_input";
     case QpStatus::kNotPositiveDefinite: return "not_positive_definite";
+    case QpStatus::kInaccurate: return "inaccurate";
   }
   return "unknown";
 }
@@ -190,6 +204,12 @@ QpSolver::QpSolver(int max_n, int max_eq, int max_in) {
   z_box_.setZero(max_n);
   active_in_.setZero(max_in);
   active_box_.setZero(max_n);
+
+  acc_ld_.setZero(max_n);
+  ref_rx_.setZero(max_n);
+  ref_rc_.setZero(max_n);
+  ref_t_.setZero(max_n);
+  ref_y_.setZero(max_n);
 
   dep_g_.setZero(max_c_);
   conflicting_.assign(static_cast<size_t>(max_c_), ConstraintId{ConstraintKind::kEquality, 0, ConstraintSide::kBoth});
@@ -319,28 +339,39 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   n_cache_ = n;
   reg_cache_ = reg;
 
-  // Cholesky H + reg I = L L' (Eigen's blocked in-place LLT on the workspace, lower triangle
-  // filled from H's upper triangle), then U = L' for column-oriented access
-  double max_diag = 0.0;
-  for (int i = 0; i < n; ++i) max_diag = std::max(max_diag, std::abs(H(i, i) + reg));
-  if (!(max_diag > 0.0) || !std::isfinite(max_diag)) return QpStatus::kNotPositiveDefinite;
-  const double pivot_min = std::sqrt(kPivotTol * max_diag);
-  auto U = chol_.topLeftCorner(n, n);
-  U.triangularView<Eigen::Lower>() = H.transpose();
-  U.diagonal().array() += reg;
-  {
-    Eigen::Ref<Mat> ref(U);
-    Eigen::LLT<Eigen::Ref<Mat>, Eigen::Lower> llt(ref);
-    if (llt.info() != Eigen::Success) return QpStatus::kNotPositiveDefinite;
-  }
+  // a positive definite matrix has a positive diagonal: anything else is rejected at once
   for (int i = 0; i < n; ++i)
-    if (!(U(i, i) > pivot_min)) return QpStatus::kNotPositiveDefinite;
+    if (!(H(i, i) + reg > 0.0)) return QpStatus::kNotPositiveDefinite;
+
+  // Cholesky H + reg I = L L' (Eigen's blocked in-place LLT on the workspace, lower triangle
+  // filled from H's upper triangle), then U = L' for column-oriented access. A lost pivot
+  // (L_ii^2 < kPivotRel H_ii: cond(H) beyond ~1e15, or H indefinite) retries with the
+  // proximal shift delta diag(H), delta from kProxShifts; refinement against the unshifted H
+  // then recovers the solution of the problem as given (verify()).
+  auto U = chol_.topLeftCorner(n, n);
+  bool ok = false;
+  prox_shift_ = 0.0;
+  for (int attempt = 0; attempt <= 3 && !ok; ++attempt) {
+    const double delta = attempt == 0 ? 0.0 : kProxShifts[attempt - 1];
+    U.triangularView<Eigen::Lower>() = H.transpose();
+    for (int i = 0; i < n; ++i) U(i, i) = (H(i, i) + reg) * (1.0 + delta);
+    {
+      Eigen::Ref<Mat> ref(U);
+      Eigen::LLT<Eigen::Ref<Mat>, Eigen::Lower> llt(ref);
+      ok = llt.info() == Eigen::Success;
+    }
+    for (int i = 0; i < n && ok; ++i)
+      ok = U(i, i) * U(i, i) >= kPivotRel * (H(i, i) + reg) && std::isfinite(U(i, i));
+    prox_shift_ = delta;
+  }
+  if (!ok) return QpStatus::kNotPositiveDefinite;
   U.triangularView<Eigen::StrictlyUpper>() = U.transpose();
   U.triangularView<Eigen::StrictlyLower>().setZero();
   // J0 = U^-1 = L^-T, column j by back substitution (column-oriented: contiguous axpys;
   // measured faster than Eigen's blocked triangular solve against I at these sizes)
   auto J0 = j0_.topLeftCorner(n, n);
   J0.setZero();
+  double fro2 = 0.0;
   for (int j = 0; j < n; ++j) {
     J0(j, j) = 1.0;
     for (int m = j; m >= 0; --m) {
@@ -348,7 +379,11 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
       J0(m, j) = xm;
       if (m > 0) J0.col(j).head(m).noalias() -= xm * U.col(m).head(m);
     }
+    fro2 += J0.col(j).head(j + 1).squaredNorm();
   }
+  // ||H^-1||_2 = ||J0||_2^2 <= ||J0||_F^2 (at most n times too large): the forward-error bound
+  // of verify()'s fast path
+  hinv_est_ = fro2;
   cache_valid_ = true;
   return QpStatus::kOptimal;
 }
@@ -549,6 +584,8 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
                         settings_.infinity};
   iterations_ = 0;
   degenerate_steps_ = 0;
+  kkt_ready_ = false;
+  kkt_ = KktResiduals{};
   // sizes of this solve (clamped so that the result accessors stay inside the workspace)
   n_ = std::min(std::max(p.n, 0), max_n_);
   n_eq_ = std::min(std::max(p.n_eq, 0), max_eq_);
@@ -739,6 +776,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
   bool norms_ready = false;
   bool bland = false;  // smallest-index choice in step 1 (after more than n zero steps in a row)
   int zero_run = 0;
+  int resumes = 0;  // returns from verify() into the loop (a violation at the refined point)
   for (;;) {
     // step 1: the most violated constraint (violation scaled by the row norm) not in the set
     int p_g = -1, p_sign = 0;
@@ -807,7 +845,19 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
         }
       }
     }
-    if (p_g < 0) break;  // primal feasible: optimal
+    if (p_g < 0) {
+      // primal feasible in working precision: check the KKT conditions against the stated
+      // tolerances and refine when they fail (verify()); a violated constraint or a
+      // wrong-sign multiplier at the refined point sends the loop on from that S-pair
+      const int verdict = verify(p, resumes);
+      if (verdict == 0) break;
+      if (verdict == 2) {
+        status_ = QpStatus::kInaccurate;
+        break;
+      }
+      ++resumes;
+      continue;
+    }
     ax_fresh_ = false;  // x moves in step 2
 
     // step 2: move x and the multipliers until p is satisfied (full step) or a member's
@@ -890,7 +940,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
 }
 
 template <class MatA>
-void QpSolver::finish(const Problem<MatA>& p) {
+void QpSolver::put_multipliers(const Problem<MatA>& p) {
   const int n = p.n, n_eq = p.n_eq, n_in = p.n_in;
   y_eq_.head(n_eq).setZero();
   z_in_.head(n_in).setZero();
@@ -923,20 +973,30 @@ void QpSolver::finish(const Problem<MatA>& p) {
     if (status_ == QpStatus::kMaxIterations && pending_g_ >= 0)
       put(pending_g_, pending_sign_, false, pending_u_, false);
   }
+}
 
-  // KKT residuals at the returned point (infinity norms)
-  KktResiduals kkt;
+template <class MatA>
+void QpSolver::compute_kkt(const Problem<MatA>& p) {
+  // KKT residuals at the current point (infinity norms), in working precision; keeps the
+  // refinement record of kkt_
+  const int n = p.n, n_eq = p.n_eq, n_in = p.n_in;
+  KktResiduals kkt = kkt_;
+  kkt.stationarity = kkt.primal = kkt.dual = kkt.complementarity = 0.0;
   tmp_.head(n).noalias() = p.H.template selfadjointView<Eigen::Upper>() * x_.head(n);
+  if (settings_.regularization != 0.0) tmp_.head(n) += settings_.regularization * x_.head(n);
+  stat_scale_ = std::max({1.0, tmp_.head(n).template lpNorm<Eigen::Infinity>(),
+                          p.f.template lpNorm<Eigen::Infinity>()});
   tmp_.head(n) += p.f;
   if (n_eq > 0) tmp_.head(n).noalias() += p.A_eq.transpose() * y_eq_.head(n_eq);
   if (n_in > 0) tmp_.head(n).noalias() += p.A.transpose() * z_in_.head(n_in);
   if (p.box) tmp_.head(n) += z_box_.head(n);
-  kkt.stationarity = tmp_.head(n).lpNorm<Eigen::Infinity>();
+  kkt.stationarity = tmp_.head(n).template lpNorm<Eigen::Infinity>();
   if (n_eq > 0) {
     aeqx_.head(n_eq).noalias() = p.A_eq * x_.head(n);
     kkt.primal = (aeqx_.head(n_eq) - p.b_eq).template lpNorm<Eigen::Infinity>();
   }
   if (n_in > 0 && !ax_fresh_) ax_.head(n_in).noalias() = p.A * x_.head(n);
+  ax_fresh_ = true;
   auto side_terms = [&](double v, double lo, double hi, bool has_lo, bool has_hi, double zv,
                         bool eq_type) {
     if (has_lo) kkt.primal = std::max(kkt.primal, lo - v);
@@ -959,6 +1019,185 @@ void QpSolver::finish(const Problem<MatA>& p) {
       side_terms(x_[j], p.lb[j], p.ub[j], p.has_lower_box(j), p.has_upper_box(j), z_box_[j],
                  p.box_is_eq(j));
   kkt_ = kkt;
+}
+
+template <class MatA>
+double QpSolver::refinement_step(const Problem<MatA>& p) {
+  // one step of iterative refinement on the working-set KKT system
+  //   H dx - N du = -r_x,  N' dx = -r_c,   r_x = H x + f - N u,  r_c = N' x - c,
+  // with the residuals accumulated in long double (x87 extended precision on x86-64: 11 more
+  // bits than double, so that the correction is not lost in the rounding of H x when cond(H)
+  // is large) and solved with the GI factorisation: with dx = J y, J' H J = I and J' N = [R; 0]
+  // give y1 = -R^-T r_c, y2 = -(J' r_x)_2, du = R^-1 (y1 + (J' r_x)_1). H here is the problem's
+  // H + regularization I; the factorisation may carry the proximal shift, which the
+  // iteration removes. Returns ||dx||inf / max(1, ||x||inf) (the error estimate).
+  using LD = long double;
+  const int n = p.n, q = q_;
+  const double reg = settings_.regularization;
+  LD* acc = acc_ld_.data();
+  for (int i = 0; i < n; ++i) acc[i] = static_cast<LD>(p.f[i]) + static_cast<LD>(reg) * x_[i];
+  for (int j = 0; j < n; ++j) {
+    const double* hj = p.H.col(j).data();
+    const LD xj = x_[j];
+    LD s = static_cast<LD>(hj[j]) * xj;
+    for (int i = 0; i < j; ++i) {
+      acc[i] += static_cast<LD>(hj[i]) * xj;
+      s += static_cast<LD>(hj[i]) * x_[i];
+    }
+    acc[j] += s;
+  }
+  for (int k = 0; k < q; ++k) {
+    const int g = ws_g_[k];
+    const LD su = static_cast<LD>(ws_sign_[k]) * ws_u_[k];
+    LD nx = 0.0L;
+    if (g < p.n_eq) {
+      for (int j = 0; j < n; ++j) {
+        const LD a = p.A_eq(g, j);
+        acc[j] -= su * a;
+        nx += a * x_[j];
+      }
+    } else if (g < p.first_box()) {
+      for (int j = 0; j < n; ++j) {
+        const LD a = p.A(g - p.n_eq, j);
+        acc[j] -= su * a;
+        nx += a * x_[j];
+      }
+    } else {
+      const int j = g - p.first_box();
+      acc[j] -= su;
+      nx = x_[j];
+    }
+    ref_rc_[k] = static_cast<double>(static_cast<LD>(ws_sign_[k]) * nx - b_ws_[k]);
+  }
+  for (int i = 0; i < n; ++i) ref_rx_[i] = static_cast<double>(acc[i]);
+  // correction through the factorisation
+  ensure_j();
+  const auto J = j_.topLeftCorner(n, n);
+  ref_t_.head(n).noalias() = J.transpose() * ref_rx_.head(n);
+  auto y = ref_y_.head(n);
+  y.tail(n - q) = -ref_t_.segment(q, n - q);
+  if (q > 0) {
+    const auto R = r_.topLeftCorner(q, q);
+    y.head(q) = -ref_rc_.head(q);
+    R.transpose().template triangularView<Eigen::Lower>().solveInPlace(y.head(q));
+    ref_rc_.head(q) = y.head(q) + ref_t_.head(q);  // reused for du
+    R.template triangularView<Eigen::Upper>().solveInPlace(ref_rc_.head(q));
+    ws_u_.head(q) += ref_rc_.head(q);
+  }
+  ref_t_.head(n).noalias() = J * y;  // dx
+  x_.head(n) += ref_t_.head(n);
+  ax_fresh_ = false;
+  const double xs = std::max(1.0, x_.head(n).template lpNorm<Eigen::Infinity>());
+  return ref_t_.head(n).template lpNorm<Eigen::Infinity>() / xs;
+}
+
+template <class MatA>
+void QpSolver::refactorize_working_set(const Problem<MatA>& p) {
+  // J and R from scratch for the current working set (same members, same order), discarding
+  // the rounding accumulated by the updates: J = J0, then one reflection per member
+  const int q = q_;
+  j_lazy_ = false;
+  j_.topLeftCorner(p.n, p.n) = j0_.topLeftCorner(p.n, p.n);
+  q_ = 0;
+  for (int k = 0; k < q; ++k) {
+    normal_times_j(p, ws_g_[k], ws_sign_[k]);
+    add_to_factorization();
+  }
+}
+
+template <class MatA>
+int QpSolver::verify(const Problem<MatA>& p, int resumes) {
+  // Verdict on the point the active-set loop ended at (no violated constraint left):
+  // 0 optimal, 1 go on with the active-set loop, 2 inaccurate. Checks, against QpSettings:
+  // primal feasibility of every constraint, the signs of the inequality multipliers,
+  // stationarity, and the forward error of x. When a check fails, iterative refinement on the
+  // working-set KKT system (refinement_step) runs, then, if that stagnates, once more after a
+  // re-factorisation from scratch; a constraint violated at the refined point (or a member
+  // whose multiplier is negative there) goes back to the active-set loop.
+  const QpSettings& st = settings_;
+  const int n = p.n;
+  auto dual_worst = [&](int& k_worst) {
+    double worst = 0.0;
+    k_worst = -1;
+    for (int k = 0; k < q_; ++k)
+      if (ws_eq_[k] == 0 && -ws_u_[k] > worst) {
+        worst = -ws_u_[k];
+        k_worst = k;
+      }
+    return worst;
+  };
+  // fast path: working-precision residuals and the bound ||dx|| <= ||H^-1|| ||r_stat||
+  put_multipliers(p);
+  compute_kkt(p);
+  kkt_ready_ = true;
+  int k_neg = -1;
+  const double xs = std::max(1.0, x_.head(n).template lpNorm<Eigen::Infinity>());
+  const double bound = hinv_est_ * kkt_.stationarity / xs;
+  if (prox_shift_ == 0.0 && kkt_.primal <= st.feasibility_tol &&
+      dual_worst(k_neg) <= st.dual_tol * stat_scale_ &&
+      kkt_.stationarity <= st.stationarity_tol * stat_scale_ && bound <= st.accuracy_tol) {
+    kkt_.error_estimate = bound;
+    kkt_.proximal_shift = prox_shift_;
+    return 0;
+  }
+  // iterative refinement, then a fresh factorisation and refinement again
+  double est = kInf;
+  bool converged = false;
+  for (int round = 0; round < 2 && !converged; ++round) {
+    if (round == 1) {
+      refactorize_working_set(p);
+      kkt_.refactorized = true;
+    }
+    double prev = kInf;
+    for (int it = 0; it < st.max_refinement_steps; ++it) {
+      est = refinement_step(p);
+      ++kkt_.refinement_steps;
+      if (!std::isfinite(est)) break;
+      if (est <= st.accuracy_tol) {
+        converged = true;
+        break;
+      }
+      if (est > kRefineRate * prev) break;  // stagnation
+      prev = est;
+    }
+  }
+  put_multipliers(p);
+  compute_kkt(p);
+  kkt_.error_estimate = est;
+  kkt_.proximal_shift = prox_shift_;
+  const double neg = dual_worst(k_neg);
+  if (converged && resumes < kMaxResumes) {
+    // the working set was wrong: a member with a negative multiplier leaves (the S-pair is
+    // re-formed on the smaller set), or a violated constraint enters (the loop picks it)
+    if (neg > st.dual_tol * stat_scale_) {
+      in_ws_[ws_g_[k_neg]] = 0;
+      drop_from_factorization(k_neg);
+      ++iterations_;
+      solve_working_set(p, q_);
+      ax_fresh_ = false;
+      kkt_ready_ = false;
+      return 1;
+    }
+    if (kkt_.primal > st.feasibility_tol) {
+      kkt_ready_ = false;
+      return 1;
+    }
+  }
+  const bool ok = converged && kkt_.primal <= st.feasibility_tol &&
+                  neg <= st.dual_tol * stat_scale_ &&
+                  kkt_.stationarity <= st.stationarity_tol * stat_scale_;
+  return ok ? 0 : 2;
+}
+
+template <class MatA>
+void QpSolver::finish(const Problem<MatA>& p) {
+  const int n = p.n, n_eq = p.n_eq, n_in = p.n_in;
+  if (!kkt_ready_ || (status_ != QpStatus::kOptimal && status_ != QpStatus::kInaccurate)) {
+    put_multipliers(p);
+    compute_kkt(p);
+  }
+  kkt_ready_ = false;
+  const KktResiduals& kkt = kkt_;
 
   // never hand out NaN/Inf: an overflow is reported as invalid input
   if (!x_.head(n).allFinite() || !std::isfinite(kkt.stationarity) || !std::isfinite(kkt.primal)) {
@@ -969,7 +1208,8 @@ void QpSolver::finish(const Problem<MatA>& p) {
   }
 
   // remember the working set (rows and bounds) for the next warm start
-  if (status_ == QpStatus::kOptimal || status_ == QpStatus::kMaxIterations) {
+  if (status_ == QpStatus::kOptimal || status_ == QpStatus::kMaxIterations ||
+      status_ == QpStatus::kInaccurate) {
     num_warm_ = 0;
     for (int k = 0; k < q_; ++k) {
       if (ws_eq_[k] != 0) continue;

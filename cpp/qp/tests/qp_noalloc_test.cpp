@@ -91,6 +91,29 @@ TEST(QpSolverNoAlloc, SolvePathsDoNotAllocate) {
     EXPECT_EQ(guarded_solve(s, k.qp, st), 0);
     EXPECT_EQ(st, QpStatus::kOptimal);
   }
+  // ill-conditioned problems: verification, iterative refinement, re-factorisation, the
+  // return into the active-set loop, INACCURATE (an unreachable accuracy_tol) and the
+  // proximal shift of a lost pivot
+  for (int t = 0; t < 40; ++t) {
+    const auto k = testing::ill_conditioned(36, 72, t % 16, t % 2 == 1, t % 5, t % 3 == 0 ? 1e14 : 1e11,
+                                            t % 4 == 3, true, rng);
+    EXPECT_EQ(guarded_solve(s, k.qp, st), 0);
+    EXPECT_TRUE(st == QpStatus::kOptimal || st == QpStatus::kInaccurate);
+    EXPECT_GT(s.kkt().refinement_steps, 0);
+  }
+  {
+    const auto k = testing::ill_conditioned(36, 72, 8, false, 0, 1e10, false, true, rng);
+    s.settings().accuracy_tol = 0.0;
+    EXPECT_EQ(guarded_solve(s, k.qp, st), 0);
+    EXPECT_EQ(st, QpStatus::kInaccurate);
+    EXPECT_TRUE(s.kkt().refactorized);
+    s.settings().accuracy_tol = QpSettings{}.accuracy_tol;
+    auto k2 = k;
+    const Mat B = testing::random_mat(36, 30, rng);
+    k2.qp.H = B * B.transpose();
+    EXPECT_EQ(guarded_solve(s, k2.qp, st), 0);
+    EXPECT_GT(s.kkt().proximal_shift, 0.0);
+  }
   // infeasible, invalid and not-positive-definite paths
   QpProblem p = testing::known_solution(10, 0, 5, 1, 0, false, 10, rng).qp;
   p.A.row(1) = p.A.row(0);

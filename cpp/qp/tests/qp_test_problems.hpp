@@ -304,3 +304,100 @@ inline WbcSeed wbc_seed(int n, std::mt19937& rng) {
 }
 
 }  // namespace runsim::qp::testing
+
+namespace runsim::qp::testing {
+
+/// An ill-conditioned problem with a known optimum: known_solution() with n_in rows of which
+/// n_act_in are active (and, with box, n_act_box active bounds), its Hessian replaced by one
+/// with eigenvalues log-spaced in [1/cond, 1] (low = true: the case in which x0 = -H^-1 f is
+/// ~cond times larger than x*, so GI's x = x0 + J1 w cancels) or [1, cond] (low = false),
+/// dense (random orthogonal eigenvectors) or diagonal (eigenvalues in random order), and f
+/// rebuilt so that the KKT conditions hold at x*.
+inline KnownProblem ill_conditioned(int n, int n_in, int n_act_in, bool box, int n_act_box,
+                                    double cond, bool diagonal, bool low, std::mt19937& rng) {
+  KnownProblem k = known_solution(n, 0, n_in, n_act_in, n_act_box, box, 1.0, rng);
+  Vec lam(n);
+  for (int i = 0; i < n; ++i) lam[i] = std::pow(cond, n > 1 ? double(i) / (n - 1) : 0.0);
+  if (low) lam /= cond;
+  if (diagonal) {
+    std::vector<int> perm(n);
+    for (int i = 0; i < n; ++i) perm[i] = i;
+    std::shuffle(perm.begin(), perm.end(), rng);
+    k.qp.H = Mat::Zero(n, n);
+    for (int i = 0; i < n; ++i) k.qp.H(i, i) = lam[perm[i]];
+  } else {
+    const Mat q = Eigen::HouseholderQR<Mat>(random_mat(n, n, rng)).householderQ();
+    const Mat H = q * lam.asDiagonal() * q.transpose();
+    k.qp.H = 0.5 * (H + H.transpose());
+  }
+  Vec g = k.qp.H * k.x + k.qp.A.transpose() * k.z_in;
+  if (box) g += k.z_box;
+  k.qp.f = -g;
+  return k;
+}
+
+/// The exact optimum of the stored problem (as rounded to double, which moves it from the
+/// chosen x* by up to ~cond * eps), for the active set known by construction: the KKT system
+///   [H N'; N 0] [x; -z] = [-f; c]
+/// solved by LU in double with 8 steps of iterative refinement whose residuals are computed
+/// exactly rounded in double-double arithmetic (Ogita-Rump-Oishi Dot2: TwoProd by fma,
+/// TwoSum), so x is accurate to ~eps |x| whenever cond(K) eps < 1, independent of how the QP
+/// solver accumulates (no active-set search, another factorisation). Returns x; *valid
+/// (if given) says whether that point is the optimum of the stored problem: feasible within
+/// 1e-9 and its multipliers of the known signs (near cond ~1e14 the rounding of f can move
+/// the optimum by ~0.1, across the 0.1 slacks of the construction, to another active set).
+inline Vec exact_optimum(const KnownProblem& k, bool* valid = nullptr) {
+  const QpProblem& p = k.qp;
+  const int n = p.n();
+  std::vector<std::pair<Vec, double>> rows;  // active normals a and right-hand sides
+  for (int i = 0; i < p.A.rows(); ++i)
+    if (k.active_in[i] != 0) rows.emplace_back(p.A.row(i).transpose(), k.active_in[i] > 0 ? p.u[i] : p.l[i]);
+  for (int j = 0; j < p.lb.size(); ++j)
+    if (k.active_box[j] != 0) rows.emplace_back(Vec::Unit(n, j), k.active_box[j] > 0 ? p.ub[j] : p.lb[j]);
+  const int m = static_cast<int>(rows.size());
+  Mat K = Mat::Zero(n + m, n + m);
+  K.topLeftCorner(n, n) = p.H;
+  Vec rhs(n + m);
+  rhs.head(n) = -p.f;
+  for (int r = 0; r < m; ++r) {
+    K.block(n + r, 0, 1, n) = rows[r].first.transpose();
+    K.block(0, n + r, n, 1) = rows[r].first;
+    rhs[n + r] = rows[r].second;
+  }
+  const Eigen::PartialPivLU<Mat> lu(K);
+  Vec s = lu.solve(rhs);
+  for (int it = 0; it < 8; ++it) {
+    Vec res(n + m);
+    for (int i = 0; i < n + m; ++i) {
+      double hi = rhs[i], lo = 0.0;
+      for (int j = 0; j < n + m; ++j) {
+        const double prod = -K(i, j) * s[j];
+        const double perr = std::fma(-K(i, j), s[j], -prod);
+        const double sum = hi + prod;
+        const double bb = sum - hi;
+        const double serr = (hi - (sum - bb)) + (prod - bb);
+        hi = sum;
+        lo += perr + serr;
+      }
+      res[i] = hi + lo;
+    }
+    s += lu.solve(res);
+  }
+  if (valid) {
+    *valid = true;
+    const Vec x = s.head(n);
+    const Vec ax = p.A * x;
+    for (int i = 0; i < p.A.rows(); ++i)
+      if (k.active_in[i] == 0 && (ax[i] < p.l[i] - 1e-9 || ax[i] > p.u[i] + 1e-9)) *valid = false;
+    for (int j = 0; j < p.lb.size(); ++j)
+      if (k.active_box[j] == 0 && (x[j] < p.lb[j] - 1e-9 || x[j] > p.ub[j] + 1e-9)) *valid = false;
+    int r = 0;
+    for (int i = 0; i < p.A.rows(); ++i)
+      if (k.active_in[i] != 0 && k.active_in[i] * s[n + r++] <= 0.0) *valid = false;
+    for (int j = 0; j < p.lb.size(); ++j)
+      if (k.active_box[j] != 0 && k.active_box[j] * s[n + r++] <= 0.0) *valid = false;
+  }
+  return s.head(n);
+}
+
+}  // namespace runsim::qp::testing

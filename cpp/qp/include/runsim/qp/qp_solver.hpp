@@ -32,7 +32,13 @@ enum class QpStatus : int {
   kInvalidInput = 3,        ///< NaN/Inf in H, f, A or b (NaN in l, u, lb, ub), l > u, lb > ub,
                             ///< sizes that do not match or exceed the maxima, or a numerical
                             ///< overflow to non-finite values during the solve; x() is then zero.
-  kNotPositiveDefinite = 4, ///< H (plus settings.regularization * I) is not positive definite.
+  kNotPositiveDefinite = 4, ///< H (plus settings.regularization * I) is not positive definite:
+                            ///< a diagonal entry <= 0, or no Cholesky factor even with the
+                            ///< internal proximal shift of 1e-9 * diag(H) (see QpSettings).
+  kInaccurate = 5,          ///< The final working set was found, but after iterative refinement
+                            ///< (and one re-factorisation) the returned point still misses a
+                            ///< tolerance of QpSettings; kkt() carries the residuals and the
+                            ///< error estimate. x() is the refined point (finite).
 };
 
 /// Human-readable name of a status ("optimal", "infeasible", ...).
@@ -50,10 +56,21 @@ struct ConstraintId {
   ConstraintSide side;
 };
 
-/// Solver settings. All tolerances are absolute, in the units of the problem data.
+/// Solver settings. feasibility_tol is absolute, in the units of the problem data; the
+/// stationarity and dual tolerances are relative to s = max(1, ||f||inf, ||H x||inf), and
+/// accuracy_tol to max(1, ||x||inf). kOptimal promises all four (see docs/qp.md).
 struct QpSettings {
   int max_iterations = 1000;      ///< Active-set changes (adds + drops) allowed per solve.
-  double feasibility_tol = 1e-9;  ///< Accepted constraint violation.
+  double feasibility_tol = 1e-9;  ///< Accepted constraint violation (every row, bound, equality).
+  /// Accepted ||H x + f + A_eq' y + A' z + z_box||inf, relative to s.
+  double stationarity_tol = 1e-9;
+  /// Accepted multiplier of the wrong sign (GI form, per unit normal as given), relative to s.
+  double dual_tol = 1e-9;
+  /// Accepted estimated forward error of x, ||x - x_exact||inf / max(1, ||x||inf): either the
+  /// bound ||H^-1|| * stationarity residual (no refinement needed) or the size of the last
+  /// iterative-refinement correction (residuals in extended precision).
+  double accuracy_tol = 1e-7;
+  int max_refinement_steps = 4;   ///< Refinement steps per factorisation (two factorisations).
   double regularization = 0.0;    ///< Added to H's diagonal (for semi-definite H).
   double infinity = 1e20;         ///< l, lb <= -infinity and u, ub >= +infinity count as absent.
   bool warm_start = true;         ///< Start solve() from the previous active set when sizes match.
@@ -65,6 +82,11 @@ struct KktResiduals {
   double primal = 0.0;            ///< largest constraint violation
   double dual = 0.0;              ///< largest multiplier of the wrong sign
   double complementarity = 0.0;   ///< largest |z_i| * distance of row i from its active side
+  /// Estimated forward error of x relative to max(1, ||x||inf) (see QpSettings::accuracy_tol).
+  double error_estimate = 0.0;
+  int refinement_steps = 0;       ///< iterative-refinement steps spent by the last solve
+  bool refactorized = false;      ///< whether the working set was factorised again from scratch
+  double proximal_shift = 0.0;    ///< internal relative diagonal shift used by the factorisation
 };
 
 /// Dense active-set QP solver with a workspace sized once.
@@ -213,6 +235,16 @@ class QpSolver {
   template <class MatA>
   void report_conflict(const Problem<MatA>& p, int g, int sign, double violation);
   void clear_results();
+  template <class MatA>
+  void put_multipliers(const Problem<MatA>& p);
+  template <class MatA>
+  void compute_kkt(const Problem<MatA>& p);
+  template <class MatA>
+  int verify(const Problem<MatA>& p, int resumes);
+  template <class MatA>
+  double refinement_step(const Problem<MatA>& p);
+  template <class MatA>
+  void refactorize_working_set(const Problem<MatA>& p);
   ConstraintId id_of(int g, int sign, bool eq_type) const;
 
   QpSettings settings_;
@@ -241,6 +273,14 @@ class QpSolver {
   double reg_cache_ = 0.0;
   int n_cache_ = -1;
   bool cache_valid_ = false;
+  double hinv_est_ = 0.0;  ///< ||J0||_F^2 >= ||(H + shift)^-1||_2 of the cached factorisation
+  double prox_shift_ = 0.0;  ///< relative diagonal shift of the cached factorisation (0: none)
+
+  // verification and iterative refinement (residuals in long double)
+  Eigen::Matrix<long double, Eigen::Dynamic, 1> acc_ld_;  ///< max_n
+  Vec ref_rx_, ref_rc_, ref_t_, ref_y_;  ///< max_n each
+  double stat_scale_ = 1.0;
+  bool kkt_ready_ = false;  ///< kkt_ and the multipliers belong to the current x, u
 
   // working set: q_ constraints, global index g (equalities, then rows, then bounds),
   // orientation sign (+1: n = a, constraint a'x >= l or an equality; -1: n = -a, -a'x >= -u)
