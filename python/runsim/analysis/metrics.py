@@ -60,6 +60,14 @@ class DivergenceDetector:
         self.initial_speed_error: float | None = None
         self.speed_rule_armed = False
 
+    def check_output(self, out: Any) -> str:
+        """:meth:`check` on a planner's output (``RunningPlanner.output``): the reason or ''."""
+        from runsim._core import planner as core
+
+        stance = int(out.subphase) == int(core.Subphase.STANCE)
+        feet = np.asarray(out.foot_pos)
+        return self.check(out.com_pos, out.com_vel, out.leg_force, stance, feet[int(out.stance_foot), :2])
+
     def check(self, com_pos: Any, com_vel: Any, leg_force: Any, stance: bool, stance_foot_xy: Any) -> str:
         pos = np.asarray(com_pos, dtype=float)
         vel = np.asarray(com_vel, dtype=float)
