@@ -35,7 +35,7 @@ if(RUNSIM_BUILD_TESTS)
 endif()
 
 add_subdirectory(cpp/common)
-foreach(component qp planner wbc)
+foreach(component qp planner wbc control mujoco)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/${component}/CMakeLists.txt)
     add_subdirectory(cpp/${component})
   endif()

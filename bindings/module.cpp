@@ -8,6 +8,7 @@ namespace runsim::bindings {
 void expose_qp(py::module_& m);
 void expose_planner(py::module_& m);
 void expose_wbc(py::module_& m);
+void expose_control(py::module_& m);
 }  // namespace runsim::bindings
 
 PYBIND11_MODULE(_core, m) {
@@ -20,5 +21,8 @@ PYBIND11_MODULE(_core, m) {
 #endif
 #ifdef RUNSIM_EXPOSE_WBC
   runsim::bindings::expose_wbc(m);
+#endif
+#ifdef RUNSIM_EXPOSE_CONTROL
+  runsim::bindings::expose_control(m);  // also the MuJoCo closed loop (RUNSIM_EXPOSE_MUJOCO)
 #endif
 }

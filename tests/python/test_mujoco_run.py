@@ -6,7 +6,6 @@ contact-switching state machine, the log format, configs and the CLI job.
 from __future__ import annotations
 
 import argparse
-import math
 
 import numpy as np
 import pytest
@@ -163,61 +162,39 @@ def test_results_file(run3):
         1e3 * np.mean([abs(s["td_height_error_m"]) for s in r["step_records"][1:]]))
 
 
-def test_sole_forces_match_mj_contact_force():
-    loop = mujoco_run.RunLoop(mujoco_run.MujocoRunConfig(duration_s=1.0))
-    row = np.zeros(loop.prow_size)
-    f6 = np.zeros(6)
-    for k in range(150):
-        loop.tick(row)
-        if k % 30 != 29:
+def _floor_contacts(m, d, soles):
+    """([left sole touches the floor, right sole], another geom touches it) by a plain scan of d.contact."""
+    floor = m.geom("floor").id
+    want, other = [False, False], False
+    for i in range(d.ncon):
+        g1, g2 = int(d.contact.geom1[i]), int(d.contact.geom2[i])
+        if floor not in (g1, g2):
             continue
+        g = g2 if g1 == floor else g1
+        if g in soles:
+            want[soles.index(g)] = True
+        else:
+            other = True
+    return want, other
+
+
+def test_sole_forces_match_mj_contact_force():
+    # the C++ plant reads the normal force from efc_force (pyramid edges); mj_contactForce decodes it
+    loop, m, d = mujoco_run.build_loop(mujoco_run.MujocoRunConfig(duration_s=1.0))
+    plant = _core.mujoco.KangarooPlant(m, d)
+    soles = [m.geom("sole_l").id, m.geom("sole_r").id]
+    f6 = np.zeros(6)
+    for _ in range(5):
+        loop.run(30)
         ref = np.zeros(2)
-        for i in range(loop.d.ncon):
-            c = loop.d.contact[i]
+        for i in range(d.ncon):
+            c = d.contact[i]
             for s in range(2):
-                if loop.soles[s] in (c.geom1, c.geom2):
-                    mujoco.mj_contactForce(loop.m, loop.d, i, f6)
+                if soles[s] in (c.geom1, c.geom2):
+                    mujoco.mj_contactForce(m, d, i, f6)
                     ref[s] += f6[0]
-        np.testing.assert_allclose(loop.sole_normal_forces(), ref, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(plant.sole_normal_forces(), ref, rtol=1e-9, atol=1e-9)
         assert ref[0] > 100.0, "the left foot carries the robot in the first stance"
-
-
-class TestContactSwitch:
-    cfg = mujoco_run.ContactConfig(early_fraction=0.5, late_timeout_s=0.05)
-
-    def test_lift_off_contact_ignored_then_early_touchdown(self):
-        sw = mujoco_run.ContactSwitch(self.cfg, True, 0.001)
-        sw.lift(1.0, 0.4)
-        assert not sw.step(1.1, planned=False, actual=True), "contact in the lifting half must not count"
-        assert sw.step(1.3, planned=False, actual=True)
-        assert sw.early == 1 and sw.late == 0 and sw.forced == 0
-        assert sw.touchdown_offsets_s[-1] == pytest.approx(-0.1)
-
-    def test_late_touchdown_within_timeout(self):
-        sw = mujoco_run.ContactSwitch(self.cfg, True, 0.001)
-        sw.lift(0.0, 0.4)
-        assert not sw.step(0.42, planned=True, actual=False)
-        assert sw.step(0.43, planned=True, actual=True)
-        assert sw.late == 1 and sw.touchdown_offsets_s[-1] == pytest.approx(0.03)
-
-    def test_timeout_forces_stance(self):
-        sw = mujoco_run.ContactSwitch(self.cfg, True, 0.001)
-        sw.lift(0.0, 0.4)
-        assert not sw.step(0.449, planned=True, actual=False)
-        assert sw.step(0.45, planned=True, actual=False)
-        assert sw.forced == 1
-
-    def test_without_early_touchdown_waits_for_plan(self):
-        sw = mujoco_run.ContactSwitch(mujoco_run.ContactConfig(early_touchdown=False), True, 0.001)
-        sw.lift(0.0, 0.4)
-        assert not sw.step(0.35, planned=False, actual=True)
-        assert sw.step(0.4, planned=True, actual=True)
-
-    def test_progress(self):
-        sw = mujoco_run.ContactSwitch(self.cfg, True, 0.001)
-        sw.lift(2.0, 0.5)
-        assert sw.progress(2.25) == pytest.approx(0.5)
-        assert sw.progress(3.0) == 1.0 and sw.progress(1.0) == 0.0
 
 
 def test_configs_load(configs_dir):
@@ -270,164 +247,81 @@ def test_fall_is_detected_and_stops_the_run():
 
 
 def test_contact_flags_match_a_scan_of_the_contacts():
-    # RunLoop.contacts (a table look-up) against a plain scan of MuJoCo's contact list, over a
+    # the C++ plant's sole/body contact flags against a plain scan of MuJoCo's contact list, over a
     # second of running (both feet on, one foot on, flight)
-    loop = mujoco_run.RunLoop(mujoco_run.MujocoRunConfig(duration_s=1.0))
-    P = np.zeros((1000, loop.prow_size))
+    loop, m, d = mujoco_run.build_loop(mujoco_run.MujocoRunConfig(duration_s=1.0))
+    plant = _core.mujoco.KangarooPlant(m, d)
+    meas = _core.control.Measurement(m.nv, plant.n_links)
+    soles = [m.geom("sole_l").id, m.geom("sole_r").id]
     seen = set()
     for k in range(1000):
-        loop.tick(P[k])
-        mujoco.mj_forward(loop.m, loop.d)  # contacts of the new state, as the next tick sees them
-        want = [False, False]
-        other = False
-        for i in range(loop.d.ncon):
-            g1, g2 = int(loop.d.contact.geom1[i]), int(loop.d.contact.geom2[i])
-            if loop.floor not in (g1, g2):
-                continue
-            g = g2 if g1 == loop.floor else g1
-            if g == loop.soles[0]:
-                want[0] = True
-            elif g == loop.soles[1]:
-                want[1] = True
-            else:
-                other = True
-        got, got_other = loop.contacts()
-        assert got == want and got_other == other, f"tick {k}: {got, got_other} vs scan {want, other}"
+        loop.run(1)
+        mujoco.mj_forward(m, d)  # contacts of the new state, as the next tick sees them
+        want, other = _floor_contacts(m, d, soles)
+        plant.gather(meas)
+        assert list(meas.sole_contact) == want and plant.body_contact == other, f"tick {k}"
         seen.add(tuple(want))
     assert {(True, True), (True, False), (False, False)} <= seen, seen
 
 
-@pytest.mark.parametrize("v", [0.3, 0.8])
-def test_landing_profile_reaches_the_floor_at_the_plan(v):
-    # the descending half of the swing: apex at rest at its start, floor height with speed -v
-    # and zero acceleration at the planned touch-down, above the floor in between, and its
-    # velocity/acceleration the derivatives of its position (central differences)
-    cfg = mujoco_run.MujocoRunConfig(duration_s=0.1, contact=mujoco_run.ContactConfig(landing_velocity_mps=v))
-    loop = mujoco_run.RunLoop(cfg)
-    sw = mujoco_run.ContactSwitch(cfg.contact, True, loop.dt)
-    sw.lift(0.0, 0.69)
-    H = 0.5 * sw.swing_time
-
-    def z(t):
-        p, vel, a = np.zeros(3), np.zeros(3), np.zeros(3)
-        p[2] = -1.0  # untouched before the descending half
-        loop._landing_z(sw, t, p, vel, a)
-        return p[2], vel[2], a[2]
-
-    te_land = sw.t_td_planned  # t of the tick whose reference time t + dt is the landing
-    assert z(te_land - H - 0.01)[0] == -1.0
-    z0 = z(te_land - H + 1e-9)
-    np.testing.assert_allclose(z0, (loop.z_apex, 0.0, 0.0), atol=1e-6)
-    np.testing.assert_allclose(z(te_land), (loop.z_land, -v, 0.0), atol=1e-12)
-    ts = np.linspace(te_land - H + 1e-3, te_land - 1e-3, 200)
-    zs = np.array([z(t) for t in ts])
-    assert np.all(zs[:, 0] > loop.z_land), "the reference dips below the floor before touch-down"
-    h = 1e-6
-    for t, (_, vz, az) in zip(ts[::20], zs[::20]):
-        fd_v = (z(t + h)[0] - z(t - h)[0]) / (2 * h)
-        fd_a = (z(t + h)[1] - z(t - h)[1]) / (2 * h)
-        assert abs(fd_v - vz) < 1e-6 and abs(fd_a - az) < 1e-4, (t, fd_v, vz, fd_a, az)
-    # 20 ms before the landing the foot is still about v * 20 ms above the floor
-    assert z(te_land - 0.02)[0] - loop.z_land > 0.8 * v * 0.02
+def test_cpp_gather_matches_the_python_gatherer():
+    # the two gatherers (C++ KangarooPlant through MuJoCo's C API, runsim.sim.robot.DynamicsGatherer
+    # through the Python bindings) read the same MuJoCo quantities: equal to round-off, mid-run
+    loop, m, d = mujoco_run.build_loop(mujoco_run.MujocoRunConfig(duration_s=1.0))
+    plant = _core.mujoco.KangarooPlant(m, d)
+    meas = _core.control.Measurement(m.nv, plant.n_links)
+    g = robot.DynamicsGatherer(m, d)
+    for _ in range(4):
+        loop.run(173)
+        mujoco.mj_forward(m, d)
+        plant.gather(meas)
+        g.gather()
+        g.update_com_velocity()
+        for name, ref in (("M", g.M), ("h", g.h), ("qvel", d.qvel), ("J_feet", g.J_feet), ("dJqd_feet", g.dJqd_feet),
+                          ("foot_pos", g.foot_pos), ("foot_rot", g.foot_rot), ("J_torso", g.J_torso),
+                          ("dJqd_torso", g.dJqd_torso), ("torso_rot", g.torso_rot), ("J_link", g.J_link),
+                          ("dJqd_link", g.dJqd_link), ("com_pos", g.com), ("com_vel", g.com_vel)):
+            np.testing.assert_allclose(getattr(meas, name), ref, rtol=1e-12, atol=1e-12, err_msg=name)
 
 
-# --- horizontal swing reference (ContactConfig.swing_xy, RunLoop._swing_xy) -------------------------
+def test_controller_step_from_python_equals_the_cpp_loop():
+    # RunningController.step driven from Python with MuJoCo-free inputs (numpy arrays gathered by
+    # runsim.sim.robot, contacts from a scan) replays the C++ closed loop: at each logged state the
+    # same torques, to the QP's round-off
+    cfg = mujoco_run.MujocoRunConfig(duration_s=1.2)
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    data = {k: np.array(v[: out.log.rows]) for k, v in out.log.data.items()}
+    m, d = mujoco_run.initial_state(cfg)
+    dt = cfg.sim.control_dt_s
+    params = mujoco_run.make_planner_params(cfg.planner, dt)
+    params.min_replan_stance_s = cfg.planner.min_replan_stance_s
+    params.foot_height_m = out.foot_height_m
+    from runsim.config.wbc import to_settings
 
-class _Gathered:
-    """The gathered quantities _swing_xy reads: the right foot at p, moving at v = J qdot (J = [I 0])."""
-
-    def __init__(self, p, v):
-        self.foot_pos = np.zeros((2, 3))
-        self.foot_pos[1, :2] = p
-        self.J_feet = np.zeros((12, 3))
-        self.J_feet[6:8, :2] = np.eye(2)
-        self.d = argparse.Namespace(qvel=np.r_[v, 0.0])
-
-
-def _planner_ref(t):
-    """A smooth made-up planner reference (x, y) and its derivatives."""
-    w = np.array([3.0, 5.0])
-    return (np.array([0.2 + 0.4 * t, 0.1]) + 0.01 * np.sin(w * t), np.array([0.4, 0.0]) + 0.01 * w * np.cos(w * t),
-            -0.01 * w**2 * np.sin(w * t))
-
-
-def _swing_loop(mode, lead, p_m=(0.1, 0.08), v_m=(-0.27, 0.05)):
-    cfg = mujoco_run.MujocoRunConfig(duration_s=0.1, contact=mujoco_run.ContactConfig(swing_xy=mode, swing_xy_lead_s=lead))
-    loop = mujoco_run.RunLoop(cfg)
-    loop.g = _Gathered(np.array(p_m), np.array(v_m))
-    sw = mujoco_run.ContactSwitch(cfg.contact, True, loop.dt)
-    sw.lift(0.0, 0.69)
-    prow = np.zeros(loop.prow_size)
-    return loop, sw, prow
-
-def _xy(loop, sw, prow, t, planner=True):
-    pos, vel, acc = np.zeros(3), np.zeros(3), np.zeros(3)
-    if planner:
-        pos[:2], vel[:2], acc[:2] = _planner_ref(t + loop.dt)
-    loop._swing_xy(1, sw, t, prow, pos, vel, acc)
-    return pos[:2], vel[:2], acc[:2]
-
-
-@pytest.mark.parametrize("lead", [0.0, 0.19])
-def test_blend_starts_at_the_measured_foot_and_returns_to_the_planner(lead):
-    # blend: untouched before the other foot's planned contact; at its first tick the reference is the
-    # measured foot state; from t_td - lead on it is the planner's again; in between the offset is C2
-    # (central differences of the offset against its velocity and acceleration)
-    loop, sw, prow = _swing_loop("blend", lead)
-    t_r = 0.19
-    for t in (0.0, 0.1, 0.189):
-        np.testing.assert_array_equal(np.r_[_xy(loop, sw, prow, t)], np.r_[_planner_ref(t + loop.dt)])
-    prow[30] = 1.0  # the left foot's planned contact begins
-    p, v, a = _xy(loop, sw, prow, t_r)
-    np.testing.assert_allclose(p, loop.g.foot_pos[1, :2], atol=1e-15)
-    np.testing.assert_allclose(v, loop.g.d.qvel[:2], atol=1e-15)
-    np.testing.assert_allclose(a, _planner_ref(t_r + loop.dt)[2], atol=1e-15)  # offset acceleration 0
-    loop.g = _Gathered(np.zeros(2), np.zeros(2))  # later measurements are not read any more
-    t_end = sw.t_td_planned - lead
-    for t in (t_end, t_end + 0.003, sw.t_td_planned):
-        np.testing.assert_allclose(np.r_[_xy(loop, sw, prow, t)], np.r_[_planner_ref(t + loop.dt)], atol=1e-12)
-
-    def offset(t):
-        return [x - y for x, y in zip(_xy(loop, sw, prow, t), _planner_ref(t + loop.dt))]
-
-    h = 1e-6
-    for t in np.linspace(t_r + 0.01, t_end - 0.01, 9):
-        d0, dm, dp = offset(t), offset(t - h), offset(t + h)
-        np.testing.assert_allclose((dp[0] - dm[0]) / (2 * h), d0[1], atol=1e-6)
-        np.testing.assert_allclose((dp[1] - dm[1]) / (2 * h), d0[2], atol=1e-4)
-    # the offset decays: smaller than at the rebase halfway through
-    assert np.linalg.norm(offset(0.5 * (t_r + t_end))[0]) < np.linalg.norm(offset(t_r)[0])
+    args = robot.wbc_model_arguments(m)
+    ctrl = _core.control.RunningController(_core.wbc.WbcModel(**args), params, to_settings(cfg.wbc, dt),
+                                           mujoco_run.controller_settings(cfg))
+    meas = _core.control.Measurement(m.nv, args["n_links"])
+    g = robot.DynamicsGatherer(m, d)
+    soles = [m.geom("sole_l").id, m.geom("sole_r").id]
+    for k in range(out.log.rows):
+        d.qpos[:], d.qvel[:] = data["qpos"][k], data["qvel"][k]
+        mujoco.mj_forward(m, d)
+        g.gather()
+        g.update_com_velocity()
+        for name, src in (("M", g.M), ("h", g.h), ("qvel", d.qvel), ("J_feet", g.J_feet), ("dJqd_feet", g.dJqd_feet),
+                          ("foot_pos", g.foot_pos), ("foot_rot", g.foot_rot), ("J_torso", g.J_torso),
+                          ("dJqd_torso", g.dJqd_torso), ("torso_rot", g.torso_rot), ("J_link", g.J_link),
+                          ("dJqd_link", g.dJqd_link), ("com_pos", g.com), ("com_vel", g.com_vel)):
+            getattr(meas, name)[...] = src
+        meas.sole_contact = _floor_contacts(m, d, soles)[0]
+        ctrl.step(meas)
+        np.testing.assert_allclose(ctrl.tau, data["torques"][k], rtol=1e-6, atol=1e-6, err_msg=f"tick {k}")
+        assert bool(ctrl.stance(0)) == bool(data["wbc_stance"][k, 0]) and bool(ctrl.stance(1)) == bool(data["wbc_stance"][k, 1])
 
 
-def test_rebase_replans_one_quintic_to_the_target():
-    # rebase: with a fixed target the tick-by-tick re-planning from its own state is one quintic from
-    # the measured state (at t_r) to the target at rest at t_td - lead (coefficients solved here from
-    # the six boundary conditions), then the target at rest
-    lead = 0.05
-    loop, sw, prow = _swing_loop("rebase", lead)
-    dt, t_r = loop.dt, 0.19
-    prow[30], prow[33] = 1.0, 0.0  # left foot planned in contact and phase 1's stance foot: right -> footstep 2
-    tgt = np.array([0.62, -0.09])
-    prow[41:43] = tgt
-    p_m, v_m = loop.g.foot_pos[1, :2].copy(), loop.g.d.qvel[:2].copy()
-    T = sw.t_td_planned - lead - t_r + dt  # from the measurement at t_r to the end, reference time te_end
-
-    def row(s, d):
-        return [math.factorial(k) / math.factorial(k - d) * s ** (k - d) if k >= d else 0.0 for k in range(6)]
-
-    A = np.array([row(0, 0), row(0, 1), row(0, 2), row(T, 0), row(T, 1), row(T, 2)])
-    C = np.linalg.solve(A, np.array([p_m, v_m, np.zeros(2), tgt, np.zeros(2), np.zeros(2)]))
-    n = int(round((sw.t_td_planned - t_r) / dt)) + 3
-    for j in range(n):
-        t = t_r + j * dt
-        p, v, a = _xy(loop, sw, prow, t, planner=False)
-        s = t + dt - t_r  # reference time t + dt minus the measurement's time t_r
-        if s < T - 1e-9:
-            np.testing.assert_allclose(p, np.array(row(s, 0)) @ C, atol=1e-9)
-            np.testing.assert_allclose(v, np.array(row(s, 1)) @ C, atol=1e-8)
-            np.testing.assert_allclose(a, np.array(row(s, 2)) @ C, atol=1e-6)
-        else:
-            np.testing.assert_array_equal(np.r_[p, v, a], np.r_[tgt, 0.0, 0.0, 0.0, 0.0])
+# The contact switch, the landing profile and the horizontal blend/rebase of the swing reference
+# are unit-tested in C++ beside their code (cpp/control/tests/control_test.cpp).
 
 
 def test_swing_reference_restarts_at_the_measured_foot_in_the_run(run3):

@@ -1,59 +1,34 @@
 """Closed-loop running of the Kangaroo-like biped in MuJoCo from a standstill (thesis ch. 7, Fig. 7.1).
 
-One control tick at 1 kHz (``RunLoop.tick``)::
+The loop runs in C++ (``runsim._core.mujoco.ClosedLoop``, cpp/mujoco; docs/architecture.md)::
 
-    mj_step1                      kinematics, M, bias forces, contacts at the current state
-    gather                        controller inputs (runsim.robot.DynamicsGatherer)
-    planner.update(t, c, cdot, a_ref(t - dt), feet)
-                                  measured CoM position c = d.subtree_com[0] and velocity
-                                  cdot = d.subtree_linvel[0] (mj_subtreeVel), the measured foot
-                                  points (sole centres), and the *reference* CoM acceleration
-                                  of the previous tick fed back as the measured one (thesis
-                                  ch. 7: accelerometers are noisy); zero at t = 0 (a_ini, A.4)
-    contact switching             planned contact flags + MuJoCo's sole/floor contacts
-    wbc.update                    CoM acceleration, swing-foot and torso references
-    ctrl = tau; mj_step2          MuJoCo integrates exactly the torques of that tick
+    mj_step1                 kinematics, M, bias forces, contacts at the current state
+    KangarooPlant.gather     Measurement: dynamics, measured CoM state, foot points, sole contacts
+    RunningController.step   planner.update(t, c, cdot, a_ref(t - dt), feet) -> contact switch and
+                             swing-foot references per foot -> whole-body QP -> torques (cpp/control)
+    push schedule            d.xfrc_applied of the base (PushConfig), decided by the planner's clock
+    ctrl = tau; mj_step2     MuJoCo integrates exactly the torques of that tick
+    log row, fall test       into preallocated buffers; the run stops at the first fallen tick
+
+This module holds the run's configuration (dataclasses validated from TOML), builds the loop from
+it, runs it in chunks of :data:`CHUNK_TICKS` ticks (so that Ctrl-C and SIGTERM are seen between
+chunks), and draws the figures. The measured CoM is ``d.subtree_com[0]`` with velocity
+``d.subtree_linvel[0]``; the planner is fed the *reference* CoM acceleration of the previous tick
+as the measured one (thesis ch. 7), zero at t = 0 (a_ini, Table A.4).
 
 Start (standstill): the robot stands on both feet; the planner is reset at t = 0 to the
-touch-down of the left foot (phase 1 in stance) with the right foot lifting, exactly as in the
-point-mass runs. The right foot's WBC mode switches to swing at the first tick, so its forces
-ramp to zero over ``wbc.ramp_time_s`` while the CoM, which starts between the feet, is
-accelerated over the left foot's CoP box by the planner.
+touch-down of the left foot (phase 1 in stance) with the right foot lifting. The right foot's WBC
+mode switches to swing at the first tick, so its forces ramp to zero over ``wbc.ramp_time_s``
+while the planner accelerates the CoM, which starts between the feet, over the left foot's CoP box.
 
-Contact switching (our choice; the thesis says only that the contacts follow the planner's
-phases). Per foot, a small state machine (:class:`ContactSwitch`):
-
-* stance -> swing when the planner's planned contact of that foot turns false (take-off);
-  lift-off time t_lo;
-* swing -> stance at the *actual* touch-down: a sole geom touches the floor in MuJoCo (early or
-  on time), accepted only after ``contact.early_fraction`` of the planned swing has elapsed so
-  that the lifting foot's last contact does not count;
-* landing (ours): the descending half of the swing's z reference ends at the floor height at
-  the planned touch-down with a downward speed ``contact.landing_velocity_mps`` (0.8 m/s, about
-  the body's own vertical speed at touch-down, g T_f / 2 = 0.93 m/s at 2 Hz) instead of the
-  planner's rest-to-rest quintic (eq. 3.32), whose slow tail (3 mm above the floor 60 ms
-  before landing) let the soft contact close 37-63 ms early while the planner still moved the
-  target (:meth:`RunLoop._landing_z`); 0 restores the planner's profile;
-* a late foot (planned touch-down passed, no contact yet) keeps its swing task: the reference
-  stays at the target in x, y and keeps descending in z at max(``contact.late_descent_mps``,
-  ``contact.landing_velocity_mps``); if
-  contact still has not happened ``contact.late_timeout_s`` after the planned touch-down the
-  foot is switched to stance anyway (counted in the results).
-
-The planner's own clock is not changed by an early or late touch-down: it captures the stance
-foot at its planned touch-down tick (fixed timing, thesis 3.3.1) from the measured foot point.
-
-The swing weight rises linearly from ``w_swing_min`` at lift-off to ``w_swing_max`` at the
-planned touch-down (thesis ch. 7: alpha_ft,min -> alpha_ft,max; the MuJoCo run's w_swing_max is
-1000, not Table A.5's 400, see below).
-
-Horizontal swing reference (ours, ``contact.swing_xy``, :meth:`RunLoop._swing_xy`): in the flight
-after its lift-off a swing foot cannot be brought forward (no contact), so at the other foot's
-touch-down it is ~10 cm behind the planner's quintic and its PD catch-up used to be paid by the
-stance foot in the next ~110 ms. With ``blend`` (default) the x, y reference restarts at the
-measured foot position and velocity at the first tick of the other foot's planned contact and
-blends back into the planner's by the planned touch-down (docs/mujoco_run.md, "Fix: the swing's
-horizontal reference"); ``planner`` restores the planner's quintic.
+Contact switching (ours; cpp/control/contact_switch.hpp): stance -> swing at the planner's
+take-off; swing -> stance at the measured touch-down after ``contact.early_fraction`` of the
+swing, or ``contact.late_timeout_s`` after the planned one. The planner's clock never moves
+(fixed timing, thesis 3.3.1). Swing-foot reference (ours; cpp/control/swing_reference.hpp): the
+landing profile (``contact.landing_velocity_mps``), the horizontal blend from the measured foot
+state (``contact.swing_xy``) and the late descent; docs/mujoco_run.md says why each exists and
+what it changed. The swing weight rises linearly from ``w_swing_min`` at lift-off to
+``w_swing_max`` at the planned touch-down (the MuJoCo run's w_swing_max is 1000, not Table A.5's 400).
 """
 
 from __future__ import annotations
@@ -69,9 +44,11 @@ import numpy as np
 from runsim.config.base import spec
 from runsim.config.planner import PlannerConfig, make_planner_params
 from runsim.config.wbc import SimConfig, WbcConfig
+from runsim.sim.perturb import PerturbConfig
 from runsim.record.interrupt import INTERRUPTED, poll
 
-__all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "MujocoRunConfig", "ContactSwitch", "RunLoop",
+__all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "MujocoRunConfig",
+           "controller_settings", "loop_settings", "initial_state", "build_loop", "check_mujoco_version", "CHUNK_TICKS",
            "simulate", "run_channels", "RunOutcome", "plot_run", "run_main", "view"]
 
 
@@ -108,7 +85,7 @@ class ContactConfig:
                                            "swing's z reference becomes a quintic ending at the floor with this speed "
                                            "(0: the planner's quintic, which ends at rest and creeps in)")
     swing_xy: str = spec("blend", choices=("planner", "blend", "rebase"),
-                         doc="horizontal swing reference (module docstring, RunLoop._swing_xy): planner = the "
+                         doc="horizontal swing reference (cpp/control/swing_reference.hpp): planner = the "
                              "planner's quintic; blend = at the other foot's planned touch-down the reference "
                              "restarts at the measured foot position and velocity and blends back (quintic offset) "
                              "into the planner's by swing_xy_lead_s before the planned touch-down; rebase = from "
@@ -182,71 +159,15 @@ class MujocoRunConfig:
     fall: FallConfig = spec(FallConfig())
     push: PushConfig = spec(PushConfig())
     planner_switch: PlannerSwitchConfig = spec(PlannerSwitchConfig())
+    # model errors unknown to the controller, sensing noise, actuation delay (runsim.sim.perturb): the model
+    # edit is apply_model_perturbation on the simulated MjModel; noise and delay are applied by the closed loop
+    perturb: PerturbConfig = spec(PerturbConfig())
     # w_swing_max 1000 instead of Table A.5's 400 (ours, docs/mujoco_run.md "Swing-foot reference"): with the
     # blended swing reference the landing foot otherwise overshoots its target in the last flight
     # (placement 21 mm, touch-downs 8.5 ms late); a [wbc] table in a TOML file rebuilds WbcConfig from its
     # own defaults, so the shipped mujoco_run*.toml files state it too
     wbc: WbcConfig = spec(WbcConfig(w_swing_max=1000.0))
     sim: SimConfig = spec(SimConfig())
-
-
-class ContactSwitch:
-    """Per-foot stance/swing state machine between planned and actual contacts (module docstring).
-
-    ``step(t, planned, actual)`` returns the mode the WBC should have at time t: True = stance.
-    Counters ``early``, ``late`` and ``forced`` count touch-downs that came before the planned
-    one, after it (but within the timeout), and that had to be forced by the timeout.
-    """
-
-    def __init__(self, cfg: ContactConfig, stance: bool, dt_s: float) -> None:
-        self.cfg = cfg
-        self.stance = stance
-        self.dt = dt_s
-        self.t_lo = 0.0
-        self.swing_time = 0.0
-        self.t_td_planned = math.inf  # planned touch-down of the current swing (set when the plan says contact)
-        self.t_td_actual = math.nan
-        self.early = 0
-        self.late = 0
-        self.forced = 0
-        self.touchdown_offsets_s: list[float] = []  # actual - planned touch-down time per landing
-
-    def lift(self, t: float, swing_time: float) -> None:
-        self.stance = False
-        self.t_lo = t
-        self.swing_time = swing_time
-        self.t_td_planned = t + swing_time
-
-    def step(self, t: float, planned: bool, actual: bool) -> bool:
-        if self.stance:
-            return True
-        c = self.cfg
-        elapsed = t - self.t_lo
-        if actual and c.early_touchdown and elapsed >= c.early_fraction * self.swing_time:
-            self._land(t, forced=False)
-        elif not actual and t >= self.t_td_planned + c.late_timeout_s - 1e-12:
-            self._land(t, forced=True)
-        elif actual and not c.early_touchdown and planned:
-            self._land(t, forced=False)
-        return self.stance
-
-    def _land(self, t: float, forced: bool) -> None:
-        offset = t - self.t_td_planned
-        self.touchdown_offsets_s.append(offset)
-        if forced:
-            self.forced += 1
-        elif offset < -0.5 * self.dt:
-            self.early += 1
-        elif offset > 0.5 * self.dt:
-            self.late += 1
-        self.stance = True
-        self.t_td_actual = t
-
-    def progress(self, t: float) -> float:
-        """Swing progress in [0, 1] for the time-varying swing weight."""
-        if self.swing_time <= 0.0:
-            return 1.0
-        return min(max((t - self.t_lo) / self.swing_time, 0.0), 1.0)
 
 
 def run_channels(n: int) -> dict[str, list[str]]:
@@ -279,295 +200,6 @@ def run_channels(n: int) -> dict[str, list[str]]:
     return ch
 
 
-class RunLoop:
-    """MuJoCo + planner + whole-body controller, one 1 kHz tick at a time (module docstring)."""
-
-    def __init__(self, cfg: MujocoRunConfig) -> None:
-        import mujoco
-
-        from runsim.sim import robot
-        from runsim._core import planner as pcore
-        from runsim.sim.wbc_sim import ClosedLoop
-
-        self.cfg = cfg
-        self._mj = mujoco
-        self.pcore = pcore
-        self.cl = ClosedLoop(cfg.wbc, cfg.sim, cfg.leg_length_m)
-        self.m, self.d, self.g, self.ctrl = self.cl.m, self.cl.d, self.cl.gather, self.cl.ctrl
-        self.dt = cfg.sim.control_dt_s
-        pc = cfg.planner
-        params = make_planner_params(pc, self.dt)
-        # the foot point (sole centre) stands at this height above the floor (soft contact: ~ -0.5 mm)
-        self.foot_height_m = float(np.mean(self.g.foot_pos[:, 2]))
-        params.foot_height_m = self.foot_height_m
-        params.z_floor_m = pc.z_floor_m
-        params.min_replan_stance_s = pc.min_replan_stance_s
-        self.planner = pcore.RunningPlanner(params)
-        # planner switch (PlannerSwitchConfig): the second planner is built at set-up
-        self._next_planner = None
-        self.switched_at_s: float | None = None
-        if cfg.planner_switch.enabled:
-            p2 = make_planner_params(dataclasses.replace(pc, cop_adaptation=cfg.planner_switch.cop_adaptation), self.dt)
-            p2.foot_height_m, p2.z_floor_m, p2.min_replan_stance_s = self.foot_height_m, pc.z_floor_m, pc.min_replan_stance_s
-            self._next_planner = pcore.RunningPlanner(p2)
-        # push (PushConfig): world-frame force on the base body's CoM in [push_k0, push_k0 + push_ticks)
-        self.base_id = self.cl.base_id
-        self.push_vec = cfg.push.force_vector()
-        self.push_ticks = int(round(cfg.push.duration_s / self.dt)) if cfg.push.force_n > 0.0 else 0
-        self.push_foot = 0 if cfg.push.stance_foot == "left" else 1
-        self.push_k0: int | None = None
-        self.push_now = np.zeros(3)  # force applied during this tick's integration
-        self.n = pc.n_preview
-        self.prow_size = self.planner.log_row_size()
-        self.Ts, self.Tf = pc.stance_time_s, pc.flight_time_s
-        self.sw = [ContactSwitch(cfg.contact, True, self.dt), ContactSwitch(cfg.contact, True, self.dt)]
-        self.planned_prev = [True, True]
-        self.acc_fb = np.zeros(3)  # a_ini = 0 (Table A.4)
-        self.k = 0
-        self.soles = np.array([self.m.geom("sole_l").id, self.m.geom("sole_r").id])
-        self.floor = self.m.geom("floor").id
-        if self.floor != 0:
-            raise ValueError("model: the floor must be geom 0 (contact detection relies on it)")
-        self.body_contact = False
-        ng = self.m.ngeom
-        code = np.full(ng, 4, dtype=np.int64)
-        code[self.soles[0]], code[self.soles[1]], code[self.floor] = 1, 2, 0
-        self._pair_code = np.zeros((ng, ng), dtype=np.int64)
-        self._pair_code[self.floor, :] = code
-        self._pair_code[:, self.floor] = code
-        if not (np.all(self.m.geom_condim[self.soles] == 3) and self.m.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL):
-            raise ValueError("model: sole_normal_forces assumes condim 3 soles and pyramidal cones")
-        self._edge = np.arange(4)
-        self.eye = np.eye(3)
-        self.zero3 = np.zeros(3)
-        self.foot_ref = np.zeros((2, 3))
-        self.foot_vel = np.zeros((2, 3))
-        self.foot_acc = np.zeros((2, 3))
-        self.v_land = cfg.contact.landing_velocity_mps
-        # horizontal swing reference of ContactConfig.swing_xy (blend/rebase, RunLoop._swing_xy)
-        self.xy_mode = cfg.contact.swing_xy
-        self.xy_lead = cfg.contact.swing_xy_lead_s
-        self.xy_on = [False, False]  # past the rebase tick of this swing
-        self.xy_state = np.zeros((2, 3, 2))  # per foot (x, y): blend: offset p, v, a at te_r; rebase: own state
-        self.xy_t0 = [0.0, 0.0]  # the rebase tick t_r
-        self.xy_T = [0.0, 0.0]  # te_end - te_r
-        self.xy_sref = [0.0, 0.0]  # rebase: reference time of the own state, minus te_r
-        self._xy_tmp = np.zeros((3, 2))
-        self.zero2 = np.zeros(2)
-        # a late foot keeps descending, no slower than it arrived (no velocity jump at the plan)
-        self.v_late = max(cfg.contact.late_descent_mps, self.v_land)
-        self.z_apex = params.z_floor_m + self.foot_height_m + pc.swing_apex_height_m
-        self.z_land = params.z_floor_m + self.foot_height_m
-        self.actual = [True, True]
-        self.feet = self.cl.feet
-        # the WBC enums: runsim._core.wbc (the bindings' submodule) or, in older builds, runsim._core itself
-        self.core = getattr(self.cl.core, "wbc", self.cl.core)
-        del robot
-
-    def contacts(self) -> tuple[list[bool], bool]:
-        """([left sole touches the floor, right sole touches], another geom touches the floor).
-
-        One table look-up per contact: ``_pair_code[g1, g2]`` is 1 (left sole with the floor),
-        2 (right sole), 4 (any other geom with the floor), 0 (no floor); OR-ed over the contacts.
-        """
-        geom = self.d.contact.geom
-        if geom.shape[0] == 0:
-            return [False, False], False
-        code = int(np.bitwise_or.reduce(self._pair_code[geom[:, 0], geom[:, 1]]))
-        return [bool(code & 1), bool(code & 2)], bool(code & 4)
-
-    def sole_normal_forces(self) -> np.ndarray:
-        """MuJoCo's normal contact force on each sole (2,), N, from the last mj_step2.
-
-        Pyramidal cones: the normal force of a contact is the sum of its pyramid-edge forces
-        (MuJoCo's mju_decodePyramid), so it is read from efc_force without mj_contactForce
-        (checked against mj_contactForce in tests/python/test_mujoco_run.py).
-        """
-        con = self.d.contact
-        out = np.zeros(2)
-        if con.geom.shape[0] == 0:
-            return out
-        other = con.geom.max(axis=1)
-        # pyramidal cone, condim 3 (the model's): 2 (dim - 1) = 4 edge forces per contact
-        edges = self.d.efc_force[con.efc_address[:, None] + self._edge]
-        fn = edges.sum(axis=1)
-        out[0] = fn[other == self.soles[0]].sum()
-        out[1] = fn[other == self.soles[1]].sum()
-        return out
-
-    def _landing_z(self, sw: "ContactSwitch", t: float, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
-        """Descending half of a swing with a touch-down speed v = landing_velocity_mps.
-
-        The planner's references are evaluated at te = t + dt and its landing (contact flag on)
-        is the first te >= t_land, i.e. te_land = sw.t_td_planned + dt. Over the second half
-        H = T_swing / 2 the z reference runs from the apex (at rest) to the floor height at
-        te_land with velocity -v and zero acceleration:
-            z = z_a + (z_f - z_a) b(x) - v H c(x),  x = (te - te_land + H) / H,
-            b = 10x^3 - 15x^4 + 6x^5,  c = -4x^3 + 7x^4 - 3x^5
-        (b: the rest-to-rest quintic; c: c(0) = c'(0) = c''(0) = c(1) = c''(1) = 0, c'(1) = 1).
-        c < 0 on (0, 1), so z stays above the floor until te_land; 20 ms before it the foot is
-        still ~v * 20 ms up instead of ~0.1 mm (rest-to-rest), so contact comes at the plan.
-        """
-        H = 0.5 * sw.swing_time
-        x = (t + self.dt - (sw.t_td_planned + self.dt - H)) / H
-        if x <= 0.0:
-            return
-        if x >= 1.0:
-            pos[2], vel[2], acc[2] = self.z_land, -self.v_land, 0.0
-            return
-        x2 = x * x
-        x3 = x2 * x
-        dz = self.z_land - self.z_apex
-        vh = self.v_land * H
-        b, db, ddb = x3 * (10 - 15 * x + 6 * x2), x2 * (30 - 60 * x + 30 * x2), x * (60 - 180 * x + 120 * x2)
-        c, dc, ddc = x3 * (-4 + 7 * x - 3 * x2), x2 * (-12 + 28 * x - 15 * x2), x * (-24 + 84 * x - 60 * x2)
-        pos[2] = self.z_apex + dz * b - vh * c
-        vel[2] = (dz * db - vh * dc) / H
-        acc[2] = (dz * ddb - vh * ddc) / (H * H)
-
-    @staticmethod
-    def _quintic_to_rest(p0: np.ndarray, v0: np.ndarray, a0: np.ndarray, p1: np.ndarray, T: float, s: float,
-                         pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
-        """Quintic from (p0, v0, a0) at 0 to (p1, 0, 0) at T, evaluated at s in [0, T] into pos/vel/acc."""
-        h = p1 - p0
-        T2 = T * T
-        c3 = (20.0 * h - 12.0 * v0 * T - 3.0 * a0 * T2) / (2.0 * T2 * T)
-        c4 = (-30.0 * h + 16.0 * v0 * T + 3.0 * a0 * T2) / (2.0 * T2 * T2)
-        c5 = (12.0 * h - 6.0 * v0 * T - a0 * T2) / (2.0 * T2 * T2 * T)
-        pos[:] = p0 + s * (v0 + s * (0.5 * a0 + s * (c3 + s * (c4 + s * c5))))
-        vel[:] = v0 + s * (a0 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))
-        acc[:] = a0 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))
-
-    def _swing_xy(self, f: int, sw: "ContactSwitch", t: float, prow: np.ndarray, pos: np.ndarray,
-                  vel: np.ndarray, acc: np.ndarray) -> None:
-        """Horizontal swing reference of ``contact.swing_xy`` = blend / rebase (x, y of pos/vel/acc).
-
-        Until the other foot's planned contact begins (the flight after lift-off) the reference is
-        the planner's. At the first tick t_r with the other foot's planned contact (its touch-down,
-        or the lift-off itself when the other foot stands, e.g. the first step) the measured foot
-        point p_m and velocity v_m = J_foot qdot (x, y) are taken; with te = t + dt (the planner's
-        reference time) and te_end = t_td_planned + dt - swing_xy_lead_s:
-
-        * blend: reference = planner's + d(te), with d the quintic from (p_m - p_ref, v_m - v_ref, 0)
-          at te_r = t_r + dt to (0, 0, 0) at te_end (p_ref, v_ref: the planner's at t_r): the reference
-          equals the measured state at t_r and is the planner's again from te_end on;
-        * rebase: like the planner's own swing, a quintic re-planned each tick from its own state at
-          the previous reference time to the planner's current target footstep x_tgt (footstep 1
-          for phase 1's stance foot, else footstep 2; log row 39 + 2 k) with zero velocity and
-          acceleration at te_end, starting from (p_m, v_m, 0) at t_r; x_tgt at rest after te_end.
-        """
-        o = 1 - f
-        st = self.xy_state[f]
-        if not self.xy_on[f]:
-            if prow[30 + o] <= 0.5:
-                return
-            g = self.g
-            st[0] = g.foot_pos[f, :2]
-            st[1] = g.J_feet[6 * f: 6 * f + 2] @ g.d.qvel
-            st[2] = 0.0
-            self.xy_on[f] = True
-            self.xy_t0[f] = t
-            self.xy_T[f] = sw.t_td_planned - self.xy_lead - t
-            if self.xy_mode == "blend":
-                st[0] -= pos[:2]
-                st[1] -= vel[:2]
-        T, s = self.xy_T[f], t - self.xy_t0[f]
-        tmp = self._xy_tmp
-        if self.xy_mode == "blend":
-            if T > 1e-9 and s < T:
-                self._quintic_to_rest(st[0], st[1], st[2], self.zero2, T, s, tmp[0], tmp[1], tmp[2])
-                pos[:2] += tmp[0]
-                vel[:2] += tmp[1]
-                acc[:2] += tmp[2]
-            return
-        k = 0 if f == int(round(prow[33])) else 1
-        tgt = prow[39 + 2 * k: 41 + 2 * k]
-        # rebase: own state st at reference time t_r + s_ref (s_ref = -dt at t_r: the measured state at t_r)
-        s_ref = self.xy_sref[f] if s > 0.0 else -self.dt
-        T_rem, ds = T - s_ref, s - s_ref
-        if T_rem <= 1e-9 or s >= T:
-            pos[:2], vel[:2], acc[:2] = tgt, 0.0, 0.0
-        else:
-            self._quintic_to_rest(st[0], st[1], st[2], tgt, T_rem, min(ds, T_rem), tmp[0], tmp[1], tmp[2])
-            pos[:2], vel[:2], acc[:2] = tmp[0], tmp[1], tmp[2]
-        st[0], st[1], st[2] = pos[:2], vel[:2], acc[:2]
-        self.xy_sref[f] = s
-
-    def tick(self, prow: np.ndarray) -> tuple[Any, Any]:
-        """One control tick at t = k dt; writes the planner's log row into ``prow``."""
-        mj, m, d, g = self._mj, self.m, self.d, self.g
-        t = self.k * self.dt
-        mj.mj_step1(m, d)
-        g.gather()
-        g.update_com_velocity()
-        if self.k == 0:
-            state = self.pcore.PlannerInput()
-            state.com_pos, state.com_vel, state.com_acc, state.foot_pos = g.com, g.com_vel, self.acc_fb, g.foot_pos
-            pst = self.planner.reset(0.0, state, self.pcore.Foot.LEFT)
-        else:
-            pst = self.planner.update_arrays(t, g.com, g.com_vel, self.acc_fb, g.foot_pos)
-        self.planner.log_row(prow)
-        sc = self.cfg.planner_switch
-        if (self._next_planner is not None and t >= sc.after_s - 1e-9 and prow[32] > 0.5 and prow[33] < 0.5
-                and prow[35] < self.Tf + 0.5 * self.dt):
-            # the old planner's left touch-down tick: the new planner starts here (PlannerSwitchConfig)
-            state = self.pcore.PlannerInput()
-            state.com_pos, state.com_vel, state.com_acc, state.foot_pos = g.com, g.com_vel, self.acc_fb, g.foot_pos
-            self.planner, self._next_planner = self._next_planner, None
-            pst = self.planner.reset(t, state, self.pcore.Foot.LEFT)
-            self.planner.log_row(prow)
-            self.switched_at_s = t
-        if (self.push_ticks and self.push_k0 is None and t >= self.cfg.push.after_s - 1e-9 and prow[32] > 0.5
-                and int(round(prow[33])) == self.push_foot and prow[35] >= self.Tf + 0.5 * self.Ts - 0.5 * self.dt):
-            self.push_k0 = self.k  # the middle of that stance by the planner's clock
-        if self.push_k0 is not None and self.k < self.push_k0 + self.push_ticks:
-            self.push_now[:] = self.push_vec
-        else:
-            self.push_now[:] = 0.0
-        d.xfrc_applied[self.base_id, :3] = self.push_now
-        self.acc_fb[:] = prow[6:9]  # the reference acceleration is fed back (thesis ch. 7)
-        actual, self.body_contact = self.contacts()
-        self.actual = actual
-        ctrl, core = self.ctrl, self.core
-        ctrl.set_com_acceleration(self.acc_fb)
-        for f in range(2):
-            planned = prow[30 + f] > 0.5
-            sw = self.sw[f]
-            if sw.stance and self.planned_prev[f] and not planned:
-                first = self.k == 0
-                sw.lift(t, self.Ts + self.Tf if first else self.Ts + 2.0 * self.Tf)
-                ctrl.set_foot_mode(self.feet[f], core.FootMode.SWING)
-            self.planned_prev[f] = planned
-            if not sw.stance:
-                if sw.step(t, planned, actual[f]):
-                    self.xy_on[f] = False
-                    ctrl.set_foot_mode(self.feet[f], core.FootMode.STANCE)
-                    continue
-                pos = self.foot_ref[f]
-                vel = self.foot_vel[f]
-                acc = self.foot_acc[f]
-                pos[:] = prow[12 + 3 * f: 15 + 3 * f]
-                vel[:] = prow[18 + 3 * f: 21 + 3 * f]
-                acc[:] = prow[24 + 3 * f: 27 + 3 * f]
-                if self.xy_mode != "planner":
-                    self._swing_xy(f, sw, t, prow, pos, vel, acc)
-                if self.v_land > 0.0:
-                    self._landing_z(sw, t, pos, vel, acc)
-                late = t - sw.t_td_planned
-                if late > 0.0:  # late touch-down: keep descending (module docstring)
-                    pos[2] -= self.v_late * late
-                    vel[2] = -self.v_late
-                    acc[2] = 0.0
-                ctrl.set_foot_reference(self.feet[f], pos, vel, acc, self.eye, sw.progress(t))
-        wst = ctrl.update(*g.update_args())
-        d.ctrl[:] = ctrl.tau
-        mj.mj_step2(m, d)
-        for _ in range(self.cfg.sim.substeps - 1):
-            mj.mj_step(m, d)
-        self.k += 1
-        return pst, wst
-
-
 @dataclasses.dataclass
 class RunOutcome:
     """What :func:`simulate` returns: the log, why it stopped, frames for the video, timing."""
@@ -578,145 +210,173 @@ class RunOutcome:
     reason: str
     frames: np.ndarray  # (n_frames, nq) at cfg.video_fps
     wall_s: float
-    switches: list[ContactSwitch]
+    switches: list[dict[str, Any]]  # per foot: touch-down statistics of the C++ contact switch
     tau_max: np.ndarray
     foot_height_m: float
     model_mass_kg: float
     extra: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
-def push_info(cfg: MujocoRunConfig, loop: RunLoop) -> dict[str, Any]:
-    """The push and planner switch of a run as log attributes / results (None where absent)."""
+def controller_settings(cfg: MujocoRunConfig) -> Any:
+    """``runsim._core.control.ControllerSettings`` of a run config (contact switch, swing, planner switch)."""
+    from runsim._core import control
+
+    s = control.ControllerSettings()
+    c = cfg.contact
+    s.contact.early_touchdown = c.early_touchdown
+    s.contact.early_fraction = c.early_fraction
+    s.contact.late_timeout_s = c.late_timeout_s
+    s.swing.landing_velocity_mps = c.landing_velocity_mps
+    s.swing.late_descent_mps = c.late_descent_mps
+    s.swing.swing_xy = control.SwingXy.__members__[c.swing_xy.upper()]
+    s.swing.swing_xy_lead_s = c.swing_xy_lead_s
+    ps = cfg.planner_switch
+    s.planner_switch.enabled = ps.enabled
+    s.planner_switch.after_s = ps.after_s
+    s.planner_switch.cop_adaptation = ps.cop_adaptation
+    s.validate()
+    return s
+
+
+def loop_settings(cfg: MujocoRunConfig) -> Any:
+    """``runsim._core.mujoco.LoopSettings``: substeps, the push schedule (PushConfig) and the fall test."""
+    from runsim._core import mujoco as cmj
+
+    s = cmj.LoopSettings()
+    s.substeps = cfg.sim.substeps
     p = cfg.push
-    k0 = loop.push_k0
+    s.push.force = cfg.push.force_vector() if p.force_n > 0.0 else np.zeros(3)
+    s.push.duration_s = p.duration_s
+    s.push.stance_foot = 0 if p.stance_foot == "left" else 1
+    s.push.after_s = p.after_s
+    s.fall.fall_height_m = cfg.fall.fall_height_m
+    s.fall.fall_tilt_deg = cfg.fall.fall_tilt_deg
+    s.fall.body_contact = cfg.fall.body_contact
+    return s
+
+
+def initial_state(cfg: MujocoRunConfig) -> tuple[Any, Any]:
+    """(MjModel, MjData) standing still on both feet with legs of cfg.leg_length_m (mj_forward done)."""
+    import mujoco
+
+    from runsim.sim import robot
+
+    m = robot.load_model(cfg.sim.model, timestep_s=cfg.sim.control_dt_s / cfg.sim.substeps,
+                         torque_limits=cfg.wbc.torque_limits)
+    d = mujoco.MjData(m)
+    d.qpos[:] = robot.standing_qpos(m, leg_length_m=cfg.leg_length_m)
+    mujoco.mj_forward(m, d)
+    return m, d
+
+
+def build_loop(cfg: MujocoRunConfig, capacity: int | None = None) -> tuple[Any, Any, Any]:
+    """(loop, MjModel, MjData): the C++ closed loop (``runsim._core.mujoco.ClosedLoop``) of a run
+    config at its initial state; the loop keeps the model and data alive."""
+    from runsim._core import mujoco as cmj
+    from runsim.config.wbc import to_settings
+
+    check_mujoco_version()
+    m, d = initial_state(cfg)
+    dt = cfg.sim.control_dt_s
+    params = make_planner_params(cfg.planner, dt)
+    params.z_floor_m = cfg.planner.z_floor_m
+    params.min_replan_stance_s = cfg.planner.min_replan_stance_s
+    n = int(round(cfg.duration_s / dt)) if capacity is None else capacity
+    loop = cmj.ClosedLoop(m, d, params, to_settings(cfg.wbc, dt), controller_settings(cfg), loop_settings(cfg), n)
+    return loop, m, d
+
+
+def check_mujoco_version() -> None:
+    """The extension was compiled against the mujoco wheel it runs with: one clear error otherwise."""
+    import mujoco
+
+    from runsim import _core
+
+    built = int(_core.mujoco.MUJOCO_VERSION_HEADER)
+    major, minor, patch = (int(x) for x in mujoco.__version__.split(".")[:3])
+    running = major * 1000000 + minor * 1000 + patch
+    if built != running:
+        raise RuntimeError(f"runsim was built against mujoco {built // 1000000}.{built // 1000 % 1000}.{built % 1000} but "
+                           f"mujoco {mujoco.__version__} is installed: reinstall runsim (pip install --force-reinstall .)")
+
+
+def _run_attrs(cfg: MujocoRunConfig, loop: Any) -> dict[str, Any]:
+    """The push and the planner switch of a finished run as log attributes / results (None where absent)."""
+    p = cfg.push
+    k0, ticks, dt = int(loop.push_start_tick), int(loop.push_ticks), cfg.sim.control_dt_s
+    sw = float(loop.controller.planner_switch_time)
+    switched = not math.isnan(sw)
     return {
-        "push_force_n": [float(v) for v in loop.push_vec] if loop.push_ticks else None,
-        "push_angle_deg": p.angle_deg if loop.push_ticks else None,
-        "push_duration_s": loop.push_ticks * loop.dt if loop.push_ticks else None,
-        "push_impulse_ns": p.force_n * loop.push_ticks * loop.dt if loop.push_ticks else None,
-        "push_stance_foot": p.stance_foot if loop.push_ticks else None,
-        "push_start_s": None if k0 is None else k0 * loop.dt,
-        "push_end_s": None if k0 is None else (k0 + loop.push_ticks) * loop.dt,
-        "planner_switch_s": loop.switched_at_s,
-        "cop_adaptation_after_switch": cfg.planner_switch.cop_adaptation if loop.switched_at_s is not None else None,
+        "push_force_n": [float(v) for v in cfg.push.force_vector()] if ticks else None,
+        "push_angle_deg": p.angle_deg if ticks else None,
+        "push_duration_s": ticks * dt if ticks else None,
+        "push_impulse_ns": p.force_n * ticks * dt if ticks else None,
+        "push_stance_foot": p.stance_foot if ticks else None,
+        "push_start_s": None if k0 < 0 else k0 * dt,
+        "push_end_s": None if k0 < 0 else (k0 + ticks) * dt,
+        "planner_switch_s": sw if switched else None,
+        "cop_adaptation_after_switch": cfg.planner_switch.cop_adaptation if switched else None,
     }
 
 
-def _fall_reason(cfg: FallConfig, loop: RunLoop) -> str:
-    d = loop.d
-    if not np.all(np.isfinite(d.qpos)):
-        return "non-finite state"
-    if d.qpos[2] < cfg.fall_height_m:
-        return f"base height {d.qpos[2]:.3f} m below {cfg.fall_height_m} m"
-    tilt = math.degrees(math.acos(min(1.0, max(-1.0, float(loop.g.torso_rot[2, 2])))))
-    if tilt > cfg.fall_tilt_deg:
-        return f"torso tilt {tilt:.1f} deg above {cfg.fall_tilt_deg} deg"
-    if cfg.body_contact and loop.body_contact:
-        return "a geom other than the soles touches the floor"
-    return ""
+#: ticks per call into the C++ loop: between calls Python may be interrupted (Ctrl-C, SIGTERM)
+CHUNK_TICKS = 1000
 
 
 def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = True) -> RunOutcome:
-    """Run the closed loop for cfg.duration_s (stopping at a fall); fill a TickLog (run_channels)."""
+    """Run the C++ closed loop for cfg.duration_s (stopping at a fall); the log's channels are
+    views of the loop's own buffers (run_channels). Between chunks of CHUNK_TICKS ticks the
+    interrupt flag is polled (runsim.record.interrupt: a stopped run has reason "interrupted")."""
+    from runsim._core import mujoco as cmj
     from runsim.record.log import TickLog
 
-    loop = RunLoop(cfg)
-    dt = loop.dt
+    dt = cfg.sim.control_dt_s
     n_steps = int(round(cfg.duration_s / dt))
-    n = loop.n
+    loop, m, _ = build_loop(cfg, n_steps)
+    n = cfg.planner.n_preview
     if log is None:
-        log = TickLog(n_steps, run_channels(n), attrs={
+        log = TickLog(0, run_channels(n), attrs={
             "dt_s": dt, "n_preview": n, "kind": "mujoco", "v_ref_mps": list(cfg.planner.v_ref_mps),
             "gait": cfg.planner.gait, "torque_limits": cfg.wbc.torque_limits,
-            "z_td_des_m": cfg.planner.z_td_des_m, "foot_height_m": loop.foot_height_m})
-    # raw per-tick buffers, filled in the loop and turned into channels at the end (cheap per tick)
-    P = np.zeros((n_steps, loop.prow_size))
-    com = np.zeros((n_steps, 3))
-    com_vel = np.zeros((n_steps, 3))
-    com_acc = np.zeros((n_steps, 3))
-    qpos = np.zeros((n_steps, loop.m.nq))
-    qvel = np.zeros((n_steps, loop.m.nv))
-    tau = np.zeros((n_steps, 12))
-    fc = np.zeros((n_steps, 24))
-    fz_mj = np.zeros((n_steps, 2))
-    feet = np.zeros((n_steps, 6))
-    act = np.zeros((n_steps, 2))
-    wst = np.zeros((n_steps, 2))
-    scale = np.zeros((n_steps, 2))
-    wstat = np.zeros(n_steps)
-    qpit = np.zeros(n_steps)
-    tilt = np.zeros(n_steps)
-    wref = np.zeros((n_steps, 6))
-    push = np.zeros((n_steps, 3))
-    frame_every = max(1, int(round(1.0 / (cfg.video_fps * dt))))
-    frames = []
-    fell, fell_at, reason = False, None, "completed"
-    rows = 0
-    g, d, ctrl = loop.g, loop.d, loop.ctrl
-    left, right = loop.feet
+            "z_td_des_m": cfg.planner.z_td_des_m, "foot_height_m": float(loop.foot_height)})
+    views = loop.log_channels()
+    if set(views) != set(log.labels):
+        raise RuntimeError(f"log channels of the C++ loop differ from run_channels: {sorted(set(views) ^ set(log.labels))}")
+    log.data = views
+    log.n_steps = n_steps
+    interrupted = False
     t0 = time.perf_counter()
     try:
-        for k in range(n_steps):
-            if record_frames and k % frame_every == 0:
-                frames.append(d.qpos.copy())
-            com_acc[k] = loop.acc_fb  # fed back at this tick (reference of the previous tick)
-            qpos[k] = d.qpos
-            qvel[k] = d.qvel
-            _, ws = loop.tick(P[k])
-            com[k] = g.com
-            com_vel[k] = g.com_vel
-            feet[k] = g.foot_pos.reshape(-1)
-            tau[k] = ctrl.tau
-            fc[k] = ctrl.contact_forces
-            fz_mj[k] = loop.sole_normal_forces()
-            act[k] = loop.actual
-            wst[k] = (loop.sw[0].stance, loop.sw[1].stance)
-            scale[k] = (ctrl.contact_scale(left), ctrl.contact_scale(right))
-            wstat[k] = int(ws)
-            qpit[k] = ctrl.qp_iterations
-            tilt[k] = math.acos(min(1.0, max(-1.0, float(g.torso_rot[2, 2]))))
-            wref[k] = loop.foot_ref.reshape(-1)
-            push[k] = loop.push_now
-            rows = k + 1
-            why = _fall_reason(cfg.fall, loop)
-            if why:
-                fell, fell_at, reason = True, (k + 1) * dt, why
-                break
-            if poll(k + 1):  # SIGINT/SIGTERM under the CLI (runsim.record.interrupt): stop at this tick boundary
-                reason = INTERRUPTED
+        while loop.status == cmj.LoopStatus.RUNNING and loop.ticks < n_steps:
+            loop.run(min(CHUNK_TICKS, n_steps - loop.ticks))
+            log.rows = int(loop.ticks)
+            if poll(log.rows):  # SIGINT/SIGTERM under the CLI: stop at this chunk's tick boundary
+                interrupted = True
                 break
     finally:
         wall = time.perf_counter() - t0
-        r = slice(0, rows)
-        D = log.data
-        D["t"][r, 0] = np.arange(rows) * dt
-        D["status"][r, 0] = P[r, 38]
-        D["com_pos"][r], D["com_vel"][r], D["com_acc"][r] = com[r], com_vel[r], com_acc[r]
-        D["ref_com_pos"][r], D["ref_com_vel"][r], D["ref_com_acc"][r] = P[r, 0:3], P[r, 3:6], P[r, 6:9]
-        D["leg_force"][r] = P[r, 9:12]
-        D["ref_foot_pos"][r], D["ref_foot_vel"][r], D["ref_foot_acc"][r] = P[r, 12:18], P[r, 18:24], P[r, 24:30]
-        D["foot_contact"][r] = P[r, 30:32]
-        D["subphase"][r, 0], D["stance_foot"][r, 0] = P[r, 32], P[r, 33]
-        D["phase_count"][r, 0], D["phase_time"][r, 0] = P[r, 34], P[r, 35]
-        D["cop"][r] = P[r, 36:38]
-        # planner log row after its 39 scalars, grouped by quantity (RunningPlanner.log_row_names):
-        # target_i (x, y), desired_i (x, y), touch-down_i (x y z xd yd zd), take-off_i (same)
-        i2, i6 = 39 + 2 * np.arange(n), 39 + 6 * np.arange(n)
-        D["footstep_target"][r] = np.concatenate([P[r][:, i2], P[r][:, i2 + 1]], axis=1)
-        D["footstep_desired"][r] = np.concatenate([P[r][:, i2 + 2 * n], P[r][:, i2 + 2 * n + 1]], axis=1)
-        D["touch_down"][r] = np.concatenate([P[r][:, i6 + 4 * n + j] for j in range(6)], axis=1)
-        D["take_off"][r] = np.concatenate([P[r][:, i6 + 10 * n + j] for j in range(6)], axis=1)
-        D["qpos"][r], D["qvel"][r] = qpos[r], qvel[r]
-        D["torques"][r], D["contact_forces"][r], D["mujoco_contact_fz"][r] = tau[r], fc[r], fz_mj[r]
-        D["foot_pos"][r], D["foot_contact_actual"][r], D["wbc_stance"][r] = feet[r], act[r], wst[r]
-        D["contact_scale"][r], D["wbc_status"][r, 0], D["qp_iterations"][r, 0] = scale[r], wstat[r], qpit[r]
-        D["torso_tilt"][r, 0], D["base_pos"][r], D["wbc_foot_ref"][r] = tilt[r], qpos[r, 0:3], wref[r]
-        D["push_force"][r] = push[r]
-        log.rows = rows
-        log.attrs.update(push_info(cfg, loop))
-    return RunOutcome(log=log, fell=fell, fell_at_s=fell_at, reason=reason, frames=np.array(frames), wall_s=wall,
-                      switches=loop.sw, tau_max=np.asarray(loop.cl.tau_max, dtype=float),
-                      foot_height_m=loop.foot_height_m, model_mass_kg=float(np.sum(loop.m.body_mass)))
+        log.rows = int(loop.ticks)
+        log.attrs.update(_run_attrs(cfg, loop))
+    st = loop.status
+    fell = st not in (cmj.LoopStatus.RUNNING, cmj.LoopStatus.COMPLETED)
+    if fell:
+        reason = cmj.to_string(st)
+        if st == cmj.LoopStatus.FELL_HEIGHT:
+            reason = f"base height {loop.fall_value:.3f} m below {cfg.fall.fall_height_m} m"
+        elif st == cmj.LoopStatus.FELL_TILT:
+            reason = f"torso tilt {loop.fall_value:.1f} deg above {cfg.fall.fall_tilt_deg} deg"
+    else:
+        reason = INTERRUPTED if interrupted else "completed"
+    frames = np.zeros((0, 0))
+    if record_frames:
+        every = max(1, int(round(1.0 / (cfg.video_fps * dt))))
+        frames = np.array(log.data["qpos"][: log.rows : every])
+    ctrl = loop.controller
+    stats = [ctrl.touchdown_stats(f) for f in range(2)]
+    return RunOutcome(log=log, fell=fell, fell_at_s=log.rows * dt if fell else None, reason=reason, frames=frames,
+                      wall_s=wall, switches=stats, tau_max=np.asarray(loop.tau_max, dtype=float),
+                      foot_height_m=float(loop.foot_height), model_mass_kg=float(np.sum(m.body_mass)),
+                      extra={"interrupted": interrupted})
 
 
 def plot_run(log_path: str | Path, out_dir: str | Path, title: str = "") -> list[Path]:
@@ -871,17 +531,17 @@ def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dic
             out.log.attrs["tau_max"] = [float(v) for v in out.tau_max]
             out.log.save(run_dir / "log.npz")
     data = {k: v[: out.log.rows] for k, v in out.log.data.items()}
-    sw = out.switches
-    offs = np.array([o for s in sw for o in s.touchdown_offsets_s])
+    sw = out.switches  # per foot: runsim._core.control touch-down statistics
+    count = sum(s["count"] for s in sw)
+    early, late, forced = (sum(s[k] for s in sw) for k in ("early", "late", "forced"))
     extra = {
         "name": cfg.name,
         "timing": {"step_frequency_hz": cfg.planner.step_frequency_hz, "stance_fraction": cfg.planner.stance_fraction,
                    "stance_time_s": cfg.planner.stance_time_s, "flight_time_s": cfg.planner.flight_time_s},
-        "touchdowns": {"early": sum(s.early for s in sw), "late": sum(s.late for s in sw),
-                       "forced_by_timeout": sum(s.forced for s in sw), "on_time": int(offs.size) - sum(s.early + s.late + s.forced for s in sw),
-                       "offset_mean_ms": float(1e3 * offs.mean()) if offs.size else None,
-                       "offset_min_ms": float(1e3 * offs.min()) if offs.size else None,
-                       "offset_max_ms": float(1e3 * offs.max()) if offs.size else None},
+        "touchdowns": {"early": early, "late": late, "forced_by_timeout": forced, "on_time": count - early - late - forced,
+                       "offset_mean_ms": float(1e3 * sum(s["offset_sum_s"] for s in sw) / count) if count else None,
+                       "offset_min_ms": float(1e3 * min(s["offset_min_s"] for s in sw)) if count else None,
+                       "offset_max_ms": float(1e3 * max(s["offset_max_s"] for s in sw)) if count else None},
         "foot_height_m": out.foot_height_m,
         "model_mass_kg": out.model_mass_kg,
         # the push and the planner switch (None where the run has none; PushConfig, PlannerSwitchConfig)

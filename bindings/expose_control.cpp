@@ -1,0 +1,257 @@
+/// \file expose_control.cpp
+/// pybind11 bindings of runsim::control (the running controller as one step) and runsim::mujoco
+/// (the C++ closed loop). Thin: argument checks only.
+///
+/// Copies: Measurement's arrays are numpy views into the C++ struct (fill them in place, no copy
+/// per tick); the closed loop's log channels are views of its preallocated buffers. step() and
+/// ClosedLoop.run() release the GIL.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "runsim/control/running_controller.hpp"
+#ifdef RUNSIM_EXPOSE_MUJOCO
+#include "runsim/mujoco/closed_loop.hpp"
+#endif
+
+namespace py = pybind11;
+
+namespace runsim::bindings {
+
+namespace {
+using control::Command;
+using control::ContactSettings;
+using control::ControllerSettings;
+using control::Measurement;
+using control::PlannerSwitchSettings;
+using control::RunningController;
+using control::SwingSettings;
+using control::SwingXy;
+using control::TouchdownStats;
+
+/// A writable numpy view of an Eigen matrix owned by `owner` (kept alive by the array).
+template <typename M>
+py::array view(M& mat, py::handle owner) {
+  using S = typename M::Scalar;
+  constexpr bool row_major = M::IsRowMajor || M::ColsAtCompileTime == 1;
+  const auto rows = static_cast<py::ssize_t>(mat.rows()), cols = static_cast<py::ssize_t>(mat.cols());
+  if (M::ColsAtCompileTime == 1)
+    return py::array(py::dtype::of<S>(), {rows}, {static_cast<py::ssize_t>(sizeof(S))}, mat.data(), owner);
+  static_assert(row_major, "views of row-major matrices only");
+  return py::array(py::dtype::of<S>(), {rows, cols},
+                   {static_cast<py::ssize_t>(sizeof(S) * cols), static_cast<py::ssize_t>(sizeof(S))}, mat.data(),
+                   owner);
+}
+
+py::dict stats_dict(const TouchdownStats& s) {
+  py::dict d;
+  d["early"] = s.early;
+  d["late"] = s.late;
+  d["forced"] = s.forced;
+  d["count"] = s.count;
+  d["offset_sum_s"] = s.offset_sum_s;
+  d["offset_min_s"] = s.offset_min_s;
+  d["offset_max_s"] = s.offset_max_s;
+  return d;
+}
+
+#ifdef RUNSIM_EXPOSE_MUJOCO
+template <typename T>
+T* address_of(const py::object& obj, const char* what) {
+  if (!py::hasattr(obj, "_address"))
+    throw std::invalid_argument(std::string(what) + ": expected a mujoco." + what + " (no _address attribute)");
+  return reinterpret_cast<T*>(obj.attr("_address").cast<std::uintptr_t>());
+}
+#endif
+}  // namespace
+
+void expose_control(py::module_& parent) {
+  py::module_ m = parent.def_submodule("control", "The running controller as one step (runsim::control)");
+
+  py::enum_<SwingXy>(m, "SwingXy", "Horizontal swing reference")
+      .value("PLANNER", SwingXy::kPlanner, "the planner's quintic")
+      .value("BLEND", SwingXy::kBlend, "restart at the measured foot state, blend back into the planner's")
+      .value("REBASE", SwingXy::kRebase, "a quintic re-planned each tick from its own state to the target");
+
+  py::class_<ContactSettings>(m, "ContactSettings", "Contact switch between planned and measured contacts")
+      .def(py::init<>())
+      .def_readwrite("early_touchdown", &ContactSettings::early_touchdown)
+      .def_readwrite("early_fraction", &ContactSettings::early_fraction)
+      .def_readwrite("late_timeout_s", &ContactSettings::late_timeout_s)
+      .def("validate", &ContactSettings::validate);
+  py::class_<SwingSettings>(m, "SwingSettings", "Swing-foot reference on top of the planner's spline")
+      .def(py::init<>())
+      .def_readwrite("landing_velocity_mps", &SwingSettings::landing_velocity_mps)
+      .def_readwrite("late_descent_mps", &SwingSettings::late_descent_mps)
+      .def_readwrite("swing_xy", &SwingSettings::swing_xy)
+      .def_readwrite("swing_xy_lead_s", &SwingSettings::swing_xy_lead_s)
+      .def("validate", &SwingSettings::validate);
+  py::class_<PlannerSwitchSettings>(m, "PlannerSwitchSettings", "One planner switch at a left touch-down")
+      .def(py::init<>())
+      .def_readwrite("enabled", &PlannerSwitchSettings::enabled)
+      .def_readwrite("after_s", &PlannerSwitchSettings::after_s)
+      .def_readwrite("cop_adaptation", &PlannerSwitchSettings::cop_adaptation);
+  py::class_<ControllerSettings>(m, "ControllerSettings", "Settings of the controller's own glue")
+      .def(py::init<>())
+      .def_readwrite("contact", &ControllerSettings::contact)
+      .def_readwrite("swing", &ControllerSettings::swing)
+      .def_readwrite("planner_switch", &ControllerSettings::planner_switch)
+      .def("validate", &ControllerSettings::validate);
+
+  py::class_<Measurement>(m, "Measurement",
+                          "The measured state and dynamics of one tick. The array attributes are "
+                          "writable numpy views into the C++ struct: fill them in place (a[:] = ...).")
+      .def(py::init<int, int>(), py::arg("nv"), py::arg("n_links"))
+      .def_readonly("nv", &Measurement::nv)
+      .def_readonly("n_links", &Measurement::n_links)
+      .def_property_readonly("com_pos", [](py::object self) { return view(self.cast<Measurement&>().com_pos, self); })
+      .def_property_readonly("com_vel", [](py::object self) { return view(self.cast<Measurement&>().com_vel, self); })
+      .def_property(
+          "sole_contact", [](const Measurement& s) { return s.sole_contact; },
+          [](Measurement& s, std::array<bool, 2> v) { s.sole_contact = v; })
+      .def_property_readonly("M", [](py::object self) { return view(self.cast<Measurement&>().M, self); })
+      .def_property_readonly("h", [](py::object self) { return view(self.cast<Measurement&>().h, self); })
+      .def_property_readonly("qvel", [](py::object self) { return view(self.cast<Measurement&>().qvel, self); })
+      .def_property_readonly("J_feet", [](py::object self) { return view(self.cast<Measurement&>().J_feet, self); })
+      .def_property_readonly("dJqd_feet", [](py::object self) { return view(self.cast<Measurement&>().dJqd_feet, self); })
+      .def_property_readonly("foot_pos", [](py::object self) { return view(self.cast<Measurement&>().foot_pos, self); })
+      .def_property_readonly("foot_rot", [](py::object self) { return view(self.cast<Measurement&>().foot_rot, self); })
+      .def_property_readonly("J_torso", [](py::object self) { return view(self.cast<Measurement&>().J_torso, self); })
+      .def_property_readonly("dJqd_torso", [](py::object self) { return view(self.cast<Measurement&>().dJqd_torso, self); })
+      .def_property_readonly("torso_rot", [](py::object self) { return view(self.cast<Measurement&>().torso_rot, self); })
+      .def_property_readonly("J_link", [](py::object self) { return view(self.cast<Measurement&>().J_link, self); })
+      .def_property_readonly("dJqd_link", [](py::object self) { return view(self.cast<Measurement&>().dJqd_link, self); });
+
+  py::class_<RunningController>(m, "RunningController",
+                                "planner -> swing/contact references -> WBC, one step per control period")
+      .def(py::init<const wbc::WbcModel&, const planner::PlannerParams&, const wbc::WbcSettings&,
+                    const ControllerSettings&>(),
+           py::arg("model"), py::arg("planner"), py::arg("wbc"), py::arg("settings") = ControllerSettings(),
+           "Raises ValueError naming a bad parameter.")
+      .def(
+          "step",
+          [](RunningController& c, const Measurement& meas) {
+            if (meas.nv != c.wbc().model().nv || meas.n_links != c.wbc().model().n_links)
+              throw std::invalid_argument("step: Measurement sizes do not match the controller's model");
+            py::gil_scoped_release release;
+            c.step(meas);
+          },
+          py::arg("measurement"), "One tick at t = tick * dt (releases the GIL); the command is in tau.")
+      .def("reset", &RunningController::reset)
+      .def_property_readonly("tick", &RunningController::tick)
+      .def_property_readonly("dt", &RunningController::dt)
+      .def_property_readonly("tau", [](const RunningController& c) { return c.command().tau; })
+      .def_property_readonly("wbc_status", [](const RunningController& c) { return c.command().wbc_status; })
+      .def_property_readonly("planner_status", [](const RunningController& c) { return c.command().planner_status; })
+      .def_property_readonly("plan", &RunningController::plan, py::return_value_policy::reference_internal)
+      .def_property_readonly("wbc", &RunningController::wbc, py::return_value_policy::reference_internal)
+      .def("stance", [](const RunningController& c, int f) { return c.contact_switch(f).stance(); }, py::arg("foot"))
+      .def("foot_reference", [](const RunningController& c, int f) { return Vec3(c.foot_reference(f)); }, py::arg("foot"))
+      .def("touchdown_stats", [](const RunningController& c, int f) { return stats_dict(c.contact_switch(f).stats()); },
+           py::arg("foot"))
+      .def_property_readonly("planner_switch_time", &RunningController::planner_switch_time);
+
+#ifdef RUNSIM_EXPOSE_MUJOCO
+  using mujoco::ClosedLoop;
+  using mujoco::FallSettings;
+  using mujoco::LoopSettings;
+  using mujoco::LoopStatus;
+  using mujoco::PushSettings;
+  py::module_ mj = parent.def_submodule("mujoco", "The MuJoCo plant and closed loop in C++ (runsim::mujoco)");
+  mj.attr("MUJOCO_VERSION_HEADER") = mjVERSION_HEADER;
+  mj.def("mujoco_version", []() { return std::string(mj_versionString()); },
+         "Version of the libmujoco loaded in this process.");
+  py::enum_<LoopStatus>(mj, "LoopStatus", "Why the closed loop stopped")
+      .value("RUNNING", LoopStatus::kRunning)
+      .value("COMPLETED", LoopStatus::kCompleted)
+      .value("NON_FINITE", LoopStatus::kNonFinite)
+      .value("FELL_HEIGHT", LoopStatus::kFellHeight)
+      .value("FELL_TILT", LoopStatus::kFellTilt)
+      .value("FELL_CONTACT", LoopStatus::kFellContact);
+  mj.def("to_string", [](LoopStatus s) { return std::string(mujoco::to_string(s)); });
+  py::class_<PushSettings>(mj, "PushSettings", "A push on the torso, scheduled by the planner's phase clock")
+      .def(py::init<>())
+      .def_readwrite("force", &PushSettings::force)
+      .def_readwrite("duration_s", &PushSettings::duration_s)
+      .def_readwrite("stance_foot", &PushSettings::stance_foot)
+      .def_readwrite("after_s", &PushSettings::after_s);
+  py::class_<FallSettings>(mj, "FallSettings", "When the robot has fallen (docs/metrics.md)")
+      .def(py::init<>())
+      .def_readwrite("fall_height_m", &FallSettings::fall_height_m)
+      .def_readwrite("fall_tilt_deg", &FallSettings::fall_tilt_deg)
+      .def_readwrite("body_contact", &FallSettings::body_contact);
+  py::class_<LoopSettings>(mj, "LoopSettings", "Substeps, the push schedule and the fall test")
+      .def(py::init<>())
+      .def_readwrite("substeps", &LoopSettings::substeps)
+      .def_readwrite("push", &LoopSettings::push)
+      .def_readwrite("fall", &LoopSettings::fall);
+  using mujoco::KangarooPlant;
+  py::class_<KangarooPlant>(mj, "KangarooPlant",
+                            "The biped in MuJoCo as the controller's plant: fills a Measurement through MuJoCo's C API. "
+                            "Takes a mujoco.MjModel and MjData (kept alive).")
+      .def(py::init([](py::object model, py::object data) {
+             return std::make_unique<KangarooPlant>(address_of<const mjModel>(model, "MjModel"),
+                                                    address_of<mjData>(data, "MjData"));
+           }),
+           py::arg("model"), py::arg("data"), py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
+      .def(
+          "gather",
+          [](KangarooPlant& p, Measurement& meas) {
+            if (meas.nv != p.nv() || meas.n_links != p.n_links())
+              throw std::invalid_argument("gather: Measurement sizes do not match the model");
+            p.gather(meas);
+          },
+          py::arg("measurement"), "Fill the measurement from the current MjData (after mj_step1 or mj_forward).")
+      .def_property_readonly("body_contact", &KangarooPlant::body_contact)
+      .def_property_readonly("foot_height", &KangarooPlant::foot_height)
+      .def_property_readonly("nv", &KangarooPlant::nv)
+      .def_property_readonly("n_links", &KangarooPlant::n_links)
+      .def("wbc_model", &KangarooPlant::wbc_model)
+      .def("sole_normal_forces", [](const KangarooPlant& p) {
+        double f[2];
+        p.sole_normal_forces(f);
+        return Vec2(f[0], f[1]);
+      });
+  py::class_<ClosedLoop>(mj, "ClosedLoop",
+                         "KangarooPlant -> RunningController -> MuJoCo at 1 kHz, logged into preallocated buffers. "
+                         "Takes a mujoco.MjModel and MjData (kept alive by the loop) whose initial state is set.")
+      .def(py::init([](py::object model, py::object data, const planner::PlannerParams& p,
+                       const wbc::WbcSettings& w, const ControllerSettings& c, const LoopSettings& l, int capacity) {
+             return std::make_unique<ClosedLoop>(address_of<const mjModel>(model, "MjModel"),
+                                                 address_of<mjData>(data, "MjData"), p, w, c, l, capacity);
+           }),
+           py::arg("model"), py::arg("data"), py::arg("planner"), py::arg("wbc"), py::arg("controller"),
+           py::arg("loop"), py::arg("capacity"), py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
+      .def(
+          "run",
+          [](ClosedLoop& l, int n) {
+            py::gil_scoped_release release;
+            return l.run(n);
+          },
+          py::arg("n"), "Run up to n more ticks (releases the GIL); returns the LoopStatus.")
+      .def_property_readonly("ticks", &ClosedLoop::ticks)
+      .def_property_readonly("status", &ClosedLoop::status)
+      .def_property_readonly("fall_value", &ClosedLoop::fall_value)
+      .def_property_readonly("foot_height", &ClosedLoop::foot_height)
+      .def_property_readonly("push_start_tick", &ClosedLoop::push_start_tick)
+      .def_property_readonly("push_ticks", &ClosedLoop::push_ticks)
+      .def_property_readonly("controller", &ClosedLoop::controller, py::return_value_policy::reference_internal)
+      .def_property_readonly("tau_max", [](const ClosedLoop& l) { return l.controller().wbc().model().tau_max; })
+      .def(
+          "log_channels",
+          [](py::object self) {
+            ClosedLoop& l = self.cast<ClosedLoop&>();
+            py::dict out;
+            for (const auto& [name, buf] : l.log().channels()) out[py::str(name)] = view(*buf, self);
+            return out;
+          },
+          "Every log channel as a (capacity, width) numpy view of the loop's buffer (rows filled: ticks).");
+#endif
+}
+
+}  // namespace runsim::bindings

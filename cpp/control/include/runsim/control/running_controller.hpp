@@ -1,0 +1,108 @@
+/// \file running_controller.hpp
+/// The running controller as one step (thesis Fig. 7.1):
+///
+///   Measurement -> RunningPlanner (CoM reference, contact plan, footsteps, CoP)
+///               -> ContactSwitch + SwingReference per foot (swing/contact references)
+///               -> WholeBodyController (inverse dynamics QP)  -> Command (torques)
+///
+/// It knows no simulator. A user with another simulator or a real robot fills a Measurement
+/// each control period and calls step().
+///
+/// Conventions of the loop (ours, docs/mujoco_run.md): the tick k runs at t = k dt; the first
+/// step() starts the planner at the touch-down of the left foot (phase 1 in stance) with the
+/// right foot lifting, holds both feet at their measured poses and the torso upright. The
+/// planner is fed the *reference* CoM acceleration of the previous tick as the measured one
+/// (thesis ch. 7: accelerometers are noisy; zero at t = 0, Table A.4).
+///
+/// An optional planner switch (PlannerSwitchSettings) replaces the planner once, at the first
+/// left touch-down at or after `after_s`, by one with another cop_adaptation; the new planner is
+/// reset from the measured state (thesis 7.2 switches controllers at the start of a left stance).
+///
+/// Real-time contract: the constructor allocates and throws std::invalid_argument on bad
+/// settings; step() does not allocate, throw or print.
+#pragma once
+
+#include <array>
+#include <limits>
+#include <memory>
+
+#include "runsim/control/contact_switch.hpp"
+#include "runsim/control/measurement.hpp"
+#include "runsim/control/swing_reference.hpp"
+#include "runsim/planner/running_planner.hpp"
+#include "runsim/wbc/whole_body_controller.hpp"
+
+namespace runsim::control {
+
+/// Switch to a planner with another cop_adaptation once (thesis 7.2: at a left touch-down).
+struct PlannerSwitchSettings {
+  bool enabled = false;
+  double after_s = 1.0;          ///< at the first left touch-down (planner clock) at or after this time
+  bool cop_adaptation = false;   ///< cop_adaptation of the planner after the switch
+};
+
+/// Settings of the controller's own glue between planner and WBC.
+struct ControllerSettings {
+  ContactSettings contact;
+  SwingSettings swing;
+  PlannerSwitchSettings planner_switch;
+  /// Throws std::invalid_argument naming the offending field.
+  void validate() const;
+};
+
+class RunningController {
+ public:
+  /// \param model     the robot for the WBC (nv, actuated dofs, limits, sole corners, mass)
+  /// \param planner   planner parameters (planner.dt_s is the control period; foot_height_m the
+  ///                  height of the foot point above the floor when standing)
+  /// \param wbc       WBC weights, gains and limits (wbc.dt must equal planner.dt_s)
+  RunningController(const wbc::WbcModel& model, const planner::PlannerParams& planner,
+                    const wbc::WbcSettings& wbc, const ControllerSettings& settings = ControllerSettings());
+  ~RunningController();
+  RunningController(const RunningController&) = delete;
+  RunningController& operator=(const RunningController&) = delete;
+
+  /// One control tick at t = tick() dt from the measured state; returns the command.
+  const Command& step(const Measurement& meas);
+
+  /// Start again from tick 0 at the next step() (same settings).
+  void reset();
+
+  // ---- state of the last step (overwritten by the next) ----
+  int tick() const { return k_; }                 ///< ticks done
+  double dt() const { return dt_; }
+  const Command& command() const { return cmd_; }
+  const planner::PlannerOutput& plan() const { return planner_->output(); }
+  const planner::RunningPlanner& planner() const { return *planner_; }
+  const wbc::WholeBodyController& wbc() const { return wbc_; }
+  const ContactSwitch& contact_switch(int foot) const { return sw_[static_cast<std::size_t>(foot)]; }
+  /// Swing-foot position reference sent to the WBC (stale while the foot is in stance).
+  const Vec3& foot_reference(int foot) const { return ref_pos_[static_cast<std::size_t>(foot)]; }
+  /// The reference CoM acceleration fed back to the planner at the next tick.
+  const Vec3& com_acc_feedback() const { return acc_fb_; }
+  /// Time of the planner switch, NaN if none happened.
+  double planner_switch_time() const { return switched_at_s_; }
+  const ControllerSettings& settings() const { return settings_; }
+
+ private:
+  void start(const Measurement& meas);
+  planner::PlannerInput planner_input(const Measurement& meas) const;
+
+  wbc::WbcModel model_;
+  ControllerSettings settings_;
+  double dt_;
+  double t_stance_, t_flight_;
+  std::unique_ptr<planner::RunningPlanner> planner_, next_planner_;
+  wbc::WholeBodyController wbc_;
+  std::array<ContactSwitch, 2> sw_;
+  std::array<SwingReference, 2> swing_;
+  std::array<bool, 2> planned_prev_{true, true};
+  std::array<Vec3, 2> ref_pos_{Vec3::Zero(), Vec3::Zero()}, ref_vel_{Vec3::Zero(), Vec3::Zero()},
+      ref_acc_{Vec3::Zero(), Vec3::Zero()};
+  Vec3 acc_fb_ = Vec3::Zero();
+  int k_ = 0;
+  double switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
+  Command cmd_;
+};
+
+}  // namespace runsim::control

@@ -1,0 +1,58 @@
+#include "runsim/control/contact_switch.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace runsim::control {
+
+void ContactSettings::validate() const {
+  auto bad = [](const char* name, const std::string& why) {
+    throw std::invalid_argument(std::string("ContactSettings.") + name + ": " + why);
+  };
+  if (!(early_fraction >= 0.0 && early_fraction <= 1.0)) bad("early_fraction", "must be in [0, 1]");
+  if (!(late_timeout_s >= 0.0 && late_timeout_s <= 0.5)) bad("late_timeout_s", "must be in [0, 0.5] s");
+}
+
+void ContactSwitch::lift(double t, double swing_time) {
+  stance_ = false;
+  t_lo_ = t;
+  swing_time_ = swing_time;
+  t_td_planned_ = t + swing_time;
+}
+
+bool ContactSwitch::step(double t, bool planned, bool measured) {
+  if (stance_) return true;
+  const double elapsed = t - t_lo_;
+  if (measured && settings_.early_touchdown && elapsed >= settings_.early_fraction * swing_time_) {
+    land(t, false);
+  } else if (!measured && t >= t_td_planned_ + settings_.late_timeout_s - 1e-12) {
+    land(t, true);
+  } else if (measured && !settings_.early_touchdown && planned) {
+    land(t, false);
+  }
+  return stance_;
+}
+
+void ContactSwitch::land(double t, bool forced) {
+  const double offset = t - t_td_planned_;
+  stats_.count += 1;
+  stats_.offset_sum_s += offset;
+  stats_.offset_min_s = std::min(stats_.offset_min_s, offset);
+  stats_.offset_max_s = std::max(stats_.offset_max_s, offset);
+  if (forced) {
+    stats_.forced += 1;
+  } else if (offset < -0.5 * dt_) {
+    stats_.early += 1;
+  } else if (offset > 0.5 * dt_) {
+    stats_.late += 1;
+  }
+  stance_ = true;
+}
+
+double ContactSwitch::progress(double t) const {
+  if (swing_time_ <= 0.0) return 1.0;
+  return std::clamp((t - t_lo_) / swing_time_, 0.0, 1.0);
+}
+
+}  // namespace runsim::control

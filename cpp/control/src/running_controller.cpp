@@ -1,0 +1,134 @@
+#include "runsim/control/running_controller.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace runsim::control {
+
+namespace {
+constexpr wbc::Foot kFeet[2] = {wbc::Foot::kLeft, wbc::Foot::kRight};
+}
+
+Measurement::Measurement(int nv_, int n_links_)
+    : nv(nv_), n_links(n_links_), M(RowMat::Zero(nv_, nv_)), h(Vec::Zero(nv_)), qvel(Vec::Zero(nv_)),
+      J_feet(RowMat::Zero(12, nv_)), dJqd_feet(Vec::Zero(12)), J_torso(RowMat::Zero(3, nv_)),
+      J_link(RowMat::Zero(3 * n_links_, nv_)), dJqd_link(Vec::Zero(3 * n_links_)) {}
+
+void ControllerSettings::validate() const {
+  contact.validate();
+  swing.validate();
+  if (!(planner_switch.after_s >= 0.0))
+    throw std::invalid_argument("ControllerSettings.planner_switch.after_s: must be >= 0 s");
+}
+
+RunningController::RunningController(const wbc::WbcModel& model, const planner::PlannerParams& planner,
+                                     const wbc::WbcSettings& wbc, const ControllerSettings& settings)
+    : model_(model), settings_(settings), dt_(planner.dt_s), t_stance_(planner.stance_time_s),
+      t_flight_(planner.flight_time_s), wbc_(model, wbc) {
+  settings_.validate();
+  if (std::abs(wbc.dt - planner.dt_s) > 1e-12)
+    throw std::invalid_argument("RunningController: WbcSettings.dt must equal PlannerParams.dt_s");
+  planner_ = std::make_unique<planner::RunningPlanner>(planner);
+  if (settings_.planner_switch.enabled) {
+    planner::PlannerParams p2 = planner;
+    p2.cop_adaptation = settings_.planner_switch.cop_adaptation;
+    next_planner_ = std::make_unique<planner::RunningPlanner>(p2);
+  }
+  const double z_land = planner.z_floor_m + planner.foot_height_m;
+  const double z_apex = z_land + planner.swing_apex_height_m;
+  for (int f = 0; f < 2; ++f) {
+    sw_[f] = ContactSwitch(settings_.contact, dt_);
+    swing_[f] = SwingReference(settings_.swing, f, dt_, z_land, z_apex);
+  }
+  cmd_.tau = Vec::Zero(static_cast<Eigen::Index>(model.actuated_dofs.size()));
+}
+
+RunningController::~RunningController() = default;
+
+void RunningController::reset() {
+  k_ = 0;
+  acc_fb_.setZero();
+  planned_prev_ = {true, true};
+  wbc_.reset();
+}
+
+planner::PlannerInput RunningController::planner_input(const Measurement& meas) const {
+  planner::PlannerInput in;
+  in.com_pos = meas.com_pos;
+  in.com_vel = meas.com_vel;
+  in.com_acc = acc_fb_;
+  in.foot_pos[0] = meas.foot_pos.row(0).transpose();
+  in.foot_pos[1] = meas.foot_pos.row(1).transpose();
+  return in;
+}
+
+void RunningController::start(const Measurement& meas) {
+  // both feet in stance at their measured poses, the torso upright
+  for (int f = 0; f < 2; ++f) {
+    const Vec3 p = meas.foot_pos.row(f).transpose();
+    const Mat3 R = meas.foot_rot.middleRows<3>(3 * f);
+    wbc_.set_foot_reference(kFeet[f], p, Vec3::Zero(), Vec3::Zero(), R, 0.0);
+    wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kStance, true);
+    sw_[f].reset_stance();
+    swing_[f].landed();
+  }
+  wbc_.set_torso_reference(Mat3::Identity(), Vec3::Zero(), Vec3::Zero());
+  planned_prev_ = {true, true};
+  acc_fb_.setZero();
+}
+
+const Command& RunningController::step(const Measurement& meas) {
+  const double t = k_ * dt_;
+  planner::PlannerStatus pst;
+  if (k_ == 0) {
+    start(meas);
+    pst = planner_->reset(0.0, planner_input(meas), planner::Foot::kLeft);
+  } else {
+    pst = planner_->update(t, planner_input(meas));
+  }
+  const PlannerSwitchSettings& ps = settings_.planner_switch;
+  if (next_planner_ && std::isnan(switched_at_s_) && t >= ps.after_s - 1e-9) {
+    const planner::PlannerOutput& o = planner_->output();
+    if (o.subphase == planner::Subphase::kStance && o.stance_foot == planner::Foot::kLeft &&
+        o.phase_time_s < t_flight_ + 0.5 * dt_) {
+      // the old planner's left touch-down tick: the new planner starts here
+      planner_.swap(next_planner_);  // the old one is kept (no deallocation in the loop)
+      pst = planner_->reset(t, planner_input(meas), planner::Foot::kLeft);
+      switched_at_s_ = t;
+    }
+  }
+  const planner::PlannerOutput& plan = planner_->output();
+  acc_fb_ = plan.com_acc;  // the reference acceleration is fed back at the next tick (thesis ch. 7)
+  wbc_.set_com_acceleration(acc_fb_);
+  for (int f = 0; f < 2; ++f) {
+    const std::size_t fi = static_cast<std::size_t>(f);
+    const bool planned = plan.foot_contact[fi];
+    ContactSwitch& sw = sw_[fi];
+    if (sw.stance() && planned_prev_[fi] && !planned) {  // planned take-off
+      sw.lift(t, k_ == 0 ? t_stance_ + t_flight_ : t_stance_ + 2.0 * t_flight_);
+      wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kSwing);
+    }
+    planned_prev_[fi] = planned;
+    if (sw.stance()) continue;
+    if (sw.step(t, planned, meas.sole_contact[fi])) {
+      swing_[fi].landed();
+      wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kStance);
+      continue;
+    }
+    ref_pos_[fi] = plan.foot_pos[fi];
+    ref_vel_[fi] = plan.foot_vel[fi];
+    ref_acc_[fi] = plan.foot_acc[fi];
+    swing_[fi].update(t, sw, plan, meas, ref_pos_[fi], ref_vel_[fi], ref_acc_[fi]);
+    wbc_.set_foot_reference(kFeet[f], ref_pos_[fi], ref_vel_[fi], ref_acc_[fi], Mat3::Identity(), sw.progress(t));
+  }
+  cmd_.wbc_status = wbc_.update(meas.M, meas.h, meas.qvel, meas.J_feet, meas.dJqd_feet, meas.foot_pos,
+                                meas.foot_rot, meas.J_torso, meas.dJqd_torso, meas.torso_rot, meas.J_link,
+                                meas.dJqd_link);
+  cmd_.tau = wbc_.tau();
+  cmd_.planner_status = pst;
+  ++k_;
+  return cmd_;
+}
+
+}  // namespace runsim::control

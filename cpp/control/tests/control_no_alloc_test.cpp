@@ -1,0 +1,102 @@
+/// \file control_no_alloc_test.cpp
+/// Real-time contract: RunningController::step() performs no heap allocation, over every phase
+/// of running (stance, flight, lift-off, touch-down, the planner switch).
+///
+/// Two guards, as in the WBC's test: this target compiles the planner, QP, WBC and controller
+/// sources with EIGEN_RUNTIME_NO_MALLOC and eigen_assert on, and a counting interposer of
+/// malloc/calloc/realloc sees every allocation, Eigen's or not.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+
+#include "runsim/control/running_controller.hpp"
+#include "wbc_test_problem.hpp"
+
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocs{0};
+}  // namespace
+
+extern "C" void* malloc(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t a, std::size_t b) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
+  return __libc_calloc(a, b);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
+  return __libc_realloc(p, n);
+}
+
+namespace runsim::control {
+namespace {
+
+TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
+  // a synthetic robot (Kangaroo's sizes, random well-conditioned dynamics) tracking the planner
+  // ideally: the measured CoM is the reference of the previous tick, the soles touch the ground
+  // when the plan says so
+  const wbc::WbcModel model = wbc::test::kangaroo_like_model();
+  planner::PlannerParams pp;
+  pp.footstep_mode = planner::FootstepMode::kOptimal;
+  pp.stance_time_s = 0.31;
+  pp.flight_time_s = 0.19;
+  pp.z_td_des_m = 0.76;
+  wbc::WbcSettings ws;
+  ControllerSettings cs;
+  cs.planner_switch.enabled = true;
+  cs.planner_switch.after_s = 1.0;
+  RunningController ctrl(model, pp, ws, cs);
+  const wbc::test::TickData tick = wbc::test::random_tick(7);
+  Measurement meas(model.nv, model.n_links);
+  meas.M = tick.M;
+  meas.h = tick.h;
+  meas.qvel = tick.qdot;
+  meas.J_feet = tick.J_feet;
+  meas.dJqd_feet = tick.dJqd_feet;
+  meas.foot_pos = tick.foot_pos;
+  meas.foot_rot = tick.foot_rot;
+  meas.J_torso = tick.J_torso;
+  meas.dJqd_torso = tick.dJqd_torso;
+  meas.torso_rot = tick.torso_rot;
+  meas.J_link = tick.J_link;
+  meas.dJqd_link = tick.dJqd_link;
+  meas.com_pos = Vec3(0.0, 0.0, 0.72);
+  const int n_ticks = 3000;
+  int lifts = 0, landings = 0;
+  std::array<bool, 2> stance_prev{true, true};
+  for (int k = 0; k < n_ticks; ++k) {
+    if (k == 5) {  // after set-up and the first ticks (the warm start's first solve)
+      Eigen::internal::set_is_malloc_allowed(false);
+      g_counting = true;
+    }
+    ctrl.step(meas);
+    const planner::PlannerOutput& plan = ctrl.plan();
+    meas.com_pos = plan.com_pos;
+    meas.com_vel = plan.com_vel;
+    meas.sole_contact = plan.foot_contact;
+    for (int f = 0; f < 2; ++f) {
+      const bool st = ctrl.contact_switch(f).stance();
+      lifts += stance_prev[f] && !st;
+      landings += !stance_prev[f] && st;
+      stance_prev[f] = st;
+      meas.foot_pos.row(f) = ctrl.foot_reference(f).transpose();
+    }
+  }
+  g_counting = false;
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(g_allocs.load(), 0);
+  EXPECT_GE(lifts, 5) << "the run went through lift-offs (one per 0.5 s phase)";
+  EXPECT_GE(landings, 4) << "and touch-downs";
+  EXPECT_FALSE(std::isnan(ctrl.planner_switch_time())) << "and the planner switch";
+  for (int i = 0; i < ctrl.command().tau.size(); ++i) EXPECT_TRUE(std::isfinite(ctrl.command().tau[i]));
+}
+
+}  // namespace
+}  // namespace runsim::control

@@ -1,0 +1,296 @@
+/// Tests of runsim::control: the one quintic, the contact switch, the swing-foot reference
+/// (landing profile, blend, rebase) and the running controller on a synthetic robot.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "runsim/common/quintic.hpp"
+#include "runsim/control/contact_switch.hpp"
+#include "runsim/control/running_controller.hpp"
+#include "runsim/control/swing_reference.hpp"
+
+namespace runsim::control {
+namespace {
+
+// ---- Quintic -------------------------------------------------------------------------------
+
+TEST(Quintic, MeetsItsSixBoundaryConditions) {
+  const double T = 0.37;
+  const Quintic q = Quintic::through(0.3, -1.2, 4.0, -0.7, 0.5, -2.5, T);
+  double p, v, a;
+  q.eval(0.0, p, v, a);
+  EXPECT_NEAR(p, 0.3, 1e-14);
+  EXPECT_NEAR(v, -1.2, 1e-14);
+  EXPECT_NEAR(a, 4.0, 1e-14);
+  q.eval(T, p, v, a);
+  EXPECT_NEAR(p, -0.7, 1e-12);
+  EXPECT_NEAR(v, 0.5, 1e-11);
+  EXPECT_NEAR(a, -2.5, 1e-10);
+  // velocity and acceleration are the derivatives of the position (central differences)
+  const double h = 1e-6;
+  for (double s = 0.02; s < T; s += 0.05) {
+    double pm, vm, am, pp, vp, ap;
+    q.eval(s - h, pm, vm, am);
+    q.eval(s + h, pp, vp, ap);
+    q.eval(s, p, v, a);
+    EXPECT_NEAR((pp - pm) / (2 * h), v, 1e-7);
+    EXPECT_NEAR((vp - vm) / (2 * h), a, 1e-5);
+  }
+}
+
+// ---- ContactSwitch ---------------------------------------------------------------------------
+
+ContactSettings contact_settings(bool early = true) {
+  ContactSettings s;
+  s.early_touchdown = early;
+  s.early_fraction = 0.5;
+  s.late_timeout_s = 0.05;
+  return s;
+}
+
+TEST(ContactSwitch, LiftOffContactIgnoredThenEarlyTouchdown) {
+  ContactSwitch sw(contact_settings(), 0.001);
+  sw.lift(1.0, 0.4);
+  EXPECT_FALSE(sw.step(1.1, false, true)) << "contact in the lifting half must not count";
+  EXPECT_TRUE(sw.step(1.3, false, true));
+  EXPECT_EQ(sw.stats().early, 1);
+  EXPECT_EQ(sw.stats().late, 0);
+  EXPECT_EQ(sw.stats().forced, 0);
+  EXPECT_NEAR(sw.stats().offset_sum_s, -0.1, 1e-12);
+}
+
+TEST(ContactSwitch, LateTouchdownWithinTimeout) {
+  ContactSwitch sw(contact_settings(), 0.001);
+  sw.lift(0.0, 0.4);
+  EXPECT_FALSE(sw.step(0.42, true, false));
+  EXPECT_TRUE(sw.step(0.43, true, true));
+  EXPECT_EQ(sw.stats().late, 1);
+  EXPECT_NEAR(sw.stats().offset_max_s, 0.03, 1e-12);
+}
+
+TEST(ContactSwitch, TimeoutForcesStance) {
+  ContactSwitch sw(contact_settings(), 0.001);
+  sw.lift(0.0, 0.4);
+  EXPECT_FALSE(sw.step(0.449, true, false));
+  EXPECT_TRUE(sw.step(0.45, true, false));
+  EXPECT_EQ(sw.stats().forced, 1);
+}
+
+TEST(ContactSwitch, WithoutEarlyTouchdownWaitsForThePlan) {
+  ContactSwitch sw(contact_settings(false), 0.001);
+  sw.lift(0.0, 0.4);
+  EXPECT_FALSE(sw.step(0.35, false, true));
+  EXPECT_TRUE(sw.step(0.4, true, true));
+}
+
+TEST(ContactSwitch, Progress) {
+  ContactSwitch sw(contact_settings(), 0.001);
+  sw.lift(2.0, 0.5);
+  EXPECT_NEAR(sw.progress(2.25), 0.5, 1e-12);
+  EXPECT_EQ(sw.progress(3.0), 1.0);
+  EXPECT_EQ(sw.progress(1.0), 0.0);
+}
+
+TEST(ContactSwitch, BadSettingsNameTheField) {
+  ContactSettings s;
+  s.early_fraction = 2.0;
+  try {
+    s.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("early_fraction"), std::string::npos);
+  }
+}
+
+// ---- SwingReference --------------------------------------------------------------------------
+
+constexpr double kDt = 0.001;
+constexpr double kZLand = -0.0005, kZApex = kZLand + 0.1;
+
+SwingSettings swing_settings(SwingXy mode, double lead, double v_land) {
+  SwingSettings s;
+  s.swing_xy = mode;
+  s.swing_xy_lead_s = lead;
+  s.landing_velocity_mps = v_land;
+  return s;
+}
+
+/// The z reference of the landing profile alone (x, y mode: planner) at tick time t.
+Vec3 landing(SwingReference& ref, const ContactSwitch& sw, double t) {
+  planner::PlannerOutput plan;
+  Measurement meas(3, 0);
+  Vec3 p(0.0, 0.0, -1.0), v = Vec3::Zero(), a = Vec3::Zero();  // z = -1: untouched
+  ref.update(t, sw, plan, meas, p, v, a);
+  return Vec3(p.z(), v.z(), a.z());
+}
+
+class LandingProfile : public ::testing::TestWithParam<double> {};
+
+TEST_P(LandingProfile, ReachesTheFloorAtThePlanWithItsSpeed) {
+  const double v = GetParam();
+  const SwingSettings s = swing_settings(SwingXy::kPlanner, 0.0, v);
+  SwingReference ref(s, 1, kDt, kZLand, kZApex);
+  ContactSwitch sw(contact_settings(), kDt);
+  sw.lift(0.0, 0.69);
+  const double H = 0.5 * sw.swing_time();
+  const double te_land = sw.planned_touchdown_time();  // the tick whose reference time is the landing
+  EXPECT_EQ(landing(ref, sw, te_land - H - 0.01)[0], -1.0) << "the ascending half is the planner's";
+  const Vec3 z0 = landing(ref, sw, te_land - H + 1e-9);
+  EXPECT_NEAR(z0[0], kZApex, 1e-6);
+  EXPECT_NEAR(z0[1], 0.0, 1e-6);
+  EXPECT_NEAR(z0[2], 0.0, 1e-6);
+  const Vec3 z1 = landing(ref, sw, te_land);
+  EXPECT_NEAR(z1[0], kZLand, 1e-12);
+  EXPECT_NEAR(z1[1], -v, 1e-12);
+  EXPECT_NEAR(z1[2], 0.0, 1e-9);
+  const double h = 1e-6;
+  for (double t = te_land - H + 1e-3; t < te_land - 1e-3; t += 0.01) {
+    const Vec3 z = landing(ref, sw, t);
+    EXPECT_GT(z[0], kZLand) << "the reference dips below the floor before touch-down, t = " << t;
+    const Vec3 zm = landing(ref, sw, t - h), zp = landing(ref, sw, t + h);
+    EXPECT_NEAR((zp[0] - zm[0]) / (2 * h), z[1], 1e-6);
+    EXPECT_NEAR((zp[1] - zm[1]) / (2 * h), z[2], 1e-4);
+  }
+  // 20 ms before the landing the foot is still about v * 20 ms above the floor
+  EXPECT_GT(landing(ref, sw, te_land - 0.02)[0] - kZLand, 0.8 * v * 0.02);
+  // a late foot keeps descending at max(late_descent, landing velocity), no velocity jump
+  const Vec3 zl = landing(ref, sw, te_land + 0.01);
+  EXPECT_NEAR(zl[1], -std::max(s.late_descent_mps, v), 1e-12);
+  EXPECT_NEAR(zl[0], kZLand - std::max(s.late_descent_mps, v) * 0.01, 1e-12);
+}
+
+INSTANTIATE_TEST_SUITE_P(Speeds, LandingProfile, ::testing::Values(0.3, 0.8));
+
+/// A smooth made-up planner reference (x, y) at reference time te, and its derivatives.
+void planner_ref(double te, Vec3& p, Vec3& v, Vec3& a) {
+  const double w[2] = {3.0, 5.0};
+  p = Vec3(0.2 + 0.4 * te + 0.01 * std::sin(w[0] * te), 0.1 + 0.01 * std::sin(w[1] * te), 0.05);
+  v = Vec3(0.4 + 0.01 * w[0] * std::cos(w[0] * te), 0.01 * w[1] * std::cos(w[1] * te), 0.0);
+  a = Vec3(-0.01 * w[0] * w[0] * std::sin(w[0] * te), -0.01 * w[1] * w[1] * std::sin(w[1] * te), 0.0);
+}
+
+/// The right foot (index 1) measured at p_m moving at v_m: J_feet rows 6..7 = [I 0], qvel = [v_m, 0].
+Measurement measured_right_foot(const Vec2& p_m, const Vec2& v_m) {
+  Measurement meas(3, 0);
+  meas.foot_pos.row(1).head<2>() = p_m.transpose();
+  meas.J_feet.setZero();
+  meas.J_feet.block<2, 2>(6, 0).setIdentity();
+  meas.qvel << v_m, 0.0;
+  return meas;
+}
+
+struct Xy {
+  Vec2 p, v, a;
+};
+
+Xy swing_xy(SwingReference& ref, const ContactSwitch& sw, const planner::PlannerOutput& plan,
+            const Measurement& meas, double t, bool with_planner = true) {
+  Vec3 p = Vec3::Zero(), v = Vec3::Zero(), a = Vec3::Zero();
+  if (with_planner) planner_ref(t + kDt, p, v, a);
+  ref.update(t, sw, plan, meas, p, v, a);
+  return {p.head<2>(), v.head<2>(), a.head<2>()};
+}
+
+class Blend : public ::testing::TestWithParam<double> {};
+
+TEST_P(Blend, StartsAtTheMeasuredFootAndReturnsToThePlanner) {
+  const double lead = GetParam();
+  SwingReference ref(swing_settings(SwingXy::kBlend, lead, 0.0), 1, kDt, kZLand, kZApex);
+  ContactSwitch sw(contact_settings(), kDt);
+  sw.lift(0.0, 0.69);
+  planner::PlannerOutput plan;
+  plan.foot_contact = {false, false};
+  const Vec2 p_m(0.1, 0.08), v_m(-0.27, 0.05);
+  Measurement meas = measured_right_foot(p_m, v_m);
+  Vec3 pr, vr, ar;
+  for (double t : {0.0, 0.1, 0.189}) {  // untouched before the other foot's planned contact
+    const Xy r = swing_xy(ref, sw, plan, meas, t);
+    planner_ref(t + kDt, pr, vr, ar);
+    EXPECT_EQ(r.p, pr.head<2>());
+    EXPECT_EQ(r.v, vr.head<2>());
+  }
+  plan.foot_contact = {true, false};  // the left foot's planned contact begins
+  const double t_r = 0.19;
+  const Xy r0 = swing_xy(ref, sw, plan, meas, t_r);
+  planner_ref(t_r + kDt, pr, vr, ar);
+  EXPECT_LT((r0.p - p_m).norm(), 1e-15);
+  EXPECT_LT((r0.v - v_m).norm(), 1e-15);
+  EXPECT_LT((r0.a - ar.head<2>()).norm(), 1e-15);  // offset acceleration 0
+  meas = measured_right_foot(Vec2::Zero(), Vec2::Zero());  // later measurements are not read
+  const double t_end = sw.planned_touchdown_time() - lead;
+  for (double t : {t_end, t_end + 0.003, sw.planned_touchdown_time() - 1e-9}) {
+    const Xy r = swing_xy(ref, sw, plan, meas, t);
+    planner_ref(t + kDt, pr, vr, ar);
+    EXPECT_LT((r.p - pr.head<2>()).norm(), 1e-12);
+    EXPECT_LT((r.v - vr.head<2>()).norm(), 1e-12);
+  }
+  auto offset = [&](double t) {
+    const Xy r = swing_xy(ref, sw, plan, meas, t);
+    Vec3 p, v, a;
+    planner_ref(t + kDt, p, v, a);
+    return Xy{r.p - p.head<2>(), r.v - v.head<2>(), r.a - a.head<2>()};
+  };
+  const double h = 1e-6;
+  for (int i = 0; i < 9; ++i) {  // the offset is C2: central differences against its derivatives
+    const double t = t_r + 0.01 + i * (t_end - t_r - 0.02) / 8.0;
+    const Xy d0 = offset(t), dm = offset(t - h), dp = offset(t + h);
+    EXPECT_LT(((dp.p - dm.p) / (2 * h) - d0.v).norm(), 1e-6);
+    EXPECT_LT(((dp.v - dm.v) / (2 * h) - d0.a).norm(), 1e-4);
+  }
+  EXPECT_LT(offset(0.5 * (t_r + t_end)).p.norm(), offset(t_r).p.norm()) << "the offset decays";
+}
+
+INSTANTIATE_TEST_SUITE_P(Leads, Blend, ::testing::Values(0.0, 0.19));
+
+TEST(Rebase, ReplansOneQuinticToTheTarget) {
+  // with a fixed target the tick-by-tick re-planning from its own state is one quintic from the
+  // measured state (at t_r) to the target at rest at t_td - lead (solved here from its six
+  // boundary conditions), then the target at rest
+  const double lead = 0.05;
+  SwingReference ref(swing_settings(SwingXy::kRebase, lead, 0.0), 1, kDt, kZLand, kZApex);
+  ContactSwitch sw(contact_settings(), kDt);
+  sw.lift(0.0, 0.69);
+  planner::PlannerOutput plan;
+  plan.foot_contact = {true, false};
+  plan.stance_foot = planner::Foot::kLeft;  // phase 1's stance foot is the left: the right goes to footstep 2
+  const Vec2 tgt(0.62, -0.09);
+  plan.footstep_target.col(1) = tgt;
+  const Vec2 p_m(0.1, 0.08), v_m(-0.27, 0.05);
+  const Measurement meas = measured_right_foot(p_m, v_m);
+  const double t_r = 0.19;
+  const double T = sw.planned_touchdown_time() - lead - t_r + kDt;
+  auto row = [](double s, int d) {
+    Eigen::Matrix<double, 1, 6> r = Eigen::Matrix<double, 1, 6>::Zero();
+    for (int k = d; k < 6; ++k) {
+      double f = 1.0;
+      for (int j = 0; j < d; ++j) f *= (k - j);
+      r[k] = f * std::pow(s, k - d);
+    }
+    return r;
+  };
+  Eigen::Matrix<double, 6, 6> A;
+  A << row(0, 0), row(0, 1), row(0, 2), row(T, 0), row(T, 1), row(T, 2);
+  Eigen::Matrix<double, 6, 2> B;
+  B << p_m.transpose(), v_m.transpose(), 0, 0, tgt.transpose(), 0, 0, 0, 0;
+  const Eigen::Matrix<double, 6, 2> C = A.lu().solve(B);
+  const int n = static_cast<int>(std::lround((sw.planned_touchdown_time() - t_r) / kDt)) + 3;
+  for (int j = 0; j < n; ++j) {
+    const double t = t_r + j * kDt;
+    const Xy r = swing_xy(ref, sw, plan, meas, t, false);
+    const double s = t + kDt - t_r;
+    if (s < T - 1e-9) {
+      EXPECT_LT((r.p.transpose() - row(s, 0) * C).norm(), 1e-9) << j;
+      EXPECT_LT((r.v.transpose() - row(s, 1) * C).norm(), 1e-8) << j;
+      EXPECT_LT((r.a.transpose() - row(s, 2) * C).norm(), 1e-6) << j;
+    } else {
+      EXPECT_EQ(r.p, tgt);
+      EXPECT_EQ(r.v, Vec2::Zero());
+      EXPECT_EQ(r.a, Vec2::Zero());
+    }
+  }
+}
+
+}  // namespace
+}  // namespace runsim::control

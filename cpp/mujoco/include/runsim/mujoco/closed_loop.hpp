@@ -1,0 +1,108 @@
+/// \file closed_loop.hpp
+/// The closed loop of thesis Fig. 7.1 in C++: KangarooPlant -> RunningController -> MuJoCo, one
+/// 1 kHz tick at a time, with scheduled events (a push) given as data before the run and a
+/// per-tick log into preallocated buffers.
+///
+/// One tick k (t = k dt):
+///   mj_step1                   kinematics, M, bias forces, contacts at the current state
+///   plant.gather               Measurement (dynamics, CoM state, sole contacts)
+///   controller.step            planner -> swing/contact references -> WBC -> torques
+///   push schedule              d.xfrc_applied of the base (PushSettings)
+///   ctrl = tau; mj_step2       MuJoCo integrates exactly the torques of that tick
+///   (substeps - 1) x mj_step
+///   log row k, fall test       (FallSettings; the run stops at the first fallen tick)
+///
+/// run(n) does not allocate, throw or print; it may be called repeatedly (in chunks, so that a
+/// caller can poll for interrupts between them) and releases nothing it does not own: the
+/// mjModel/mjData belong to the caller (Python's MjModel/MjData).
+#pragma once
+
+#include <memory>
+
+#include <mujoco/mujoco.h>
+
+#include "runsim/control/running_controller.hpp"
+#include "runsim/mujoco/kangaroo_plant.hpp"
+#include "runsim/mujoco/run_log.hpp"
+
+namespace runsim::mujoco {
+
+/// A constant world-frame horizontal force on the base body's CoM for `duration_s`, starting
+/// at the middle of a stance of `stance_foot` by the planner's phase clock: the first tick at
+/// or after `after_s` at which phase 1 is that foot's stance and t_p,1 >= T_f + T_s / 2.
+struct PushSettings {
+  Vec3 force = Vec3::Zero();   ///< N, world frame (zero: no push)
+  double duration_s = 0.2;
+  int stance_foot = 0;         ///< 0 left, 1 right
+  double after_s = 3.0;
+};
+
+/// When the robot has fallen (docs/metrics.md).
+struct FallSettings {
+  double fall_height_m = 0.6;     ///< base origin below this height
+  double fall_tilt_deg = 35.0;    ///< torso z axis tilted more than this from vertical
+  bool body_contact = true;       ///< a geom other than the soles touching the floor
+};
+
+enum class LoopStatus : int {
+  kRunning = 0,       ///< ticks left (run() returned after its chunk)
+  kCompleted = 1,     ///< the log is full
+  kNonFinite = 2,     ///< fell: non-finite state
+  kFellHeight = 3,    ///< fell: base too low
+  kFellTilt = 4,      ///< fell: torso tilted
+  kFellContact = 5,   ///< fell: a body touched the floor
+};
+
+const char* to_string(LoopStatus s);
+
+struct LoopSettings {
+  int substeps = 1;     ///< MuJoCo steps per control tick
+  PushSettings push;
+  FallSettings fall;
+};
+
+class ClosedLoop {
+ public:
+  /// The caller has set d's initial state (mj_forward done). planner.foot_height_m is set here
+  /// from the initial foot points. Allocates the log for `capacity` ticks.
+  ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams planner, const wbc::WbcSettings& wbc,
+             const control::ControllerSettings& controller, const LoopSettings& loop, int capacity);
+
+  /// Run up to n more ticks (stops early at a fall or a full log). Returns the status.
+  LoopStatus run(int n);
+
+  int ticks() const { return k_; }
+  LoopStatus status() const { return status_; }
+  /// The value that made the fall test fire (height in m, tilt in deg), NaN otherwise.
+  double fall_value() const { return fall_value_; }
+  RunLog& log() { return log_; }
+  const control::RunningController& controller() const { return *ctrl_; }
+  const KangarooPlant& plant() const { return plant_; }
+  const LoopSettings& settings() const { return settings_; }
+  double foot_height() const { return foot_height_; }
+  /// First tick of the push, -1 if it has not started; its length in ticks.
+  int push_start_tick() const { return push_k0_; }
+  int push_ticks() const { return push_ticks_; }
+
+ private:
+  void write_log(int k, const Vec3& push_now, const double* qpos0, const double* qvel0);
+  LoopStatus fall_test();
+
+  const mjModel* m_;
+  mjData* d_;
+  KangarooPlant plant_;
+  LoopSettings settings_;
+  double foot_height_ = 0.0;
+  std::unique_ptr<control::RunningController> ctrl_;
+  control::Measurement meas_;
+  RunLog log_;
+  Vec qpos0_, qvel0_;
+  int k_ = 0;
+  int push_k0_ = -1;
+  int push_ticks_ = 0;
+  LoopStatus status_ = LoopStatus::kRunning;
+  double fall_value_;
+  double dt_;
+};
+
+}  // namespace runsim::mujoco

@@ -1,0 +1,153 @@
+#include "runsim/mujoco/closed_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace runsim::mujoco {
+
+const char* to_string(LoopStatus s) {
+  switch (s) {
+    case LoopStatus::kRunning: return "running";
+    case LoopStatus::kCompleted: return "completed";
+    case LoopStatus::kNonFinite: return "non-finite state";
+    case LoopStatus::kFellHeight: return "base height below the fall height";
+    case LoopStatus::kFellTilt: return "torso tilt above the fall tilt";
+    case LoopStatus::kFellContact: return "a geom other than the soles touches the floor";
+  }
+  return "unknown";
+}
+
+namespace {
+planner::PlannerParams with_foot_height(planner::PlannerParams p, double h) {
+  p.foot_height_m = h;
+  return p;
+}
+}  // namespace
+
+ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams planner, const wbc::WbcSettings& wbc,
+                       const control::ControllerSettings& controller, const LoopSettings& loop, int capacity)
+    : m_(m), d_(d), plant_(m, d), settings_(loop), foot_height_(plant_.foot_height()),
+      ctrl_(std::make_unique<control::RunningController>(plant_.wbc_model(), with_foot_height(planner, foot_height_),
+                                                         wbc, controller)),
+      meas_(m->nv, plant_.n_links()),
+      log_(capacity, planner.n_preview, m->nq, m->nv, m->nu),
+      qpos0_(Vec::Zero(m->nq)), qvel0_(Vec::Zero(m->nv)),
+      fall_value_(std::numeric_limits<double>::quiet_NaN()), dt_(planner.dt_s) {
+  if (settings_.substeps < 1) throw std::invalid_argument("LoopSettings.substeps: must be >= 1");
+  if (capacity < 0) throw std::invalid_argument("ClosedLoop: capacity must be >= 0");
+  if (std::abs(m->opt.timestep * settings_.substeps - dt_) > 1e-12)
+    throw std::invalid_argument("ClosedLoop: model timestep x substeps must equal the control period");
+  const PushSettings& p = settings_.push;
+  if (!(p.duration_s > 0.0)) throw std::invalid_argument("PushSettings.duration_s: must be > 0");
+  if (p.stance_foot != 0 && p.stance_foot != 1) throw std::invalid_argument("PushSettings.stance_foot: 0 or 1");
+  push_ticks_ = p.force.norm() > 0.0 ? static_cast<int>(std::lround(p.duration_s / dt_)) : 0;
+}
+
+LoopStatus ClosedLoop::run(int n) {
+  if (status_ != LoopStatus::kRunning) return status_;
+  const planner::PlannerParams& pp = ctrl_->planner().params();
+  const double Ts = pp.stance_time_s, Tf = pp.flight_time_s;
+  const PushSettings& push = settings_.push;
+  for (int i = 0; i < n; ++i) {
+    if (k_ >= log_.capacity()) return status_ = LoopStatus::kCompleted;
+    const int k = k_;
+    const double t = k * dt_;
+    std::copy(d_->qpos, d_->qpos + m_->nq, qpos0_.data());
+    std::copy(d_->qvel, d_->qvel + m_->nv, qvel0_.data());
+    log_.com_acc.row(k) = ctrl_->com_acc_feedback().transpose();  // fed back at this tick
+    mj_step1(m_, d_);
+    plant_.gather(meas_);
+    const control::Command& cmd = ctrl_->step(meas_);
+    const planner::PlannerOutput& plan = ctrl_->plan();
+    // the push starts in the middle of the chosen foot's stance (planner clock)
+    if (push_ticks_ > 0 && push_k0_ < 0 && t >= push.after_s - 1e-9 && plan.subphase == planner::Subphase::kStance &&
+        static_cast<int>(plan.stance_foot) == push.stance_foot && plan.phase_time_s >= Tf + 0.5 * Ts - 0.5 * dt_)
+      push_k0_ = k;
+    const bool pushing = push_k0_ >= 0 && k < push_k0_ + push_ticks_;
+    const Vec3 push_now = pushing ? push.force : Vec3::Zero();
+    for (int j = 0; j < 3; ++j) d_->xfrc_applied[6 * plant_.ids().base_body + j] = push_now[j];
+    for (int a = 0; a < m_->nu; ++a) d_->ctrl[a] = cmd.tau[a];
+    mj_step2(m_, d_);
+    for (int s = 1; s < settings_.substeps; ++s) mj_step(m_, d_);
+    write_log(k, push_now, qpos0_.data(), qvel0_.data());
+    k_ = k + 1;
+    log_.set_rows(k_);
+    const LoopStatus fell = fall_test();
+    if (fell != LoopStatus::kRunning) return status_ = fell;
+  }
+  if (k_ >= log_.capacity()) status_ = LoopStatus::kCompleted;
+  return status_;
+}
+
+void ClosedLoop::write_log(int k, const Vec3& push_now, const double* qpos0, const double* qvel0) {
+  RunLog& L = log_;
+  const control::RunningController& c = *ctrl_;
+  const planner::PlannerOutput& p = c.plan();
+  const wbc::WholeBodyController& w = c.wbc();
+  const int n = p.n;
+  L.t(k, 0) = k * dt_;
+  L.status(k, 0) = static_cast<double>(p.status);
+  L.com_pos.row(k) = meas_.com_pos.transpose();
+  L.com_vel.row(k) = meas_.com_vel.transpose();
+  L.ref_com_pos.row(k) = p.com_pos.transpose();
+  L.ref_com_vel.row(k) = p.com_vel.transpose();
+  L.ref_com_acc.row(k) = p.com_acc.transpose();
+  L.leg_force.row(k) = p.leg_force.transpose();
+  for (int f = 0; f < 2; ++f) {
+    L.ref_foot_pos.block<1, 3>(k, 3 * f) = p.foot_pos[f].transpose();
+    L.ref_foot_vel.block<1, 3>(k, 3 * f) = p.foot_vel[f].transpose();
+    L.ref_foot_acc.block<1, 3>(k, 3 * f) = p.foot_acc[f].transpose();
+    L.foot_contact(k, f) = p.foot_contact[f] ? 1.0 : 0.0;
+    L.foot_pos.block<1, 3>(k, 3 * f) = meas_.foot_pos.row(f);
+    L.foot_contact_actual(k, f) = meas_.sole_contact[f] ? 1.0 : 0.0;
+    L.wbc_stance(k, f) = c.contact_switch(f).stance() ? 1.0 : 0.0;
+    L.contact_scale(k, f) = w.contact_scale(f == 0 ? wbc::Foot::kLeft : wbc::Foot::kRight);
+    L.wbc_foot_ref.block<1, 3>(k, 3 * f) = c.foot_reference(f).transpose();
+  }
+  L.subphase(k, 0) = p.subphase == planner::Subphase::kStance ? 1.0 : 0.0;
+  L.stance_foot(k, 0) = static_cast<double>(p.stance_foot);
+  L.phase_count(k, 0) = p.phase_count;
+  L.phase_time(k, 0) = p.phase_time_s;
+  L.cop.row(k) = p.cop.transpose();
+  for (int a = 0; a < 2; ++a) {
+    L.footstep_target.block(k, a * n, 1, n) = p.footstep_target.row(a).head(n);
+    L.footstep_desired.block(k, a * n, 1, n) = p.footstep_desired.row(a).head(n);
+  }
+  for (int a = 0; a < 6; ++a) {
+    L.touch_down.block(k, a * n, 1, n) = p.touch_down.row(a).head(n);
+    L.take_off.block(k, a * n, 1, n) = p.take_off.row(a).head(n);
+  }
+  for (int i = 0; i < m_->nq; ++i) L.qpos(k, i) = qpos0[i];
+  for (int i = 0; i < m_->nv; ++i) L.qvel(k, i) = qvel0[i];
+  L.torques.row(k) = c.command().tau.transpose();
+  L.contact_forces.row(k) = w.contact_forces().transpose();
+  double fz[2];
+  plant_.sole_normal_forces(fz);
+  L.mujoco_contact_fz(k, 0) = fz[0];
+  L.mujoco_contact_fz(k, 1) = fz[1];
+  L.wbc_status(k, 0) = static_cast<double>(w.status());
+  L.qp_iterations(k, 0) = w.qp_iterations();
+  L.torso_tilt(k, 0) = std::acos(std::clamp(meas_.torso_rot(2, 2), -1.0, 1.0));
+  for (int i = 0; i < 3; ++i) L.base_pos(k, i) = qpos0[i];
+  L.push_force.row(k) = push_now.transpose();
+}
+
+LoopStatus ClosedLoop::fall_test() {
+  for (int i = 0; i < m_->nq; ++i)
+    if (!std::isfinite(d_->qpos[i])) return LoopStatus::kNonFinite;
+  const FallSettings& f = settings_.fall;
+  if (d_->qpos[2] < f.fall_height_m) {
+    fall_value_ = d_->qpos[2];
+    return LoopStatus::kFellHeight;
+  }
+  const double tilt = std::acos(std::clamp(meas_.torso_rot(2, 2), -1.0, 1.0)) * 180.0 / M_PI;
+  if (tilt > f.fall_tilt_deg) {
+    fall_value_ = tilt;
+    return LoopStatus::kFellTilt;
+  }
+  if (f.body_contact && plant_.body_contact()) return LoopStatus::kFellContact;
+  return LoopStatus::kRunning;
+}
+
+}  // namespace runsim::mujoco

@@ -1,0 +1,205 @@
+/// Tests of runsim::mujoco: the Kangaroo plant and the C++ closed loop on the shipped model.
+/// The standing pose is built here as runsim.sim.robot.standing_qpos does it: legs of a given
+/// length, the passive linkage closed by Gauss-Newton, the lowest sole corner 0.5 mm in the floor.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "runsim/mujoco/closed_loop.hpp"
+
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocs{0};
+}  // namespace
+
+extern "C" void* malloc(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t a, std::size_t b) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
+  return __libc_calloc(a, b);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
+  return __libc_realloc(p, n);
+}
+
+namespace runsim::mujoco {
+namespace {
+
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+
+std::unique_ptr<mjModel, ModelDeleter> load_model() {
+  char err[1000] = "";
+  mjModel* m = mj_loadXML(RUNSIM_MODEL_XML, nullptr, err, sizeof(err));
+  if (!m) ADD_FAILURE() << "mj_loadXML: " << err;
+  return std::unique_ptr<mjModel, ModelDeleter>(m);
+}
+
+int qadr(const mjModel* m, const char* joint) { return m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, joint)]; }
+int dadr(const mjModel* m, const char* joint) { return m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, joint)]; }
+
+/// Standing on both feet with legs of length L (see the file comment).
+void standing_pose(const mjModel* m, mjData* d, double L) {
+  mj_resetData(m, d);
+  d->qpos[2] = 1.0;
+  const char* side[2] = {"l", "r"};
+  for (int k = 0; k < 2; ++k) {
+    const std::string s = side[k];
+    d->qpos[qadr(m, ("leg_length_" + s).c_str())] = L;
+    const int qf = qadr(m, ("femur_" + s).c_str()), qk = qadr(m, ("knee_" + s).c_str());
+    const int vf = dadr(m, ("femur_" + s).c_str()), vk = dadr(m, ("knee_" + s).c_str());
+    d->qpos[qf] = 1.69435 * L - 0.096145;  // linear approximation of the linkage (kangaroo.md)
+    d->qpos[qk] = 3.38877 * L - 0.19229;
+    const int sa = mj_name2id(m, mjOBJ_SITE, ("link_shank_" + s).c_str());
+    const int sb = mj_name2id(m, mjOBJ_SITE, ("link_ankle_" + s).c_str());
+    Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> ja(3, m->nv), jb(3, m->nv);
+    for (int it = 0; it < 50; ++it) {
+      mj_kinematics(m, d);
+      mj_comPos(m, d);
+      const Eigen::Map<const Eigen::Vector3d> pa(d->site_xpos + 3 * sa), pb(d->site_xpos + 3 * sb);
+      const Eigen::Vector3d r = pa - pb;
+      if (r.norm() < 1e-12) break;
+      mj_jac(m, d, ja.data(), nullptr, pa.data(), m->site_bodyid[sa]);
+      mj_jac(m, d, jb.data(), nullptr, pb.data(), m->site_bodyid[sb]);
+      Eigen::Matrix<double, 3, 2> J;
+      J.col(0) = ja.col(vf) - jb.col(vf);
+      J.col(1) = ja.col(vk) - jb.col(vk);
+      const Eigen::Vector2d step = J.colPivHouseholderQr().solve(-r);
+      d->qpos[qf] += step[0];
+      d->qpos[qk] += step[1];
+    }
+  }
+  mj_kinematics(m, d);
+  double zmin = 1e9;
+  for (int k = 0; k < 2; ++k)
+    for (int c = 1; c <= 4; ++c) {
+      const std::string name = std::string("foot_") + side[k] + "_c" + std::to_string(c);
+      zmin = std::min(zmin, d->site_xpos[3 * mj_name2id(m, mjOBJ_SITE, name.c_str()) + 2]);
+    }
+  d->qpos[2] -= zmin + 0.0005;
+  mj_forward(m, d);
+}
+
+planner::PlannerParams running_params() {  // the chapter-7 run (configs/mujoco_run.toml)
+  planner::PlannerParams p;
+  p.mass_kg = 41.21;
+  p.stance_time_s = 0.31;
+  p.flight_time_s = 0.19;
+  p.z_td_des_m = 0.76;
+  p.chidot_to_n_des = Vec2(0.2, 0.0);
+  p.footstep_mode = planner::FootstepMode::kOptimal;
+  return p;
+}
+
+TEST(KangarooPlant, DescribesTheRobot) {
+  auto m = load_model();
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m.get()));
+  standing_pose(m.get(), d.get(), 0.56);
+  KangarooPlant plant(m.get(), d.get());
+  const wbc::WbcModel w = plant.wbc_model();
+  EXPECT_EQ(w.nv, m->nv);
+  EXPECT_EQ(static_cast<int>(w.actuated_dofs.size()), 12);
+  EXPECT_EQ(w.n_links, 2);
+  double mass = 0.0;
+  for (int b = 0; b < m->nbody; ++b) mass += m->body_mass[b];
+  EXPECT_DOUBLE_EQ(w.mass, mass);
+  for (int k = 0; k < 2; ++k) {  // corners symmetric about the foot point, on the sole plane
+    EXPECT_NEAR(w.corners[k].row(0).sum(), 0.0, 1e-12);
+    EXPECT_NEAR(w.corners[k].row(1).sum(), 0.0, 1e-12);
+  }
+  control::Measurement meas(m->nv, plant.n_links());
+  mj_step1(m.get(), d.get());
+  plant.gather(meas);
+  EXPECT_TRUE(meas.sole_contact[0] && meas.sole_contact[1]) << "standing on both soles";
+  EXPECT_FALSE(plant.body_contact());
+  EXPECT_NEAR(meas.foot_pos(0, 2), plant.foot_height(), 1e-3);
+  // M is symmetric positive definite, the CoM the MuJoCo subtree CoM
+  EXPECT_LT((meas.M - meas.M.transpose()).norm(), 1e-12);
+  EXPECT_EQ(Eigen::LLT<Mat>(meas.M).info(), Eigen::Success);
+  // the linkage rows are MuJoCo's connects: J_link qvel is the residual's rate (zero at rest too)
+  EXPECT_LT((meas.J_link * meas.qvel).norm(), 1e-9);
+}
+
+TEST(ClosedLoop, RunsFromAStandstillAndAllocatesNothingAfterTheFirstTick) {
+  auto m = load_model();
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m.get()));
+  standing_pose(m.get(), d.get(), 0.56);
+  wbc::WbcSettings ws;
+  ws.w_swing_max = 1000.0;
+  LoopSettings ls;
+  const int n = 2500;
+  ClosedLoop loop(m.get(), d.get(), running_params(), ws, control::ControllerSettings(), ls, n);
+  EXPECT_EQ(loop.run(1), LoopStatus::kRunning);
+  g_counting = true;
+  const LoopStatus st = loop.run(n);
+  g_counting = false;
+  EXPECT_EQ(g_allocs.load(), 0);
+  EXPECT_EQ(st, LoopStatus::kCompleted) << to_string(st) << " at tick " << loop.ticks();
+  EXPECT_EQ(loop.ticks(), n);
+  const RunLog& log = loop.log();
+  EXPECT_EQ(log.rows(), n);
+  // it runs forward: 2.5 s at a commanded 0.5 m/s from rest, and every command within the limits
+  EXPECT_GT(log.com_pos(n - 1, 0), 0.5);
+  const Vec tau_max = loop.controller().wbc().model().tau_max;
+  for (int k = 0; k < n; ++k)
+    for (int a = 0; a < 12; ++a) ASSERT_LE(std::abs(log.torques(k, a)), tau_max[a] * (1 + 1e-9)) << k << " " << a;
+}
+
+TEST(ClosedLoop, PushStartsAtMidStanceOfTheChosenFoot) {
+  auto m = load_model();
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m.get()));
+  standing_pose(m.get(), d.get(), 0.56);
+  wbc::WbcSettings ws;
+  ws.w_swing_max = 1000.0;
+  LoopSettings ls;
+  ls.push.force = Vec3(50.0, 0.0, 0.0);
+  ls.push.duration_s = 0.2;
+  ls.push.after_s = 1.0;
+  ls.push.stance_foot = 1;
+  ClosedLoop loop(m.get(), d.get(), running_params(), ws, control::ControllerSettings(), ls, 2000);
+  loop.run(2000);
+  ASSERT_GE(loop.push_start_tick(), 1000);
+  const int k0 = loop.push_start_tick();
+  const RunLog& log = loop.log();
+  EXPECT_EQ(loop.push_ticks(), 200);
+  EXPECT_EQ(log.stance_foot(k0, 0), 1.0);
+  EXPECT_EQ(log.subphase(k0, 0), 1.0);
+  EXPECT_GE(log.phase_time(k0, 0), 0.19 + 0.155 - 0.0005);
+  EXPECT_LT(log.phase_time(k0 - 1, 0), 0.19 + 0.155 - 0.0005);
+  for (int k = 0; k < loop.ticks(); ++k) {  // exactly its window, exactly its force
+    const bool on = k >= k0 && k < k0 + 200;
+    EXPECT_EQ(log.push_force(k, 0), on ? 50.0 : 0.0) << k;
+  }
+}
+
+TEST(ClosedLoop, BadModelIsNamed) {
+  auto m = load_model();
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m.get()));
+  m->opt.cone = mjCONE_ELLIPTIC;
+  try {
+    KangarooPlant plant(m.get(), d.get());
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("pyramidal"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace runsim::mujoco
