@@ -5,7 +5,9 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 jobs="${RUNSIM_JOBS:-2}"
 echo "== C++ tests (ctest)"
-cmake -S . -B build/ctest -DRUNSIM_BUILD_TESTS=ON -DRUNSIM_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=Release >/dev/null
+# the C++ closed loop's tests link the libmujoco of the venv's PyPI mujoco (found through its Python)
+cmake -S . -B build/ctest -DRUNSIM_BUILD_TESTS=ON -DRUNSIM_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=Release \
+      -DPython_EXECUTABLE="$PWD/.venv/bin/python" >/dev/null
 cmake --build build/ctest -j "$jobs"
 ctest --test-dir build/ctest --output-on-failure -j "$jobs"
 echo "== Python tests (pytest)"
