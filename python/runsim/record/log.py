@@ -15,7 +15,6 @@ in a ``finally`` block, so a run that diverges or fails keeps everything it logg
 
 from __future__ import annotations
 
-import datetime as _dt
 import json
 import os
 import platform
@@ -35,11 +34,13 @@ LOG_SCHEMA_VERSION = 1
 
 
 def make_run_dir(name: str, out: str | Path | None, plots: bool = True) -> Path:
-    """The run folder: ``out`` if given, else ``runs/<YYYYmmdd-HHMMSS>-<name>``; created, with plots/
-    unless ``plots`` is False (an experiment's folder, whose runs have their own)."""
+    """The run folder: ``out`` if given, else a fresh ``runs/<YYYYmmdd-HHMMSS>-<name>``; created, with
+    plots/ unless ``plots`` is False (an experiment's folder, whose runs have their own). The CLI
+    checks ``--out`` first (runsim.record.rundir.claim_run_dir: non-empty folders need --force)."""
     if out is None:
-        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-        path = Path("runs") / f"{stamp}-{name}"
+        from runsim.record.rundir import default_run_dir
+
+        path = default_run_dir(name)  # a fresh folder, never an earlier run's
     else:
         path = Path(out)
     (path / "plots" if plots else path).mkdir(parents=True, exist_ok=True)

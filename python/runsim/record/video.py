@@ -200,7 +200,7 @@ def render_log(log_path: str | Path, mp4_path: str | Path, settings: VideoSettin
     look_x = _smooth(com[:, 0], int(round(SMOOTH_S / dt)))
     look_y = _smooth(com[:, 1], int(round(SMOOTH_S / dt)))
     trail = max(1, int(round(TRAIL_S / dt)))
-    trail_step = max(1, int(round(0.02 / dt)))
+    trail_step = max(1, int(round(0.05 / dt)))  # 20 segments per trail: a smooth enough line, few geoms
     path = Path(mp4_path)
     path.parent.mkdir(parents=True, exist_ok=True)
     flags = mujoco.mjtRndFlag
