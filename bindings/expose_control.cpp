@@ -154,7 +154,9 @@ void expose_control(py::module_& parent) {
       .def("foot_reference", [](const RunningController& c, int f) { return Vec3(c.foot_reference(f)); }, py::arg("foot"))
       .def("touchdown_stats", [](const RunningController& c, int f) { return stats_dict(c.contact_switch(f).stats()); },
            py::arg("foot"))
-      .def_property_readonly("planner_switch_time", &RunningController::planner_switch_time);
+      .def_property_readonly("planner_switch_time", &RunningController::planner_switch_time)
+      .def_property_readonly("planner_ns", &RunningController::planner_ns, "accumulated planner time, ns")
+      .def_property_readonly("wbc_ns", &RunningController::wbc_ns, "accumulated WBC time (references + QP), ns");
 
 #ifdef RUNSIM_EXPOSE_MUJOCO
   using mujoco::ClosedLoop;
@@ -242,6 +244,20 @@ void expose_control(py::module_& parent) {
       .def_property_readonly("push_ticks", &ClosedLoop::push_ticks)
       .def_property_readonly("controller", &ClosedLoop::controller, py::return_value_policy::reference_internal)
       .def_property_readonly("tau_max", [](const ClosedLoop& l) { return l.controller().wbc().model().tau_max; })
+      .def(
+          "timing",
+          [](const ClosedLoop& l) {
+            const auto& t = l.timing();
+            py::dict d;
+            d["physics_ns"] = t.physics_ns;
+            d["gather_ns"] = t.gather_ns;
+            d["controller_ns"] = t.controller_ns;
+            d["planner_ns"] = l.controller().planner_ns();
+            d["wbc_ns"] = l.controller().wbc_ns();
+            d["log_ns"] = t.log_ns;
+            return d;
+          },
+          "Accumulated wall time per stage over the ticks run, ns (physics = mj_step1 + mj_step2).")
       .def(
           "log_channels",
           [](py::object self) {

@@ -1,5 +1,6 @@
 #include "runsim/control/running_controller.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -79,6 +80,8 @@ void RunningController::start(const Measurement& meas) {
 }
 
 const Command& RunningController::step(const Measurement& meas) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point t0 = Clock::now();
   const double t = k_ * dt_;
   planner::PlannerStatus pst;
   if (k_ == 0) {
@@ -99,6 +102,7 @@ const Command& RunningController::step(const Measurement& meas) {
     }
   }
   const planner::PlannerOutput& plan = planner_->output();
+  const Clock::time_point t1 = Clock::now();
   acc_fb_ = plan.com_acc;  // the reference acceleration is fed back at the next tick (thesis ch. 7)
   wbc_.set_com_acceleration(acc_fb_);
   for (int f = 0; f < 2; ++f) {
@@ -128,6 +132,9 @@ const Command& RunningController::step(const Measurement& meas) {
   cmd_.tau = wbc_.tau();
   cmd_.planner_status = pst;
   ++k_;
+  const Clock::time_point t2 = Clock::now();
+  planner_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
+  wbc_ns_ += std::chrono::duration_cast<std::chrono::nanoseconds>(t2 - t1).count();
   return cmd_;
 }
 

@@ -1,6 +1,7 @@
 #include "runsim/mujoco/closed_loop.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -49,6 +50,10 @@ LoopStatus ClosedLoop::run(int n) {
   const planner::PlannerParams& pp = ctrl_->planner().params();
   const double Ts = pp.stance_time_s, Tf = pp.flight_time_s;
   const PushSettings& push = settings_.push;
+  using Clock = std::chrono::steady_clock;
+  auto ns = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
+  };
   for (int i = 0; i < n; ++i) {
     if (k_ >= log_.capacity()) return status_ = LoopStatus::kCompleted;
     const int k = k_;
@@ -56,9 +61,13 @@ LoopStatus ClosedLoop::run(int n) {
     std::copy(d_->qpos, d_->qpos + m_->nq, qpos0_.data());
     std::copy(d_->qvel, d_->qvel + m_->nv, qvel0_.data());
     log_.com_acc.row(k) = ctrl_->com_acc_feedback().transpose();  // fed back at this tick
+    const Clock::time_point c0 = Clock::now();
     mj_step1(m_, d_);
+    const Clock::time_point c1 = Clock::now();
     plant_.gather(meas_);
+    const Clock::time_point c2 = Clock::now();
     const control::Command& cmd = ctrl_->step(meas_);
+    const Clock::time_point c3 = Clock::now();
     const planner::PlannerOutput& plan = ctrl_->plan();
     // the push starts in the middle of the chosen foot's stance (planner clock)
     if (push_ticks_ > 0 && push_k0_ < 0 && t >= push.after_s - 1e-9 && plan.subphase == planner::Subphase::kStance &&
@@ -68,9 +77,16 @@ LoopStatus ClosedLoop::run(int n) {
     const Vec3 push_now = pushing ? push.force : Vec3::Zero();
     for (int j = 0; j < 3; ++j) d_->xfrc_applied[6 * plant_.ids().base_body + j] = push_now[j];
     for (int a = 0; a < m_->nu; ++a) d_->ctrl[a] = cmd.tau[a];
+    const Clock::time_point c4 = Clock::now();
     mj_step2(m_, d_);
     for (int s = 1; s < settings_.substeps; ++s) mj_step(m_, d_);
+    const Clock::time_point c5 = Clock::now();
     write_log(k, push_now, qpos0_.data(), qvel0_.data());
+    const Clock::time_point c6 = Clock::now();
+    timing_.physics_ns += ns(c0, c1) + ns(c4, c5);
+    timing_.gather_ns += ns(c1, c2);
+    timing_.controller_ns += ns(c2, c3);
+    timing_.log_ns += ns(c3, c4) + ns(c5, c6);
     k_ = k + 1;
     log_.set_rows(k_);
     const LoopStatus fell = fall_test();

@@ -80,6 +80,10 @@ class RunningController {
   const Vec3& foot_reference(int foot) const { return ref_pos_[static_cast<std::size_t>(foot)]; }
   /// The reference CoM acceleration fed back to the planner at the next tick.
   const Vec3& com_acc_feedback() const { return acc_fb_; }
+  /// Accumulated wall time of the planner (update, switch) and of the WBC (references, QP) over
+  /// every step() since construction, ns (steady_clock; for the benchmark's split).
+  long long planner_ns() const { return planner_ns_; }
+  long long wbc_ns() const { return wbc_ns_; }
   /// Time of the planner switch, NaN if none happened.
   double planner_switch_time() const { return switched_at_s_; }
   const ControllerSettings& settings() const { return settings_; }
@@ -102,6 +106,7 @@ class RunningController {
   Vec3 acc_fb_ = Vec3::Zero();
   int k_ = 0;
   double switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
+  long long planner_ns_ = 0, wbc_ns_ = 0;
   Command cmd_;
 };
 

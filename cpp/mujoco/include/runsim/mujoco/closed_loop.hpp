@@ -83,6 +83,12 @@ class ClosedLoop {
   /// First tick of the push, -1 if it has not started; its length in ticks.
   int push_start_tick() const { return push_k0_; }
   int push_ticks() const { return push_ticks_; }
+  /// Accumulated wall time per stage over every tick run, ns (steady_clock): MuJoCo
+  /// (mj_step1 + mj_step2 + substeps), gather, controller step, push and log.
+  struct Timing {
+    long long physics_ns = 0, gather_ns = 0, controller_ns = 0, log_ns = 0;
+  };
+  const Timing& timing() const { return timing_; }
 
  private:
   void write_log(int k, const Vec3& push_now, const double* qpos0, const double* qvel0);
@@ -103,6 +109,7 @@ class ClosedLoop {
   LoopStatus status_ = LoopStatus::kRunning;
   double fall_value_;
   double dt_;
+  Timing timing_;
 };
 
 }  // namespace runsim::mujoco
