@@ -43,15 +43,18 @@ def resolve_config_path(path: str | Path) -> Path:
     return p
 
 
-def describe(name: str) -> str:
-    """The first comment line of a built-in config (its one-line summary), or ''."""
+def describe(name: str, width: int = 100) -> str:
+    """A built-in config's leading comment (its summary) on one line of at most ``width`` characters."""
     path = builtin_path(name)
     if path is None:
         return ""
+    words: list[str] = []
     for line in path.read_text(encoding="utf-8").splitlines():
         line = line.strip()
-        if line.startswith("#"):
-            return line.lstrip("#").strip()
-        if line:
+        if not line.startswith("#"):
             break
-    return ""
+        words.append(line.lstrip("#").strip())
+    text = " ".join(w for w in words if w)
+    if len(text) <= width:
+        return text
+    return text[: text.rfind(" ", 0, width - 3)] + " ..."
