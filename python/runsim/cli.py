@@ -4,6 +4,7 @@
     runsim experiment NAME [--out DIR] [--force|--resume] [--quick]   (runsim experiment --list)
     runsim mujoco stand|push|swing|run [--config F|NAME] [--video] ... (whole-body runs in MuJoCo)
     runsim config list | show NAME                                     (the built-in configs)
+    runsim sweep SWEEP.toml [--out DIR] [--workers N | --scheduler ADDR]  (grid/random designs on dask)
     runsim bench qp|planner [--quick] [--out DIR]
     runsim plot LOG|RUN_DIR [--out DIR]
 
@@ -81,8 +82,24 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     if args.name not in experiments.EXPERIMENTS:
         known = ", ".join(experiments.EXPERIMENTS)
         raise ConfigError(f"experiment {args.name!r}: unknown (known: {known})")
+    from runsim.sweep.jobs import set_engine_defaults
+
+    set_engine_defaults(n_workers=args.workers, scheduler=args.scheduler, quiet=args.quiet)
     out = claim_out(args, f"experiment-{args.name}", resume=True)
     return experiments.run_experiment(args.name, out, quick=args.quick, resume=bool(args.resume))
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from runsim.sweep.jobs import run_sweep_file
+
+    return run_sweep_file(args.sweep, out=args.out, n_workers=args.workers, scheduler=args.scheduler, quiet=args.quiet,
+                          timeout_s=args.timeout, retry_failed=args.retry_failed, isolate=not args.no_isolate,
+                          force=args.force)
+
+
+def _engine_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=int, metavar="N", help="local dask workers (default: one per core)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="use an existing dask cluster, e.g. tcp://host:8786 (README)")
 
 
 def _cmd_config(args: argparse.Namespace) -> int:
@@ -171,7 +188,20 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--resume", action="store_true",
                    help="continue in an existing --out: keep the runs that finished, redo the others")
     p.add_argument("--quick", action="store_true", help="short runs (smoke test)")
+    _engine_args(p)
     p.set_defaults(func=_cmd_experiment)
+
+    p = sub.add_parser("sweep", help="a grid or random design over any config key, on dask (docs/sweeps.md)",
+                       description="Run a sweep file's trials on a dask cluster into a Parquet table; a rerun skips "
+                                   "the trials that finished (docs/sweeps.md).")
+    p.add_argument("sweep", help="sweep file (TOML: job, config, [grid] or [random])")
+    p.add_argument("--out", type=Path, help="sweep folder (default: runs/sweep-<name>; reused to resume)")
+    p.add_argument("--force", action="store_true", help="drop the folder's earlier trials first")
+    _engine_args(p)
+    p.add_argument("--timeout", type=float, metavar="S", help="per-trial timeout in seconds (default: the file's timeout_s)")
+    p.add_argument("--retry-failed", action="store_true", help="run again the trials recorded as error/timeout/crashed")
+    p.add_argument("--no-isolate", action="store_true", help="run trials in the worker itself (no crash isolation, no timeout)")
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("config", help="the built-in configs: runsim config list | show NAME")
     p.add_argument("action", choices=("list", "show"))
@@ -233,8 +263,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             return EXIT_USAGE
         except (interrupt.Interrupted, KeyboardInterrupt) as exc:
             signum = getattr(exc, "signum", None) or interrupt.stop_signal() or 2
-            print(_stopped_line(signum), file=sys.stderr)
+            # a sweep's own line says how many trials were kept (runsim.sweep.engine.SweepStopped)
+            print(getattr(exc, "message", None) or _stopped_line(signum), file=sys.stderr)
             return interrupt.exit_status(signum)
+        except BrokenPipeError:
+            # stdout closed early (runsim config list | head): not an error; silence the flush at exit
+            import os
+
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 128 + 13  # SIGPIPE, as a shell reports it
         except Exception:  # noqa: BLE001 - anything else is ours to fix
             return _bug()
         if interrupt.stop_requested():
