@@ -78,11 +78,17 @@ def test_body_geoms_do_not_collide_with_each_other_or_the_soles():
     assert {"base", "leg_l_knee", "leg_r_knee", "leg_l_femur", "leg_r_femur", "leg_l_3", "leg_r_3"} <= torso_and_legs
 
 
-def test_run_loop_stops_a_fallen_robot_by_body_contact():
-    from runsim.sim.mujoco_run import MujocoRunConfig, RunLoop, _fall_reason
+@pytest.mark.parametrize("body_contact", [True, False])
+def test_run_loop_stops_a_fallen_robot_by_body_contact(body_contact: bool):
+    from runsim import _core
+    from runsim.sim.mujoco_run import MujocoRunConfig, build_loop
 
-    cfg = MujocoRunConfig(fall=CONTACT_ONLY)
-    loop = RunLoop(cfg)
-    _lying(loop.m, loop.d, "x")
-    _, loop.body_contact = loop.contacts()
-    assert _fall_reason(cfg.fall, loop) == "a geom other than the soles touches the floor"
+    cmj = _core.mujoco
+    cfg = MujocoRunConfig(duration_s=0.1, fall=dataclasses.replace(CONTACT_ONLY, body_contact=body_contact))
+    loop, m, d = build_loop(cfg)
+    _lying(m, d, "x")
+    loop.run(1)
+    if body_contact:
+        assert loop.status == cmj.LoopStatus.FELL_CONTACT, cmj.to_string(loop.status)
+    else:  # the same state without the rule: no fall (height and tilt limits are off)
+        assert loop.status == cmj.LoopStatus.RUNNING, cmj.to_string(loop.status)
