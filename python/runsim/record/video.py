@@ -15,10 +15,11 @@ What a video shows (:func:`render_log`):
   does not shake the picture (``camera="chase"``: from behind-left, as before);
 * **overlays like the thesis's figures**: the planned footsteps of the preview (discs on the
   floor, blue = left foot, red = right foot, footstep 1 opaque), the CoM reference (green
-  sphere and its path over the last ``TRAIL_S``) and the measured CoM (orange, its path too), drawn as
+  sphere and its path over the last ``TRAIL_S``) and the measured CoM (orange sphere), drawn as
   user geoms of the scene (``mjv_initGeom``);
 * **speed**: 640 x 360, no shadows, reflections or multisampling (llvmpipe renders a frame in
-  ~20 ms without them, ~200 ms with), encoded by ffmpeg's libx264 ``veryfast``.
+  ~20 ms without them, ~200 ms with), 12-slice capsules, encoded by ffmpeg's libx264
+  ``ultrafast`` (CRF 23).
 
 The CLI renders in a second process (:func:`start_render`, ``python -m runsim.record.video``)
 while the main process writes results and plots; a stop (SIGINT/SIGTERM) ends the MP4 at the
@@ -187,6 +188,7 @@ def render_log(log_path: str | Path, mp4_path: str | Path, settings: VideoSettin
     tr = _tracks(data, attrs)
     m = robot.load_model(model)
     m.vis.quality.offsamples = 0
+    m.vis.quality.numslices, m.vis.quality.numstacks = 12, 6  # capsules and spheres: fewer triangles
     # without shadows and reflections the floor needs more light to be seen
     m.vis.headlight.ambient[:] = 0.35
     m.vis.headlight.diffuse[:] = 0.6
@@ -207,7 +209,7 @@ def render_log(log_path: str | Path, mp4_path: str | Path, settings: VideoSettin
     written = 0
     with mujoco.Renderer(m, settings.height, settings.width) as r, imageio.get_writer(
         str(path), fps=settings.fps, codec="libx264", quality=7, macro_block_size=8, ffmpeg_log_level="error",
-        output_params=["-preset", "veryfast"],
+        output_params=["-preset", "ultrafast", "-crf", "23"],
     ) as w, progress.track(len(ticks), desc, unit="frames"):
         ov = _Overlay(mujoco, r.scene)
         for i, k in enumerate(ticks):
@@ -229,7 +231,6 @@ def render_log(log_path: str | Path, mp4_path: str | Path, settings: VideoSettin
                     pts = np.arange(max(0, k - trail), k + 1, trail_step)
                     for a, b in zip(pts[:-1], pts[1:]):
                         ov.line(ref[a], ref[b], _REF_RGBA)
-                        ov.line(com[a], com[b], _COM_RGBA, 2.0)
                 ov.sphere(com[k], 0.025, _COM_RGBA)
             w.append_data(r.render())
             written = i + 1
@@ -259,7 +260,7 @@ def render_mp4(m: Any, qpos: np.ndarray, path: str | Path, *, fps: int = 25, wid
     cam.elevation = -15.0
     with mujoco.Renderer(m, height, width) as r, imageio.get_writer(
         str(path), fps=fps, codec="libx264", quality=7, macro_block_size=8, ffmpeg_log_level="error",
-        output_params=["-preset", "veryfast"],
+        output_params=["-preset", "ultrafast", "-crf", "23"],
     ) as w:
         for q in qpos:
             d.qpos[:] = q
