@@ -1,18 +1,23 @@
 /// \file expose_planner.cpp
 /// pybind11 bindings of runsim::planner (thin: no logic beyond argument shape checks).
 ///
-/// Copies: PlannerParams/PlannerInput Vec2/Vec3 attributes and the 2 x 3 foot arrays are converted
-/// to/from new numpy arrays (16-48 bytes); PlannerOutput's Vec2/Vec3 members are read-only views
-/// into the planner's output (overwritten by the next update); horizon matrices are returned as
-/// new arrays trimmed to n columns.
-/// The per-tick fast path `log_row(out)` writes into a caller-allocated float64 row without copy.
+/// PlannerOutput: every array member is a named read-only numpy view into the planner's output
+/// struct (no copy; the view keeps the planner alive and shows the next update's values: copy()
+/// to keep one); foot arrays are (2, 3) [left; right], horizon matrices (2, n) / (6, n). Scalars
+/// are returned as Python values (enums for subphase, stance_foot and status).
+/// PlannerParams/PlannerInput Vec2/Vec3 attributes and the 2 x 3 foot array are converted
+/// to/from new numpy arrays (16-48 bytes). PlannerParams.fields() is the C++ field table (names,
+/// units, defaults, ranges, docs), from which the Python config is built.
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <list>
 #include <stdexcept>
 #include <string>
 
+#include "params_binding.hpp"
 #include "runsim/planner/running_planner.hpp"
 
 namespace py = pybind11;
@@ -38,6 +43,52 @@ std::array<Vec3, 2> array_to_feet(const Eigen::Ref<const RowMat>& m, const char*
   if (m.rows() != 2 || m.cols() != 3)
     throw std::invalid_argument(std::string(name) + ": expected a 2 x 3 array [left; right]");
   return {Vec3(m.row(0).transpose()), Vec3(m.row(1).transpose())};
+}
+
+/// Doc of a field of S from its table: "<doc>, <unit>".
+template <class S>
+const char* field_doc(const char* name) {
+  for (const auto& f : S::fields())
+    if (f.name == name) {
+      static std::list<std::string> docs;  // set-up time only; stable storage for pybind11's const char*
+      docs.push_back(f.unit.empty() ? f.doc : f.doc + ", " + f.unit);
+      return docs.back().c_str();
+    }
+  throw std::logic_error(std::string("no field ") + name);
+}
+
+/// Read-only numpy view of `rows x cols` doubles at `data` (strides in bytes) owned by `owner`.
+py::array view(const double* data, std::vector<py::ssize_t> shape, std::vector<py::ssize_t> strides,
+               py::handle owner) {
+  py::array a(py::dtype::of<double>(), std::move(shape), std::move(strides), data, owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+constexpr py::ssize_t kD = sizeof(double);
+static_assert(sizeof(std::array<Vec3, 2>) == 6 * sizeof(double), "feet are 6 contiguous doubles");
+
+/// Property: a Vec of N doubles, read-only view.
+template <class V>
+auto vec_view(V PlannerOutput::*m) {
+  return [m](py::object self) {
+    const PlannerOutput& o = self.cast<const PlannerOutput&>();
+    return view((o.*m).data(), {V::RowsAtCompileTime}, {kD}, self);
+  };
+}
+/// Property: [left; right] 2 x 3, read-only view.
+auto feet_view(std::array<Vec3, 2> PlannerOutput::*m) {
+  return [m](py::object self) {
+    const PlannerOutput& o = self.cast<const PlannerOutput&>();
+    return view((o.*m)[0].data(), {2, 3}, {3 * kD, kD}, self);
+  };
+}
+/// Property: the first n columns of a column-major R x kMaxPreview matrix, read-only view.
+template <int R>
+auto horizon_view(Eigen::Matrix<double, R, planner::kMaxPreview> PlannerOutput::*m) {
+  return [m](py::object self) {
+    const PlannerOutput& o = self.cast<const PlannerOutput&>();
+    return view((o.*m).data(), {R, o.n}, {kD, R * kD}, self);
+  };
 }
 
 Vec3 to_vec3(const Eigen::Ref<const Vec>& v, const char* name) {
@@ -71,41 +122,44 @@ void expose_planner(py::module_& m) {
   pm.attr("MAX_PREVIEW") = planner::kMaxPreview;
   pm.attr("MAX_FOCUS_SAMPLES") = planner::kMaxFocusSamples;
 
-#define RW(name, doc) .def_readwrite(#name, &PlannerParams::name, doc)
-  py::class_<PlannerParams>(pm, "PlannerParams",
-                            "Planner parameters, SI units; defaults from thesis Tables A.1/A.2. "
-                            "Validated by RunningPlanner(params) (ValueError names the field).")
-      .def(py::init<>())
-      RW(mass_kg, "robot mass m, kg")
-      RW(gravity, "g, m s^-2 (gravity vector [0, 0, -g])")
-      RW(dt_s, "sampling time; references are at t + dt, s")
-      RW(n_preview, "number of preview phases n (2..MAX_PREVIEW)")
-      RW(stance_time_s, "stance time T_s of every phase, s")
-      RW(flight_time_s, "flight time T_f before every stance, s")
-      RW(z_td_des_m, "desired touch-down height, m")
-      RW(z_floor_m, "floor height for the force focus point, m")
-      RW(n_focus_samples, "n_f, interior samples of the force focus point")
-      RW(v_ref, "commanded CoM velocity (3,), m/s (z ignored)")
-      RW(chidot_to_n_des, "desired final take-off velocity (2,), m/s (QP cost)")
-      RW(chiddot_to_n_des, "final take-off acceleration (2,), m/s^2")
-      RW(step_width_nominal_m, "nominal step width W_nom, m")
-      RW(swing_apex_height_m, "swing-foot apex above max(start, target), m")
-      RW(foot_height_m, "foot reference point height above the floor in contact, m")
-      RW(min_replan_stance_s, "no re-planning when less stance time than this remains, s")
-      RW(footstep_mode, "FootstepMode")
-      RW(desired_pattern, "DesiredPattern")
-      RW(gait, "Gait")
-      RW(alpha_ft, "QP footstep weight alpha_ft,i (i > 1, and i = 1 in flight)")
-      RW(alpha_ft_first_stance, "QP weight of footstep 1 in stance (0: CoP free)")
-      RW(alpha_v, "QP weight of the final take-off velocity alpha_chi_p,n")
-      RW(step_length_max_m, "L_max, m")
-      RW(step_width_min_m, "W_min, m")
-      RW(step_width_max_m, "W_max, m")
-      RW(foot_length_m, "support polygon length (CoP region), m")
-      RW(foot_width_m, "support polygon width (CoP region), m")
-      RW(region_polygon_edges, "edges of the polygon approximating the half-ellipse arc")
-      RW(cop_adaptation, "CoP adaptation in stance (QP mode)");
+#define RW(name) .def_readwrite(#name, &PlannerParams::name, field_doc<PlannerParams>(#name))
+  py::class_<PlannerParams> params_cls(pm, "PlannerParams",
+                                       "Planner parameters, SI units; defaults from thesis Tables A.1/A.2 "
+                                       "with optimal footsteps. fields() describes every attribute; "
+                                       "validate() or RunningPlanner(params) raise ValueError naming a "
+                                       "bad field.");
+  params_cls.def(py::init<>())
+      RW(mass_kg)
+      RW(gravity)
+      RW(dt_s)
+      RW(n_preview)
+      RW(stance_time_s)
+      RW(flight_time_s)
+      RW(z_td_des_m)
+      RW(z_floor_m)
+      RW(n_focus_samples)
+      RW(v_ref)
+      RW(chidot_to_n_des)
+      RW(chiddot_to_n_des)
+      RW(step_width_nominal_m)
+      RW(swing_apex_height_m)
+      RW(foot_height_m)
+      RW(min_replan_stance_s)
+      RW(footstep_mode)
+      RW(desired_pattern)
+      RW(gait)
+      RW(alpha_ft)
+      RW(alpha_ft_first_stance)
+      RW(alpha_v)
+      RW(step_length_max_m)
+      RW(step_width_min_m)
+      RW(step_width_max_m)
+      RW(foot_length_m)
+      RW(foot_width_m)
+      RW(region_polygon_edges)
+      RW(cop_adaptation);
 #undef RW
+  bind_field_table(params_cls);
 
   py::class_<PlannerInput>(pm, "PlannerInput", "Measured state at time t (world frame, SI).")
       .def(py::init<>())
@@ -118,39 +172,47 @@ void expose_planner(py::module_& m) {
           "foot positions (2, 3) [left; right], m (a copy: assign the whole array)");
 
   py::class_<PlannerOutput>(pm, "PlannerOutput",
-                            "Planner output of one tick; references at t + dt. The (3,)/(2,) "
-                            "vectors are live read-only views that the next update overwrites "
-                            "(copy() to keep); foot arrays and horizon matrices are copies.")
-      .def_readonly("com_pos", &PlannerOutput::com_pos, "reference CoM position (3,), m")
-      .def_readonly("com_vel", &PlannerOutput::com_vel, "reference CoM velocity (3,), m/s")
-      .def_readonly("com_acc", &PlannerOutput::com_acc, "reference CoM acceleration (3,), m/s^2")
-      .def_readonly("leg_force", &PlannerOutput::leg_force, "F_leg = m (a + [0, 0, g]) (3,), N")
-      .def_property_readonly("foot_pos", [](const PlannerOutput& o) { return feet_to_array(o.foot_pos); },
+                            "Planner output of one tick; references at t + dt. Arrays are live "
+                            "read-only numpy views into the planner (the next update overwrites "
+                            "them: copy() to keep one); scalars are values.")
+      .def_property_readonly("com_pos", vec_view(&PlannerOutput::com_pos), "reference CoM position (3,), m")
+      .def_property_readonly("com_vel", vec_view(&PlannerOutput::com_vel), "reference CoM velocity (3,), m/s")
+      .def_property_readonly("com_acc", vec_view(&PlannerOutput::com_acc), "reference CoM acceleration (3,), m/s^2")
+      .def_property_readonly("leg_force", vec_view(&PlannerOutput::leg_force), "F_leg = m (a + [0, 0, g]) (3,), N")
+      .def_property_readonly("foot_pos", feet_view(&PlannerOutput::foot_pos),
                              "foot reference positions (2, 3) [left; right], m")
-      .def_property_readonly("foot_vel", [](const PlannerOutput& o) { return feet_to_array(o.foot_vel); },
-                             "foot reference velocities (2, 3), m/s")
-      .def_property_readonly("foot_acc", [](const PlannerOutput& o) { return feet_to_array(o.foot_acc); },
+      .def_property_readonly("foot_vel", feet_view(&PlannerOutput::foot_vel), "foot reference velocities (2, 3), m/s")
+      .def_property_readonly("foot_acc", feet_view(&PlannerOutput::foot_acc),
                              "foot reference accelerations (2, 3), m/s^2")
-      .def_property_readonly("foot_contact", [](const PlannerOutput& o) { return o.foot_contact; },
-                             "planned contact [left, right] at t + dt")
-      .def_readonly("subphase", &PlannerOutput::subphase, "Subphase of the plan at t + dt")
+      .def_property_readonly(
+          "foot_contact",
+          [](py::object self) {
+            const PlannerOutput& o = self.cast<const PlannerOutput&>();
+            static_assert(sizeof(bool) == 1, "numpy bool is one byte");
+            py::array a(py::dtype("bool"), {2}, {static_cast<py::ssize_t>(sizeof(bool))},
+                        o.foot_contact.data(), self);
+            py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+            return a;
+          },
+          "planned contact [left, right] at t + dt (2,), bool")
+      .def_readonly("subphase", &PlannerOutput::subphase, "Subphase of the plan at t + dt (tick clock)")
       .def_readonly("stance_foot", &PlannerOutput::stance_foot, "stance foot of preview phase 1")
       .def_readonly("phase_count", &PlannerOutput::phase_count, "completed phases since reset")
       .def_readonly("phase_time_s", &PlannerOutput::phase_time_s, "t_p,1 at time t, s")
-      .def_readonly("cop", &PlannerOutput::cop, "force focus point of phase 1 (2,), m")
+      .def_readonly("tick", &PlannerOutput::tick, "tick of time t: round(t / dt)")
+      .def_readonly("phase_tick", &PlannerOutput::phase_tick, "t_p,1 in ticks")
+      .def_property_readonly("cop", vec_view(&PlannerOutput::cop), "force focus point of phase 1 (2,), m")
       .def_readonly("status", &PlannerOutput::status, "PlannerStatus of the producing update")
-      .def_readonly("replanned", &PlannerOutput::replanned, "False when the near-take-off guard froze the plan")
+      .def_readonly("replanned", &PlannerOutput::replanned, "False when the optional near-take-off guard held the plan")
       .def_readonly("qp_iterations", &PlannerOutput::qp_iterations, "footstep QP iterations (0: analytic)")
       .def_readonly("n", &PlannerOutput::n, "number of preview phases")
-      .def_property_readonly("footstep_target",
-                             [](const PlannerOutput& o) { return Mat(o.footstep_target.leftCols(o.n)); },
+      .def_property_readonly("footstep_target", horizon_view<2>(&PlannerOutput::footstep_target),
                              "target footsteps (2, n), m")
-      .def_property_readonly("footstep_desired",
-                             [](const PlannerOutput& o) { return Mat(o.footstep_desired.leftCols(o.n)); },
+      .def_property_readonly("footstep_desired", horizon_view<2>(&PlannerOutput::footstep_desired),
                              "desired footsteps (2, n), m")
-      .def_property_readonly("touch_down", [](const PlannerOutput& o) { return Mat(o.touch_down.leftCols(o.n)); },
+      .def_property_readonly("touch_down", horizon_view<6>(&PlannerOutput::touch_down),
                              "touch-down waypoints (6, n): [pos; vel]")
-      .def_property_readonly("take_off", [](const PlannerOutput& o) { return Mat(o.take_off.leftCols(o.n)); },
+      .def_property_readonly("take_off", horizon_view<6>(&PlannerOutput::take_off),
                              "take-off waypoints (6, n): [pos; vel]");
 
   py::class_<RunningPlanner>(pm, "RunningPlanner",
@@ -196,21 +258,13 @@ void expose_planner(py::module_& m) {
       .def("horizon_s", &RunningPlanner::horizon_s, "time from the last update to the last take-off, s")
       .def_property_readonly(
           "affine_G", [](const RunningPlanner& p) { const int n = p.affine().n; return Mat(p.affine().G.topLeftCorner(2 * n, n)); },
-          "G (2n, n) of S_TO = G X_ft + h (per axis, same G for x and y)")
+          "G (2n, n) of S_TO = G X_ft + h (per axis, same G for x and y; positions relative to affine_origin)")
       .def_property_readonly(
           "affine_h", [](const RunningPlanner& p) { const int n = p.affine().n; return Mat(p.affine().h.topRows(2 * n)); },
-          "h (2n, 2): columns x, y")
-      .def("log_row_size", &RunningPlanner::log_row_size, "length of a log row: 39 + 16 n")
-      .def("log_row_names", &RunningPlanner::log_row_names, "column names of log_row(), in order")
-      .def(
-          "log_row",
-          [](const RunningPlanner& p, Eigen::Ref<Vec> out) {
-            if (!p.write_log_row(out))
-              throw std::invalid_argument("out: expected a writeable float64 vector of length log_row_size()");
-          },
-          py::arg("out").noconvert(),
-          "Write every per-tick output into out (float64, length log_row_size(), e.g. a row of a "
-          "preallocated C-order (n_steps, size) array) without allocating.");
+          "h (2n, 2): columns x, y (positions relative to affine_origin)")
+      .def_property_readonly(
+          "affine_origin", [](const RunningPlanner& p) { return Vec2(p.horizon_inputs().origin); },
+          "xy of the horizon's frame (the last stance foot): S_TO - [origin; 0] = G (X - origin) + h (2,), m");
 }
 
 }  // namespace runsim::bindings

@@ -11,8 +11,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <list>
 #include <stdexcept>
 
+#include "params_binding.hpp"
 #include "runsim/wbc/whole_body_controller.hpp"
 
 namespace py = pybind11;
@@ -47,6 +49,17 @@ WbcModel make_model(int nv, const std::vector<int>& actuated_dofs, const Vec& ta
   m.n_links = n_links;
   m.validate();
   return m;
+}
+
+/// Doc of a WbcSettings field from its table: "<doc>, <unit>".
+const char* field_doc(const char* name) {
+  for (const auto& f : WbcSettings::fields())
+    if (f.name == name) {
+      static std::list<std::string> docs;  // set-up time only; stable storage for pybind11's const char*
+      docs.push_back(f.unit.empty() ? f.doc : f.doc + ", " + f.unit);
+      return docs.back().c_str();
+    }
+  throw std::logic_error(std::string("no WbcSettings field ") + name);
 }
 
 const char* kUpdateDoc = R"doc(One control tick: build and solve the QP of thesis eq. 6.16.
@@ -89,42 +102,44 @@ void expose_wbc(py::module_& parent) {
       .def_readonly("mass", &WbcModel::mass)
       .def_readonly("n_links", &WbcModel::n_links);
 
-  py::class_<WbcSettings>(m, "WbcSettings",
-                          "Weights, gains and limits of the controller (defaults: thesis Table A.5).")
-      .def(py::init<>())
-      .def_readwrite("w_com", &WbcSettings::w_com, "CoM task weight per axis (3,)")
-      .def_readwrite("w_torso", &WbcSettings::w_torso)
-      .def_readwrite("kp_torso", &WbcSettings::kp_torso)
-      .def_readwrite("kd_torso", &WbcSettings::kd_torso)
-      .def_readwrite("w_stance", &WbcSettings::w_stance)
-      .def_readwrite("kd_stance", &WbcSettings::kd_stance, "stance drift damping (1/s), 0 = thesis")
-      .def_readwrite("kp_stance_rot", &WbcSettings::kp_stance_rot, "stance tilt stiffness (1/s^2), 0 = thesis")
-      .def_readwrite("w_swing_max", &WbcSettings::w_swing_max)
-      .def_readwrite("w_swing_min", &WbcSettings::w_swing_min)
-      .def_readwrite("kp_foot", &WbcSettings::kp_foot)
-      .def_readwrite("kd_foot", &WbcSettings::kd_foot)
-      .def_readwrite("w_foot_rot_max", &WbcSettings::w_foot_rot_max)
-      .def_readwrite("w_foot_rot_min", &WbcSettings::w_foot_rot_min)
-      .def_readwrite("kp_foot_rot", &WbcSettings::kp_foot_rot)
-      .def_readwrite("kd_foot_rot", &WbcSettings::kd_foot_rot)
-      .def_readwrite("w_link", &WbcSettings::w_link)
-      .def_readwrite("w_reg_tau", &WbcSettings::w_reg_tau)
-      .def_readwrite("w_reg_force", &WbcSettings::w_reg_force)
-      .def_readwrite("w_reg_link", &WbcSettings::w_reg_link)
-      .def_readwrite("mu", &WbcSettings::mu, "friction coefficient of the pyramid")
-      .def_readwrite("fz_max", &WbcSettings::fz_max, "max normal force per contact point (N)")
-      .def_readwrite("fz_min", &WbcSettings::fz_min, "min normal force per contact point in stance (N)")
-      .def_readwrite("ramp_time", &WbcSettings::ramp_time, "contact-scale ramp duration (s)")
-      .def_readwrite("dt", &WbcSettings::dt, "control period (s)")
-      .def_readwrite("fallback_decay", &WbcSettings::fallback_decay)
-      .def_readwrite("qp_max_iterations", &WbcSettings::qp_max_iterations)
-      .def("validate", &WbcSettings::validate, "Raise ValueError naming a bad field.");
+  py::class_<WbcSettings> settings_cls(m, "WbcSettings",
+                                      "Weights, gains and limits of the controller (defaults: thesis Table A.5). "
+                                      "fields() describes every attribute; validate() raises ValueError naming "
+                                      "a bad field.");
+  settings_cls.def(py::init<>())
+      .def_readwrite("w_com", &WbcSettings::w_com, field_doc("w_com"))
+      .def_readwrite("w_torso", &WbcSettings::w_torso, field_doc("w_torso"))
+      .def_readwrite("kp_torso", &WbcSettings::kp_torso, field_doc("kp_torso"))
+      .def_readwrite("kd_torso", &WbcSettings::kd_torso, field_doc("kd_torso"))
+      .def_readwrite("w_stance", &WbcSettings::w_stance, field_doc("w_stance"))
+      .def_readwrite("kd_stance", &WbcSettings::kd_stance, field_doc("kd_stance"))
+      .def_readwrite("kp_stance_rot", &WbcSettings::kp_stance_rot, field_doc("kp_stance_rot"))
+      .def_readwrite("w_swing_max", &WbcSettings::w_swing_max, field_doc("w_swing_max"))
+      .def_readwrite("w_swing_min", &WbcSettings::w_swing_min, field_doc("w_swing_min"))
+      .def_readwrite("kp_foot", &WbcSettings::kp_foot, field_doc("kp_foot"))
+      .def_readwrite("kd_foot", &WbcSettings::kd_foot, field_doc("kd_foot"))
+      .def_readwrite("w_foot_rot_max", &WbcSettings::w_foot_rot_max, field_doc("w_foot_rot_max"))
+      .def_readwrite("w_foot_rot_min", &WbcSettings::w_foot_rot_min, field_doc("w_foot_rot_min"))
+      .def_readwrite("kp_foot_rot", &WbcSettings::kp_foot_rot, field_doc("kp_foot_rot"))
+      .def_readwrite("kd_foot_rot", &WbcSettings::kd_foot_rot, field_doc("kd_foot_rot"))
+      .def_readwrite("w_link", &WbcSettings::w_link, field_doc("w_link"))
+      .def_readwrite("w_reg_tau", &WbcSettings::w_reg_tau, field_doc("w_reg_tau"))
+      .def_readwrite("w_reg_force", &WbcSettings::w_reg_force, field_doc("w_reg_force"))
+      .def_readwrite("w_reg_link", &WbcSettings::w_reg_link, field_doc("w_reg_link"))
+      .def_readwrite("mu", &WbcSettings::mu, field_doc("mu"))
+      .def_readwrite("fz_max", &WbcSettings::fz_max, field_doc("fz_max"))
+      .def_readwrite("fz_min", &WbcSettings::fz_min, field_doc("fz_min"))
+      .def_readwrite("ramp_time", &WbcSettings::ramp_time, field_doc("ramp_time"))
+      .def_readwrite("dt", &WbcSettings::dt, field_doc("dt"))
+      .def_readwrite("fallback_decay", &WbcSettings::fallback_decay, field_doc("fallback_decay"))
+      .def_readwrite("qp_max_iterations", &WbcSettings::qp_max_iterations, field_doc("qp_max_iterations"));
+  bind_field_table(settings_cls);
 
   constexpr auto ref = py::return_value_policy::reference_internal;
   py::class_<WholeBodyController>(m, "WholeBodyController",
                                   "Inverse-dynamics whole-body controller (thesis ch. 6).")
       .def(py::init<const WbcModel&, const WbcSettings&>(), py::arg("model"),
-           py::arg("settings") = WbcSettings(), "Size every buffer; ValueError for bad parameters.")
+           py::arg_v("settings", WbcSettings(), "WbcSettings()"), "Size every buffer; ValueError for bad parameters.")
       .def_property_readonly("nu", &WholeBodyController::nu, "number of decision variables")
       .def_property_readonly("n_in", &WholeBodyController::n_in, "friction rows")
       .def_property_readonly("n_act", &WholeBodyController::n_act)

@@ -61,33 +61,16 @@ def test_bad_input_status() -> None:
         pl.update_arrays(0.002, np.zeros(2), np.zeros(3), np.zeros(3), np.zeros((2, 3)))
 
 
-def test_log_row_in_place() -> None:
-    pl = P.RunningPlanner(P.PlannerParams())
-    pl.reset(0.0, make_state(), P.Foot.LEFT)
-    names = pl.log_row_names()
-    assert len(names) == pl.log_row_size() == 39 + 16 * 5
-    assert len(set(names)) == len(names)
-    log = np.full((4, pl.log_row_size()), np.nan)
-    pl.log_row(log[2])  # a row of a C-order array: written in place
-    o = pl.output
-    np.testing.assert_array_equal(log[2, names.index("com_pos_x") : names.index("com_pos_z") + 1], o.com_pos)
-    assert log[2, names.index("target2_y")] == o.footstep_target[1, 1]
-    assert log[2, names.index("to5_zd")] == o.take_off[5, 4]
-    assert np.isnan(log[1]).all()
-    with pytest.raises(ValueError):
-        pl.log_row(np.zeros(3))
-    with pytest.raises(TypeError):
-        pl.log_row(np.zeros(pl.log_row_size(), dtype=np.float32))  # no silent conversion
-
-
 def test_affine_map_reproduces_take_off_states() -> None:
     pl = P.RunningPlanner(P.PlannerParams())
     pl.reset(0.0, make_state(), P.Foot.LEFT)
     o = pl.output
-    G_, h = pl.affine_G, pl.affine_h
+    G_, h, org = pl.affine_G, pl.affine_h, pl.affine_origin
+    np.testing.assert_array_equal(org, make_state().foot_pos[0, :2])  # the stance foot
     for axis in range(2):
-        s_to = G_ @ o.footstep_target[axis] + h[:, axis]
-        np.testing.assert_allclose(s_to[0::2], o.take_off[axis], atol=1e-9)
+        # positions relative to the horizon's origin: S_TO - [o; 0] = G (X - o) + h
+        s_to = G_ @ (o.footstep_target[axis] - org[axis]) + h[:, axis]
+        np.testing.assert_allclose(s_to[0::2] + org[axis], o.take_off[axis], atol=1e-9)
         np.testing.assert_allclose(s_to[1::2], o.take_off[3 + axis], atol=1e-9)
 
 
@@ -102,3 +85,48 @@ def test_footstep_qp_mode_keeps_cop_in_foot() -> None:
     half = np.array([params.foot_length_m, params.foot_width_m]) / 2
     assert np.all(np.abs(o.cop - [0.0, 0.1]) <= half + 1e-9)
     assert np.linalg.norm(o.cop - [0.0, 0.1]) > 1e-3
+
+
+def test_output_fields_are_named_read_only_views() -> None:
+    pl = P.RunningPlanner(P.PlannerParams())
+    pl.reset(0.0, make_state(), P.Foot.LEFT)
+    o = pl.output
+    shapes = {"com_pos": (3,), "com_vel": (3,), "com_acc": (3,), "leg_force": (3,), "foot_pos": (2, 3),
+              "foot_vel": (2, 3), "foot_acc": (2, 3), "foot_contact": (2,), "cop": (2,),
+              "footstep_target": (2, 5), "footstep_desired": (2, 5), "touch_down": (6, 5), "take_off": (6, 5)}
+    views = {}
+    for name, shape in shapes.items():
+        a = getattr(o, name)
+        assert isinstance(a, np.ndarray) and a.shape == shape, name
+        assert not a.flags.writeable, name
+        with pytest.raises(ValueError):
+            a[...] = 0  # read-only
+        # no copy: two reads are the same memory, owned by the output
+        assert np.shares_memory(a, getattr(o, name)), name
+        views[name] = a
+    assert views["foot_contact"].dtype == np.bool_ and views["foot_contact"].tolist() == [True, False]
+    assert o.tick == 0 and o.phase_tick == round(o.phase_time_s / pl.params.dt_s)
+    # the views show the next update (live), and keep the planner alive
+    before = {k: v.copy() for k, v in views.items()}
+    pl.update(0.001, make_state())
+    assert not np.array_equal(before["com_pos"], views["com_pos"])
+    np.testing.assert_array_equal(views["com_pos"], pl.output.com_pos)
+    del pl, o
+    assert np.isfinite(views["take_off"]).all()
+
+
+def test_fields_table_matches_attributes() -> None:
+    # every field of the table is an attribute with the table's default
+    p = P.PlannerParams()
+    for f in P.PlannerParams.fields():
+        value = getattr(p, f["name"])
+        if f["type"] == "enum":
+            assert value.name.lower() == f["default"], f["name"]
+            assert tuple(m.lower() for m in type(value).__members__) == f["choices"], f["name"]
+        elif f["type"] == "vector":
+            assert tuple(value) == f["default"] and len(value) == f["size"], f["name"]
+        else:
+            assert value == f["default"], f["name"]
+    p.alpha_ft = 0.0
+    with pytest.raises(ValueError, match=r"^PlannerParams\.alpha_ft: must be > 0, got 0$"):
+        p.validate()

@@ -10,9 +10,11 @@
 namespace runsim::planner {
 
 namespace {
-/// Ridge added to the Hessian of a zero-weight first footstep (alpha_ft,1 = 0 in stance), relative
-/// to alpha_ft: keeps H positive definite if the final velocity does not depend on it; moves the
-/// optimum by ~1e-8 relative.
+/// Ridge on a zero-weight footstep (alpha_ft,1 = 0 in stance), relative to alpha_ft: keeps H
+/// positive definite if the final velocity does not depend on it. It pulls towards the footstep's
+/// analytic target (in stance: the physical stance foot), not towards the world origin, so that
+/// the optimum is the same wherever the robot runs (a pull towards 0 moved the CoP by 1.6e-5 m
+/// at x = 100 m); its effect is ~1e-8 of the distance of the optimum from that target.
 constexpr double kZeroWeightRidge = 1e-8;
 }  // namespace
 
@@ -126,9 +128,16 @@ qp::QpStatus FootstepQp::solve(const HorizonAffine& aff, const FootstepQpInputs&
     H_.block(a * n, a * n, n, n).noalias() = 2.0 * alpha_v_ * g.transpose() * g;
     f_.segment(a * n, n) = 2.0 * alpha_v_ * (aff.h(rv, a) - in.v_des(a)) * g.transpose();
     for (int i = 0; i < n; ++i) {
-      const double w = (i == 0 && in.stance) ? alpha_ft_first_stance_ : alpha_ft_;
-      H_(a * n + i, a * n + i) += 2.0 * w + (w == 0.0 ? 2.0 * kZeroWeightRidge * alpha_ft_ : 0.0);
+      const bool first_stance = i == 0 && in.stance;
+      const double w = first_stance ? alpha_ft_first_stance_ : alpha_ft_;
+      H_(a * n + i, a * n + i) += 2.0 * w;
       f_(a * n + i) -= 2.0 * w * in.x_des(i, a);
+      if (w == 0.0) {
+        const double r = kZeroWeightRidge * alpha_ft_;
+        const double target = first_stance ? in.prev(a) : in.x_des(i, a);
+        H_(a * n + i, a * n + i) += 2.0 * r;
+        f_(a * n + i) -= 2.0 * r * target;
+      }
     }
   }
   // bounds: absent except the stance CoP region of footstep 1

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <cstdio>
+#include <utility>
 #include <stdexcept>
 #include <string>
 
@@ -47,53 +49,100 @@ inline void ballistic(const Vec3& p0, const Vec3& v0, double s, double g, Vec3& 
 
 }  // namespace
 
+const std::vector<FieldInfo<PlannerParams>>& PlannerParams::fields() {
+  static const std::vector<FieldInfo<PlannerParams>> table = [] {
+    FieldTable<PlannerParams> t;
+    RUNSIM_FIELD(t, mass_kg, "kg", "robot mass m (Table A.1)").gt(0.0);
+    RUNSIM_FIELD(t, gravity, "m/s^2", "g (gravity vector [0, 0, -g])").gt(0.0);
+    RUNSIM_FIELD(t, dt_s, "s", "sampling time = one tick; references are at t + dt").gt(0.0);
+    RUNSIM_FIELD(t, n_preview, "", "number of preview phases n").range(2, kMaxPreview);
+    RUNSIM_FIELD(t, stance_time_s, "s", "stance time T_s of every phase (whole ticks)").gt(0.0);
+    RUNSIM_FIELD(t, flight_time_s, "s", "flight time T_f before every stance (whole ticks)").min(0.0);
+    RUNSIM_FIELD(t, z_td_des_m, "m", "desired touch-down CoM height z_TD,des").gt(0.0).max(3.0);
+    RUNSIM_FIELD(t, z_floor_m, "m", "floor height for the force focus point");
+    RUNSIM_FIELD(t, n_focus_samples, "",
+                 "force-focus sample points n_f (interior midpoints of the stance; 1 sample has no "
+                 "spread, so the focus cost is singular)")
+        .range(2, kMaxFocusSamples);
+    RUNSIM_FIELD(t, v_ref, "m/s", "commanded CoM velocity (z ignored)").range(-5.0, 5.0).config_key("v_ref_mps");
+    RUNSIM_FIELD(t, chidot_to_n_des, "m/s", "desired final take-off velocity (QP cost)")
+        .range(-5.0, 5.0)
+        .config_key("chidot_to_n_des_mps");
+    RUNSIM_FIELD(t, chiddot_to_n_des, "m/s^2", "final take-off acceleration")
+        .range(-50.0, 50.0)
+        .config_key("chiddot_to_n_des_mps2");
+    RUNSIM_FIELD(t, step_width_nominal_m, "m", "nominal step width W_nom").range(0.0, 1.0);
+    RUNSIM_FIELD(t, swing_apex_height_m, "m", "swing-foot apex above max(start, target)").range(0.0, 0.5);
+    RUNSIM_FIELD(t, foot_height_m, "m",
+                 "height of the foot reference point above the floor in contact (a robot's foot frame "
+                 "may sit slightly below its sole: negative)")
+        .range(-0.5, 0.5);
+    RUNSIM_FIELD(t, min_replan_stance_s, "s",
+                 "optional guard: below this remaining stance time the plan is held, not re-planned "
+                 "(0: re-plan every tick, thesis 3.3.1)")
+        .range(0.0, 0.2);
+    RUNSIM_FIELD(t, footstep_mode, "", "targets = desired footsteps (ch. 3), or the footstep/CoP QP (ch. 4)")
+        .choice_names({"analytic", "optimal"});
+    RUNSIM_FIELD(t, desired_pattern, "", "desired-footstep layout (errata)").choice_names({"grid", "reanchor"});
+    RUNSIM_FIELD(t, gait, "", "single- or double-stance footsteps (sec. 4.3)").choice_names({"running", "hopping"});
+    RUNSIM_FIELD(t, alpha_ft, "1/m^2", "QP weight of the footstep adjustment, i > 1 (and i = 1 in flight)").gt(0.0);
+    RUNSIM_FIELD(t, alpha_ft_first_stance, "1/m^2", "QP weight of footstep 1 in stance (errata: 0)").min(0.0);
+    RUNSIM_FIELD(t, alpha_v, "s^2/m^2", "QP weight of the final take-off velocity error").min(0.0);
+    RUNSIM_FIELD(t, step_length_max_m, "m", "L_max, footstep region semi-axis along x").gt(0.0);
+    RUNSIM_FIELD(t, step_width_min_m, "m", "W_min").min(0.0);
+    RUNSIM_FIELD(t, step_width_max_m, "m", "W_max (> W_min)").gt(0.0);
+    RUNSIM_FIELD(t, foot_length_m, "m", "stance-foot support rectangle (CoP region), x").gt(0.0);
+    RUNSIM_FIELD(t, foot_width_m, "m", "stance-foot support rectangle (CoP region), y").gt(0.0);
+    RUNSIM_FIELD(t, region_polygon_edges, "", "edges of the polygon inscribed in the half-ellipse").range(2, 64);
+    RUNSIM_FIELD(t, cop_adaptation, "", "footstep 1 free inside the stance foot in stance (sec. 4.2)");
+    return t.take();
+  }();
+  return table;
+}
+
+namespace {
+/// Relative tolerance of "T is a whole number of ticks".
+constexpr double kTickTolerance = 1e-9;
+
+int whole_ticks(double T, double dt) { return static_cast<int>(std::llround(T / dt)); }
+}  // namespace
+
+int PlannerParams::stance_ticks() const { return whole_ticks(stance_time_s, dt_s); }
+int PlannerParams::flight_ticks() const { return whole_ticks(flight_time_s, dt_s); }
+
+void PlannerParams::validate() const {
+  validate_fields(*this, fields(), "PlannerParams");
+  require(z_floor_m < z_td_des_m, "z_floor_m", "must be below z_td_des_m");
+  require(step_width_max_m > step_width_min_m, "step_width_max_m", "must be > step_width_min_m");
+  require(min_replan_stance_s < stance_time_s, "min_replan_stance_s", "must be in [0, stance_time_s)");
+  for (const auto& [name, T] : {std::pair<const char*, double>{"stance_time_s", stance_time_s},
+                                std::pair<const char*, double>{"flight_time_s", flight_time_s}}) {
+    const double ticks = T / dt_s;
+    require(ticks < 1e9, name, "must be below 1e9 ticks of dt_s");
+    const double r = std::round(ticks);
+    if (std::abs(ticks - r) > kTickTolerance * std::max(1.0, r)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "must be a whole number of ticks of dt_s = %g s, got %.17g s = %.12g ticks",
+                    dt_s, T, ticks);
+      require(false, name, buf);
+    }
+  }
+  require(stance_ticks() >= 1, "stance_time_s", "must be at least one tick of dt_s");
+}
+
 RunningPlanner::RunningPlanner(const PlannerParams& p) : params_(p) {
   // validate every parameter once; the loop trusts them afterwards
-  require(std::isfinite(p.mass_kg) && p.mass_kg > 0.0, "mass_kg", "must be finite and > 0");
-  require(std::isfinite(p.gravity) && p.gravity > 0.0, "gravity", "must be finite and > 0");
-  require(std::isfinite(p.dt_s) && p.dt_s > 0.0, "dt_s", "must be finite and > 0");
-  require(p.n_preview >= 2 && p.n_preview <= kMaxPreview, "n_preview",
-          "must be in [2, kMaxPreview=10]");
-  require(std::isfinite(p.stance_time_s) && p.stance_time_s > 0.0, "stance_time_s",
-          "must be finite and > 0");
-  require(std::isfinite(p.flight_time_s) && p.flight_time_s >= 0.0, "flight_time_s",
-          "must be finite and >= 0");
-  require(std::isfinite(p.z_td_des_m), "z_td_des_m", "must be finite");
-  require(std::isfinite(p.z_floor_m) && p.z_floor_m < p.z_td_des_m, "z_floor_m",
-          "must be finite and below z_td_des_m");
-  require(p.n_focus_samples >= 1 && p.n_focus_samples <= kMaxFocusSamples, "n_focus_samples",
-          "must be in [1, kMaxFocusSamples=64]");
-  require(p.v_ref.allFinite(), "v_ref", "must be finite");
-  require(p.chidot_to_n_des.allFinite(), "chidot_to_n_des", "must be finite");
-  require(p.chiddot_to_n_des.allFinite(), "chiddot_to_n_des", "must be finite");
-  require(std::isfinite(p.step_width_nominal_m) && p.step_width_nominal_m >= 0.0,
-          "step_width_nominal_m", "must be finite and >= 0");
-  require(std::isfinite(p.swing_apex_height_m) && p.swing_apex_height_m >= 0.0,
-          "swing_apex_height_m", "must be finite and >= 0");
-  require(std::isfinite(p.foot_height_m), "foot_height_m", "must be finite");
-  require(std::isfinite(p.min_replan_stance_s) && p.min_replan_stance_s >= 0.0 &&
-              p.min_replan_stance_s < p.stance_time_s,
-          "min_replan_stance_s", "must be in [0, stance_time_s)");
-  require(std::isfinite(p.alpha_ft) && p.alpha_ft > 0.0, "alpha_ft", "must be finite and > 0");
-  require(std::isfinite(p.alpha_ft_first_stance) && p.alpha_ft_first_stance >= 0.0,
-          "alpha_ft_first_stance", "must be finite and >= 0");
-  require(std::isfinite(p.alpha_v) && p.alpha_v >= 0.0, "alpha_v", "must be finite and >= 0");
-  require(std::isfinite(p.step_length_max_m) && p.step_length_max_m > 0.0, "step_length_max_m",
-          "must be finite and > 0");
-  require(std::isfinite(p.step_width_min_m) && p.step_width_min_m >= 0.0, "step_width_min_m",
-          "must be finite and >= 0");
-  require(std::isfinite(p.step_width_max_m) && p.step_width_max_m > p.step_width_min_m,
-          "step_width_max_m", "must be finite and > step_width_min_m");
-  require(std::isfinite(p.foot_length_m) && p.foot_length_m > 0.0, "foot_length_m",
-          "must be finite and > 0");
-  require(std::isfinite(p.foot_width_m) && p.foot_width_m > 0.0, "foot_width_m",
-          "must be finite and > 0");
-  require(p.region_polygon_edges >= 2 && p.region_polygon_edges <= 64, "region_polygon_edges",
-          "must be in [2, 64]");
+  p.validate();
   n_ = p.n_preview;
-  t_period_ = p.stance_time_s + p.flight_time_s;
+  n_f_ = p.flight_ticks();
+  n_s_ = p.stance_ticks();
+  n_p_ = n_f_ + n_s_;
+  // the phase times the planner works with are the whole-tick ones
+  params_.flight_time_s = n_f_ * p.dt_s;
+  params_.stance_time_s = n_s_ * p.dt_s;
+  t_period_ = n_p_ * p.dt_s;
   out_.n = n_;
-  qp_ = std::make_unique<FootstepQp>(p);
+  qp_ = std::make_unique<FootstepQp>(params_);
 }
 
 RunningPlanner::~RunningPlanner() = default;
@@ -103,24 +152,27 @@ bool RunningPlanner::input_finite(const PlannerInput& s) const {
          s.foot_pos[0].allFinite() && s.foot_pos[1].allFinite();
 }
 
+bool RunningPlanner::tick_of(double t, std::int64_t& k) const {
+  const double ticks = t / params_.dt_s;
+  if (!std::isfinite(ticks) || std::abs(ticks) > 1e15) return false;
+  k = std::llround(ticks);
+  return true;
+}
+
 Vec2 RunningPlanner::lateral_offset(Foot f) const {
   // left feet +W_nom/2, right feet -W_nom/2 about the line of travel (grid differences only)
   return Vec2(0.0, (f == Foot::kLeft ? 0.5 : -0.5) * params_.step_width_nominal_m);
 }
 
 PlannerStatus RunningPlanner::reset(double t0, const PlannerInput& state, Foot stance_foot) {
-  if (!std::isfinite(t0) || !input_finite(state)) {
+  std::int64_t k0 = 0;
+  if (!tick_of(t0, k0) || !input_finite(state)) {
     out_.status = PlannerStatus::kInvalidInput;
     return out_.status;
   }
   const int s = idx(stance_foot), o = 1 - s;
-  // phase 1 starts at its touch-down: t_p,1 = T_f. In floating point t0 - (t0 - T_f) can round
-  // below T_f (2.0 - (2.0 - 0.19) < 0.19), which would make the reset tick a flight tick (footstep
-  // 1 free, a ballistic touch-down prediction): step the phase start down by ulps until the reset
-  // tick is in stance (at most a few steps; t_p,1 then exceeds T_f by ~1e-16 s).
-  phase_start_t_ = t0 - params_.flight_time_s;
-  while (t0 - phase_start_t_ < params_.flight_time_s)
-    phase_start_t_ = std::nextafter(phase_start_t_, -std::numeric_limits<double>::infinity());
+  // phase 1 starts at its touch-down: the reset tick is phase 1's first stance tick (t_p,1 = T_f)
+  phase_start_tick_ = k0 - n_f_;
   stance_foot_ = stance_foot;
   phase_count_ = 0;
   grid_foot0_ = stance_foot;
@@ -145,8 +197,8 @@ PlannerStatus RunningPlanner::reset(double t0, const PlannerInput& state, Foot s
     feet_[o].planted = false;
     feet_[o].pos = state.foot_pos[o];
     feet_[o].t_ref = t0;
-    feet_[o].t_lo = t0;
-    feet_[o].t_land = t0 + params_.stance_time_s + params_.flight_time_s;
+    feet_[o].lo_tick = k0;
+    feet_[o].land_tick = phase_start_tick_ + n_p_ + n_f_;
     feet_[o].z_lo = state.foot_pos[o].z();
   }
   grid_origin_ = stance_pos_.head<2>();
@@ -158,8 +210,8 @@ PlannerStatus RunningPlanner::reset(double t0, const PlannerInput& state, Foot s
 
 void RunningPlanner::shift_phase() {
   // take-off of phase 1 (thesis 3.3.1, third case): phase 2 becomes phase 1
-  const double t_to = phase_start_t_ + t_period_;
-  const double Tf = params_.flight_time_s, Ts = params_.stance_time_s;
+  const std::int64_t k_to = phase_start_tick_ + n_p_;
+  const double t_to = tick_time(k_to);
   if (params_.gait == Gait::kHopping) {
     for (int f = 0; f < 2; ++f) {
       FootState& fs = feet_[f];
@@ -167,8 +219,8 @@ void RunningPlanner::shift_phase() {
       fs.vel.setZero();
       fs.acc.setZero();
       fs.t_ref = t_to;
-      fs.t_lo = t_to;
-      fs.t_land = t_to + Tf;
+      fs.lo_tick = k_to;
+      fs.land_tick = k_to + n_f_;
       fs.z_lo = fs.pos.z();
     }
   } else {
@@ -178,12 +230,12 @@ void RunningPlanner::shift_phase() {
     fs.vel.setZero();
     fs.acc.setZero();
     fs.t_ref = t_to;
-    fs.t_lo = t_to;
-    fs.t_land = t_to + Tf + Ts + Tf;
+    fs.lo_tick = k_to;
+    fs.land_tick = k_to + n_p_ + n_f_;
     fs.z_lo = fs.pos.z();
     stance_foot_ = other(stance_foot_);
   }
-  phase_start_t_ = t_to;
+  phase_start_tick_ = k_to;
   ++phase_count_;
   stance_captured_ = false;
 }
@@ -223,42 +275,45 @@ PlannerStatus RunningPlanner::choose_targets(bool stance, const PlannerInput& st
   if (stance) x_ft_.row(0) = stance_pos_.head<2>().transpose();
   out_.qp_iterations = 0;
   if (params_.footstep_mode != FootstepMode::kOptimal) return PlannerStatus::kOk;
-  // footstep/CoP QP (thesis ch. 4) through S_TO = G X + h
+  // footstep/CoP QP (thesis ch. 4) through S_TO = G X + h, in the horizon's frame (origin
+  // hin_.origin: every position below is relative to it)
+  const Vec2 o = hin_.origin;
   FootstepQpInputs in;
   in.n = n_;
   in.stance = stance;
   in.hopping = params_.gait == Gait::kHopping;
   in.right_first = stance_foot_ == Foot::kRight;
-  in.prev = stance_pos_.head<2>();
+  in.prev = stance_pos_.head<2>() - o;
   const Vec2 half(0.5 * params_.foot_length_m, 0.5 * params_.foot_width_m);
   if (in.hopping) {
     // both feet: the box spanned by the outer contact points of the two feet
-    in.support_lo = stance_feet_[0].head<2>().cwiseMin(stance_feet_[1].head<2>()) - half;
-    in.support_hi = stance_feet_[0].head<2>().cwiseMax(stance_feet_[1].head<2>()) + half;
+    in.support_lo = stance_feet_[0].head<2>().cwiseMin(stance_feet_[1].head<2>()) - half - o;
+    in.support_hi = stance_feet_[0].head<2>().cwiseMax(stance_feet_[1].head<2>()) + half - o;
   } else {
-    in.support_lo = stance_pos_.head<2>() - half;
-    in.support_hi = stance_pos_.head<2>() + half;
+    in.support_lo = stance_pos_.head<2>() - half - o;
+    in.support_hi = stance_pos_.head<2>() + half - o;
   }
   in.flight_shift = params_.flight_time_s * state.com_vel.head<2>();
   in.tf = params_.flight_time_s;
-  in.x_des.topRows(n_) = x_des_.topRows(n_);
+  in.x_des.topRows(n_) = x_des_.topRows(n_).rowwise() - o.transpose();
   in.v_des = params_.chidot_to_n_des;
   const qp::QpStatus st = qp_->solve(affine_, in);
   out_.qp_iterations = qp_->iterations();
   if (st != qp::QpStatus::kOptimal) return PlannerStatus::kQpFailed;  // analytic targets kept
-  x_ft_.topRows(n_) = qp_->x().topRows(n_);
+  x_ft_.topRows(n_) = qp_->x().topRows(n_).rowwise() + o.transpose();
   return PlannerStatus::kOk;
 }
 
 PlannerStatus RunningPlanner::update(double t, const PlannerInput& state) {
   // bad input: keep the previous plan and output, report it
-  if (!started_ || !std::isfinite(t) || t < t_last_ || !input_finite(state)) {
+  std::int64_t k = 0;
+  if (!started_ || !tick_of(t, k) || t < t_last_ || !input_finite(state)) {
     out_.status = PlannerStatus::kInvalidInput;
     return out_.status;
   }
-  // take-off case: shift phases until t lies in phase 1
+  // take-off case: shift phases until tick k lies in phase 1 (integer clock: exactly n_p ticks)
   int shifts = 0;
-  while (t - phase_start_t_ >= t_period_) {
+  while (k - phase_start_tick_ >= n_p_) {
     if (++shifts > kMaxShiftsPerUpdate) {
       out_.status = PlannerStatus::kInvalidInput;
       return out_.status;
@@ -266,8 +321,7 @@ PlannerStatus RunningPlanner::update(double t, const PlannerInput& state) {
     shift_phase();
   }
   t_last_ = t;
-  const double t_p = t - phase_start_t_;
-  const bool stance = t_p >= params_.flight_time_s;
+  const bool stance = k - phase_start_tick_ >= n_f_;
   // touch-down: capture the physical stance foot (held fixed: no slippage, thesis 3.3.2)
   if (stance && !stance_captured_) {
     if (params_.gait == Gait::kHopping) {
@@ -292,35 +346,38 @@ PlannerStatus RunningPlanner::update(double t, const PlannerInput& state) {
     }
     stance_captured_ = true;
   }
-  // near take-off guard: keep the last plan (see PlannerParams::min_replan_stance_s)
+  // optional near take-off guard: keep the last plan (see PlannerParams::min_replan_stance_s)
   PlannerStatus status = PlannerStatus::kOk;
-  const double remaining = t_period_ - t_p;
+  const double remaining = tick_time(phase_start_tick_ + n_p_) - t;
   const bool freeze = stance && have_plan_ && remaining < params_.min_replan_stance_s &&
                       plan_phase_count_ == phase_count_;
   out_.replanned = !freeze;
-  if (!freeze) status = replan(t, state, stance);
-  evaluate_outputs(t);
+  if (!freeze) status = replan(t, k, state, stance);
+  evaluate_outputs(t, k);
   out_.status = status;
   return status;
 }
 
-PlannerStatus RunningPlanner::replan(double t, const PlannerInput& state, bool stance) {
+PlannerStatus RunningPlanner::replan(double t, std::int64_t k, const PlannerInput& state, bool stance) {
   const double g = params_.gravity, Tf = params_.flight_time_s, Ts = params_.stance_time_s;
-  const double t_p = t - phase_start_t_;
-  // touch-down state of phase 1 (thesis 3.3.1): measured in stance, ballistic (3.30) in flight
+  // the off-tick part of t (0 up to rounding when t is a tick time, |.| <= dt / 2 otherwise)
+  const double t_off = t - tick_time(k);
+  // touch-down state of phase 1 (thesis 3.3.1): measured in stance, ballistic (3.30) in flight.
+  // Remaining times come from the tick clock: in stance at least one tick is left (the last
+  // stance tick plans the final dt of the stance), in flight the time to the touch-down tick.
   Vec3 p1, v1, a1;
   double ts1, t_td1;
   if (stance) {
     p1 = state.com_pos;
     v1 = state.com_vel;
     a1 = state.com_acc;
-    ts1 = t_period_ - t_p;
+    ts1 = static_cast<double>(phase_start_tick_ + n_p_ - k) * params_.dt_s - t_off;
     t_td1 = t;
   } else {
-    const double dTf = Tf - t_p;
+    const double dTf = static_cast<double>(phase_start_tick_ + n_f_ - k) * params_.dt_s - t_off;
     ballistic(state.com_pos, state.com_vel, dTf, g, p1, v1, a1);
     ts1 = Ts;
-    t_td1 = t + dTf;
+    t_td1 = tick_time(phase_start_tick_ + n_f_);
   }
   // vertical planning phase by phase (eqs. 3.5-3.8); results go to temporaries first so that a
   // failure keeps the previous plan intact
@@ -328,10 +385,10 @@ PlannerStatus RunningPlanner::replan(double t, const PlannerInput& state, bool s
   std::array<double, kMaxPreview> ts, t_td;
   std::array<Vec3, kMaxPreview> td_p, td_v, to_p, to_v;
   double z = p1.z(), zd = v1.z(), zdd = a1.z();
-  double t_cur = t_td1;
   for (int i = 0; i < n_; ++i) {
     ts[i] = (i == 0) ? ts1 : Ts;
-    t_td[i] = t_cur;
+    // phase i's touch-down tick: start + n_f + i n_p (phase 1 in stance: the plan starts at t)
+    t_td[i] = (i == 0) ? t_td1 : tick_time(phase_start_tick_ + n_f_ + static_cast<std::int64_t>(i) * n_p_);
     td_p[i].z() = z;
     td_v[i].z() = zd;
     if (!solve_vertical_phase(z, zd, zdd, ts[i], Tf, params_.z_td_des_m, g, pz[i]))
@@ -342,7 +399,6 @@ PlannerStatus RunningPlanner::replan(double t, const PlannerInput& state, bool s
     to_v[i].z() = zdto;
     vertical_flight(zto, zdto, Tf, g, z, zd);
     zdd = -g;
-    t_cur += ts[i] + Tf;
   }
   // per-phase horizontal matrices (eqs. 3.10-3.18)
   for (int i = 0; i < n_; ++i) {
@@ -350,9 +406,13 @@ PlannerStatus RunningPlanner::replan(double t, const PlannerInput& state, bool s
                                 hphase_[i]))
       return PlannerStatus::kSingular;
   }
-  // boundary data and the affine take-off map S_TO = G X_ft + h (eqs. 3.19-3.26)
+  // boundary data and the affine take-off map S_TO = G X_ft + h (eqs. 3.19-3.26), in a frame at
+  // the last stance foot: the horizon's numbers (h ~ the CoM's distance from the origin of X) and
+  // so the QP's rounding do not grow with the distance from the world origin
+  const Vec2 o = stance_pos_.head<2>();
   hin_.n = n_;
-  hin_.s_td1.row(0) = p1.head<2>().transpose();
+  hin_.origin = o;
+  hin_.s_td1.row(0) = (p1.head<2>() - o).transpose();
   hin_.s_td1.row(1) = v1.head<2>().transpose();
   hin_.a_td1 = a1.head<2>();
   hin_.a_ton = params_.chiddot_to_n_des;
@@ -361,19 +421,23 @@ PlannerStatus RunningPlanner::replan(double t, const PlannerInput& state, bool s
   // footsteps: desired pattern, then targets (analytic or QP)
   desired_footsteps();
   PlannerStatus status = choose_targets(stance, state);
-  // waypoints by forward propagation, then the horizontal coefficients p = E H (eq. 3.16)
-  horizon_propagate(hphase_.data(), hin_, x_ft_.topRows(n_), s_to_.topRows(2 * n_),
+  // waypoints by forward propagation, then the horizontal coefficients p = E H (eq. 3.16), in the
+  // horizon's frame; the translated problem's solution is the translated solution (a constant
+  // polynomial is its own focus-optimal member), so the origin is added back to positions and p_0
+  x_loc_.topRows(n_) = x_ft_.topRows(n_).rowwise() - o.transpose();
+  horizon_propagate(hphase_.data(), hin_, x_loc_.topRows(n_), s_to_.topRows(2 * n_),
                     s_td_.topRows(2 * n_));
   for (int i = 0; i < n_; ++i) {
     for (int a = 0; a < 2; ++a) {
       Eigen::Matrix<double, 5, 1> H;
       H << s_td_(2 * i, a), s_td_(2 * i + 1, a), (i == 0 ? hin_.a_td1(a) : 0.0),
-          (i == n_ - 1 ? hin_.a_ton(a) : 0.0), x_ft_(i, a);
+          (i == n_ - 1 ? hin_.a_ton(a) : 0.0), x_loc_(i, a);
       PolyCoeffs<6>& pc = (a == 0) ? px_[i] : py_[i];
       pc.noalias() = hphase_[i].E * H;
-      td_p[i](a) = s_td_(2 * i, a);
+      pc(0) += o(a);
+      td_p[i](a) = s_td_(2 * i, a) + o(a);
       td_v[i](a) = s_td_(2 * i + 1, a);
-      to_p[i](a) = s_to_(2 * i, a);
+      to_p[i](a) = s_to_(2 * i, a) + o(a);
       to_v[i](a) = s_to_(2 * i + 1, a);
     }
   }
@@ -437,15 +501,17 @@ void RunningPlanner::eval_foot(int f, double te, const Vec2& target, Vec3& p, Ve
     a.setZero();
     return;
   }
-  // landed: at the target, at rest
-  if (te >= fs.t_land) {
+  // landed (by the tick clock: te is the tick after t): at the target, at rest
+  const std::int64_t k_e = out_.tick + 1;
+  if (k_e >= fs.land_tick) {
     p << target, z_tgt;
     v.setZero();
     a.setZero();
     return;
   }
   // horizontal: quintic re-planned from the current reference state to the (moving) target
-  const double T_rem = fs.t_land - fs.t_ref;
+  const double t_land = tick_time(fs.land_tick), t_lo = tick_time(fs.lo_tick);
+  const double T_rem = t_land - fs.t_ref;
   if (T_rem <= kMinSwingRemaining) {
     p.head<2>() = target;
     v.head<2>().setZero();
@@ -458,9 +524,9 @@ void RunningPlanner::eval_foot(int f, double te, const Vec2& target, Vec3& p, Ve
     }
   }
   // vertical: lift to the apex over the first half, lower to the target over the second (errata 3.32)
-  const double T_ft = fs.t_land - fs.t_lo, half = 0.5 * T_ft;
+  const double T_ft = static_cast<double>(fs.land_tick - fs.lo_tick) * params_.dt_s, half = 0.5 * T_ft;
   const double apex = std::max(fs.z_lo, z_tgt) + params_.swing_apex_height_m;
-  const double s = std::clamp(te - fs.t_lo, 0.0, T_ft);
+  const double s = std::clamp(te - t_lo, 0.0, T_ft);
   if (half <= 0.0) {
     p.z() = z_tgt;
     v.z() = 0.0;
@@ -474,26 +540,35 @@ void RunningPlanner::eval_foot(int f, double te, const Vec2& target, Vec3& p, Ve
   }
 }
 
-void RunningPlanner::evaluate_outputs(double t) {
+void RunningPlanner::evaluate_outputs(double t, std::int64_t k) {
   const double te = t + params_.dt_s;
-  // CoM reference at t + dt (eqs. 3.28-3.29) and leg force F = m (a + [0, 0, g]) (errata 3.1/5.1)
-  out_.subphase = eval_plan(te, out_.com_pos, out_.com_vel, out_.com_acc);
+  out_.tick = k;
+  out_.phase_tick = static_cast<int>(k - phase_start_tick_);
+  // CoM reference at t + dt (eqs. 3.28-3.29) and leg force F = m (a + [0, 0, g]) (errata 3.1/5.1).
+  // The plan is C2 across touch-down and take-off, so its value at a boundary does not depend on
+  // the side it is evaluated on; the subphase at t + dt is that of tick k + 1 on the tick clock.
+  eval_plan(te, out_.com_pos, out_.com_vel, out_.com_acc);
+  {
+    std::int64_t u = k + 1 - phase_start_tick_;
+    if (u >= n_p_) u -= n_p_;  // tick k + 1 is the next phase's take-off tick or later
+    out_.subphase = (u >= n_f_) ? Subphase::kStance : Subphase::kFlight;
+  }
   out_.leg_force = params_.mass_kg * (out_.com_acc + Vec3(0.0, 0.0, params_.gravity));
   // feet: stance foot held, swing feet towards their targets
   const bool hop = params_.gait == Gait::kHopping;
-  const double t_lift = phase_start_t_ + t_period_;  // take-off of phase 1
+  const std::int64_t k_lift = phase_start_tick_ + n_p_;  // take-off tick of phase 1
   for (int f = 0; f < 2; ++f) {
     Vec2 target;
     if (hop) {
       target = x_ft_.row(0).transpose() + lateral_offset(static_cast<Foot>(f));
     } else {
       // swinging stance foot of phase 1 lands at footstep 1; the other foot at footstep 2
-      const int k = (f == idx(stance_foot_)) ? 0 : 1;
-      target = x_ft_.row(k).transpose();
+      const int j = (f == idx(stance_foot_)) ? 0 : 1;
+      target = x_ft_.row(j).transpose();
     }
     eval_foot(f, te, target, out_.foot_pos[f], out_.foot_vel[f], out_.foot_acc[f]);
     const FootState& fs = feet_[f];
-    out_.foot_contact[f] = fs.planted ? (te < t_lift) : (te >= fs.t_land);
+    out_.foot_contact[f] = fs.planted ? (k + 1 < k_lift) : (k + 1 >= fs.land_tick);
     // the reference at t + dt is the state the next tick re-plans the swing from
     if (!fs.planted) {
       feet_[f].pos = out_.foot_pos[f];
@@ -505,7 +580,7 @@ void RunningPlanner::evaluate_outputs(double t) {
   // bookkeeping and horizon
   out_.stance_foot = stance_foot_;
   out_.phase_count = phase_count_;
-  out_.phase_time_s = t - phase_start_t_;
+  out_.phase_time_s = static_cast<double>(out_.phase_tick) * params_.dt_s + (t - tick_time(k));
   out_.cop = x_ft_.row(0).transpose();
   out_.n = n_;
   for (int i = 0; i < n_; ++i) {
@@ -514,71 +589,6 @@ void RunningPlanner::evaluate_outputs(double t) {
     out_.touch_down.col(i) << td_pos_[i], td_vel_[i];
     out_.take_off.col(i) << to_pos_[i], to_vel_[i];
   }
-}
-
-int RunningPlanner::log_row_size() const { return 39 + 16 * n_; }
-
-std::vector<std::string> RunningPlanner::log_row_names() const {
-  std::vector<std::string> names;
-  names.reserve(log_row_size());
-  const char* xyz[3] = {"x", "y", "z"};
-  auto vec3 = [&](const std::string& base) {
-    for (const char* c : xyz) names.push_back(base + "_" + c);
-  };
-  vec3("com_pos");
-  vec3("com_vel");
-  vec3("com_acc");
-  vec3("leg_force");
-  vec3("foot_pos_l");
-  vec3("foot_pos_r");
-  vec3("foot_vel_l");
-  vec3("foot_vel_r");
-  vec3("foot_acc_l");
-  vec3("foot_acc_r");
-  for (const char* s : {"contact_l", "contact_r", "subphase", "stance_foot", "phase_count",
-                        "phase_time", "cop_x", "cop_y", "status"})
-    names.push_back(s);
-  const char* td[6] = {"x", "y", "z", "xd", "yd", "zd"};
-  for (const char* q : {"target", "desired"})
-    for (int i = 1; i <= n_; ++i)
-      for (int c = 0; c < 2; ++c) names.push_back(std::string(q) + std::to_string(i) + "_" + xyz[c]);
-  for (const char* q : {"td", "to"})
-    for (int i = 1; i <= n_; ++i)
-      for (const char* c : td) names.push_back(std::string(q) + std::to_string(i) + "_" + c);
-  return names;
-}
-
-bool RunningPlanner::write_log_row(Eigen::Ref<Vec> out) const {
-  if (out.size() != log_row_size()) return false;
-  int k = 0;
-  auto put3 = [&](const Vec3& v) {
-    out.segment<3>(k) = v;
-    k += 3;
-  };
-  put3(out_.com_pos);
-  put3(out_.com_vel);
-  put3(out_.com_acc);
-  put3(out_.leg_force);
-  put3(out_.foot_pos[0]);
-  put3(out_.foot_pos[1]);
-  put3(out_.foot_vel[0]);
-  put3(out_.foot_vel[1]);
-  put3(out_.foot_acc[0]);
-  put3(out_.foot_acc[1]);
-  out(k++) = out_.foot_contact[0] ? 1.0 : 0.0;
-  out(k++) = out_.foot_contact[1] ? 1.0 : 0.0;
-  out(k++) = static_cast<double>(out_.subphase);
-  out(k++) = static_cast<double>(out_.stance_foot);
-  out(k++) = static_cast<double>(out_.phase_count);
-  out(k++) = out_.phase_time_s;
-  out(k++) = out_.cop.x();
-  out(k++) = out_.cop.y();
-  out(k++) = static_cast<double>(out_.status);
-  for (int i = 0; i < n_; ++i, k += 2) out.segment<2>(k) = out_.footstep_target.col(i);
-  for (int i = 0; i < n_; ++i, k += 2) out.segment<2>(k) = out_.footstep_desired.col(i);
-  for (int i = 0; i < n_; ++i, k += 6) out.segment<6>(k) = out_.touch_down.col(i);
-  for (int i = 0; i < n_; ++i, k += 6) out.segment<6>(k) = out_.take_off.col(i);
-  return true;
 }
 
 }  // namespace runsim::planner

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 
 #include "runsim/planner/running_planner.hpp"
 #include "planner_test_util.hpp"
@@ -97,12 +98,14 @@ RunStats run(const PlannerParams& params, const PlannerInput& init, double durat
       st.worst_region = std::max(st.worst_region, viol);
       ++st.region_checks;
     }
-    // take-off states satisfy eq. 3.26 with the QP's footsteps
+    // take-off states satisfy eq. 3.26 with the QP's footsteps (positions relative to the
+    // horizon's origin)
     for (int a = 0; a < 2; ++a) {
-      const Eigen::VectorXd x_ft = o.footstep_target.row(a).head(o.n).transpose();
+      const double org = p.horizon_inputs().origin(a);
+      const Eigen::VectorXd x_ft = (o.footstep_target.row(a).head(o.n).array() - org).matrix().transpose();
       const Eigen::VectorXd s_to = horizon_take_off_matrix_form(&p.horizontal_phase(0), p.horizon_inputs(), a, x_ft);
       for (int i = 0; i < o.n; ++i) {
-        const double e = std::max(std::abs(s_to(2 * i) - o.take_off(a, i)), std::abs(s_to(2 * i + 1) - o.take_off(3 + a, i)));
+        const double e = std::max(std::abs(s_to(2 * i) + org - o.take_off(a, i)), std::abs(s_to(2 * i + 1) - o.take_off(3 + a, i)));
         st.worst_326 = std::max(st.worst_326, e);
       }
     }
@@ -258,5 +261,45 @@ TEST(FootstepQp, ResetMidRunIsATouchDownAtEveryTickTime) {
       EXPECT_LE((o.touch_down.col(0).head<3>() - in.com_pos).lpNorm<Eigen::Infinity>(), 1e-12) << "t0 " << t0;
     }
     EXPECT_EQ(bad, 0) << "resets with a flight tick, CoP " << (cop ? "on" : "off");
+  }
+}
+
+TEST(FootstepQp, TranslatedRunGivesTheSameRelativeFootsteps) {
+  // origin independence: the same point-mass run 100 m further along x (CoM and feet shifted)
+  // gives the same footsteps and CoP relative to the shift. The zero-weight ridge on footstep 1
+  // in stance pulled it towards the world origin (1.6e-5 m at x = 100 m); it now pulls towards
+  // the stance foot.
+  const Vec3 shift(100.0, 0.0, 0.0);
+  for (bool cop : {true, false}) {
+    PlannerParams params;
+    params.footstep_mode = FootstepMode::kOptimal;
+    params.cop_adaptation = cop;
+    RunningPlanner a(params), b(params);
+    PlannerInput ia = initial_state(), ib = initial_state();
+    ib.com_pos += shift;
+    for (auto& f : ib.foot_pos) f += shift;
+    ASSERT_EQ(a.reset(0.0, ia, Foot::kLeft), PlannerStatus::kOk);
+    ASSERT_EQ(b.reset(0.0, ib, Foot::kLeft), PlannerStatus::kOk);
+    double worst_step = 0.0, worst_cop = 0.0, worst_com = 0.0;
+    for (int k = 1; k <= 4000; ++k) {  // 10 phases
+      const double t = k * params.dt_s;
+      ASSERT_EQ(a.update(t, feed_back(a.output())), PlannerStatus::kOk);
+      ASSERT_EQ(b.update(t, feed_back(b.output())), PlannerStatus::kOk);
+      const PlannerOutput &oa = a.output(), &ob = b.output();
+      for (int i = 0; i < oa.n; ++i)
+        worst_step = std::max(worst_step, (ob.footstep_target.col(i) - shift.head<2>() - oa.footstep_target.col(i))
+                                              .lpNorm<Eigen::Infinity>());
+      worst_cop = std::max(worst_cop, (ob.cop - shift.head<2>() - oa.cop).lpNorm<Eigen::Infinity>());
+      worst_com = std::max(worst_com, (ob.com_pos - shift - oa.com_pos).lpNorm<Eigen::Infinity>());
+    }
+    // what is left is rounding: positions near x = 100 m carry ~1.4e-14 m, which the QP's nearly
+    // free CoP direction (weight alpha_ft,1 = 0 plus the 1e-8 alpha_ft ridge) amplifies to a few
+    // 1e-9 m with CoP adaptation (measured 5.5e-9; 9e-12 without it)
+    const double tol = cop ? 1e-8 : 1e-10;
+    EXPECT_LT(worst_step, tol) << "footsteps, CoP " << (cop ? "on" : "off");
+    EXPECT_LT(worst_cop, tol) << "CoP, CoP adaptation " << (cop ? "on" : "off");
+    EXPECT_LT(worst_com, 1e-10) << "CoM reference";
+    std::printf("shift 100 m, CoP %s: worst footstep %.3g m, CoP %.3g m, CoM %.3g m\n", cop ? "on" : "off",
+                worst_step, worst_cop, worst_com);
   }
 }

@@ -46,7 +46,6 @@ void run_closed_loop(PlannerParams params, int ticks) {
   in.com_vel = Vec3(0.5, 0.0, 0.0);
   in.foot_pos[0] = Vec3(0.0, 0.1, 0.0);
   in.foot_pos[1] = Vec3(0.0, -0.1, 0.0);
-  Vec row(p.log_row_size());
   long allocs = 0;
   int ok = 0;
   {
@@ -61,7 +60,6 @@ void run_closed_loop(PlannerParams params, int ticks) {
       ok += p.update(k * params.dt_s, in) == PlannerStatus::kOk;
       Vec3 a, b, c;
       p.sample_plan(0.1, a, b, c);
-      p.write_log_row(row);
     }
     // a bad input is reported without allocating either
     in.com_pos.x() = NAN;
@@ -75,6 +73,7 @@ void run_closed_loop(PlannerParams params, int ticks) {
 
 TEST(PlannerNoAlloc, AnalyticRunningUpdateDoesNotAllocate) {
   PlannerParams params;
+  params.footstep_mode = FootstepMode::kAnalytic;
   run_closed_loop(params, 1000);  // 2.5 phases: flight, stance, take-off and touch-down cases
 }
 
@@ -83,6 +82,7 @@ TEST(PlannerNoAlloc, MaxPreviewAndSamplesDoNotAllocate) {
   params.n_preview = kMaxPreview;
   params.n_focus_samples = kMaxFocusSamples;
   params.desired_pattern = DesiredPattern::kReanchor;
+  params.footstep_mode = FootstepMode::kAnalytic;
   run_closed_loop(params, 500);
 }
 

@@ -7,8 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 using namespace runsim;
 using namespace runsim::planner;
@@ -131,6 +133,7 @@ TEST(RunningPlanner, ReplanningFromStateOnPlanReproducesPlanInFlight) {
   // flight case: the ballistic touch-down prediction (3.30) of a state on the plan is the plan's
   // touch-down state, so the whole horizon is reproduced exactly
   PlannerParams params;
+  params.footstep_mode = FootstepMode::kAnalytic;  // targets = desired footsteps
   RunningPlanner ref(params), p(params);
   ref.reset(0.0, initial_state(), Foot::kLeft);
   p.reset(0.0, initial_state(), Foot::kLeft);
@@ -159,6 +162,7 @@ TEST(RunningPlanner, ReplanningFromStateOnPlanReproducesPlanInFlight) {
 
 TEST(RunningPlanner, ReplanningAtTouchDownReproducesPlanAndStanceKeepsVertical) {
   PlannerParams params;
+  params.footstep_mode = FootstepMode::kAnalytic;  // targets = desired footsteps
   params.min_replan_stance_s = 0.0;
   RunningPlanner ref(params), p(params);
   ref.reset(0.0, initial_state(), Foot::kLeft);
@@ -241,6 +245,7 @@ TEST(RunningPlanner, PhaseBookkeepingAndGridFootsteps) {
 
 TEST(RunningPlanner, SwingFootLandsOnTargetAtRest) {
   PlannerParams params;
+  params.footstep_mode = FootstepMode::kAnalytic;  // targets = desired footsteps
   RunningPlanner p(params);
   p.reset(0.0, initial_state(), Foot::kLeft);
   // the right foot lifts at t0 and lands at the touch-down of phase 2 on target footstep 2
@@ -305,34 +310,137 @@ TEST(RunningPlanner, NearTakeOffGuardFreezesPlan) {
   EXPECT_GE(frozen, 9);
 }
 
-TEST(RunningPlanner, LogRowMatchesOutput) {
+TEST(RunningPlanner, PhaseTimesMustBeWholeTicks) {
+  // T_f = (1 - 0.66) / 2.5 = 0.13599999999999998 is 136 ticks up to rounding: accepted, and the
+  // planner works with exactly 136 ticks; 0.1365 s is not a whole number of 1 ms ticks
+  PlannerParams p;
+  p.flight_time_s = (1.0 - 0.66) / 2.5;
+  ASSERT_NE(p.flight_time_s, 0.136);
+  RunningPlanner planner(p);
+  EXPECT_EQ(planner.params().flight_time_s, 136 * p.dt_s);
+  EXPECT_EQ(p.flight_ticks(), 136);
+  for (const char* name : {"flight_time_s", "stance_time_s"}) {
+    PlannerParams q;
+    (std::string(name) == "flight_time_s" ? q.flight_time_s : q.stance_time_s) = 0.1365;
+    try {
+      RunningPlanner bad(q);
+      ADD_FAILURE() << "no exception for " << name << " = 0.1365 s";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(std::string("PlannerParams.") + name), std::string::npos) << what;
+      EXPECT_NE(what.find("whole number of ticks"), std::string::npos) << what;
+    }
+  }
+}
+
+TEST(RunningPlanner, PhaseDurationsAreWholeTicksOver60s) {
+  // 60 s of point-mass running (ideal tracking, optimal footsteps, re-planning every tick) with
+  // the config's T_f = (1 - 0.66) / 2.5 s and T_s = 0.66 / 2.5 s: every flight lasts exactly 136
+  // ticks and every stance 264 (the floating-point phase clock gave 135 or 137 and 264 or 265,
+  // and with re-planning at the end of stance the remaining time 1e-16 s was singular at 1.464 s)
   PlannerParams params;
+  params.stance_time_s = 0.66 / 2.5;
+  params.flight_time_s = (1.0 - 0.66) / 2.5;
+  ASSERT_EQ(params.min_replan_stance_s, 0.0);
   RunningPlanner p(params);
-  p.reset(0.0, initial_state(), Foot::kLeft);
-  p.update(0.3, state_on_plan(p, 0.3));
-  const auto names = p.log_row_names();
-  ASSERT_EQ(static_cast<int>(names.size()), p.log_row_size());
-  Vec row(p.log_row_size());
-  ASSERT_TRUE(p.write_log_row(row));
-  Vec wrong(3);
-  EXPECT_FALSE(p.write_log_row(wrong));
-  auto col = [&](const std::string& name) {
-    for (size_t k = 0; k < names.size(); ++k)
-      if (names[k] == name) return row(static_cast<int>(k));
-    ADD_FAILURE() << "no column " << name;
+  ASSERT_EQ(p.reset(0.0, initial_state(), Foot::kLeft), PlannerStatus::kOk);
+  const int n_ticks = 60000;
+  std::map<int, int> flights, stances;  // run length -> count
+  Subphase cur = p.output().subphase;
+  bool first_run = true;  // the stance begun by the reset is counted from tick 1
+  int run = 1, last_tick_replans = 0, max_td_err_count = 0;
+  double max_td_err = 0.0;
+  PlannerInput in = feed_back(p.output());
+  for (int k = 1; k <= n_ticks; ++k) {
+    const double t = k * params.dt_s;
+    ASSERT_EQ(p.update(t, in), PlannerStatus::kOk) << "t " << t;
+    const PlannerOutput& o = p.output();
+    EXPECT_TRUE(o.replanned);
+    EXPECT_EQ(o.tick, k);
+    EXPECT_EQ(o.phase_time_s, o.phase_tick * params.dt_s + (t - k * params.dt_s));
+    if (o.phase_tick == 399) ++last_tick_replans;  // the last stance tick: one tick remains
+    // the subphase at t + dt follows the tick clock of tick k + 1
+    const int u_next = (o.phase_tick + 1) % 400;
+    EXPECT_EQ(o.subphase, u_next >= 136 ? Subphase::kStance : Subphase::kFlight) << "t " << t;
+    // touch-down (first stance tick of a phase after the first few): at z_TD,des
+    if (o.phase_tick == 136 && o.phase_count >= 3) {
+      max_td_err = std::max(max_td_err, std::abs(in.com_pos.z() - params.z_td_des_m));
+      ++max_td_err_count;
+    }
+    if (o.subphase == cur) {
+      ++run;
+    } else {
+      if (!first_run) (cur == Subphase::kFlight ? flights : stances)[run]++;
+      first_run = false;
+      cur = o.subphase;
+      run = 1;
+    }
+    in = feed_back(o);
+  }
+  ASSERT_EQ(flights.size(), 1u) << "flight lengths: " << flights.begin()->first << " ...";
+  EXPECT_EQ(flights.begin()->first, 136);
+  ASSERT_EQ(stances.size(), 1u) << "stance lengths: " << stances.begin()->first << " ...";
+  EXPECT_EQ(stances.begin()->first, 264);
+  EXPECT_EQ(flights.begin()->second, 150);  // 60 s at 2.5 Hz
+  EXPECT_EQ(stances.begin()->second, 149);  // the last one runs past 60 s
+  EXPECT_EQ(last_tick_replans, 150);
+  EXPECT_GE(max_td_err_count, 140);
+  EXPECT_LT(max_td_err, 1e-6) << "touch-down height error, m";
+}
+
+TEST(RunningPlanner, ResetAtEveryTickStartsInStance) {
+  // a reset at any tick time is phase 1's touch-down: the reset tick plans stance (footstep 1 =
+  // the stance foot), whatever t0 - T_f rounds to
+  PlannerParams params;
+  params.flight_time_s = 0.19;
+  params.stance_time_s = 0.31;
+  RunningPlanner p(params);
+  for (int k = 0; k < 3000; k += 7) {
+    const double t0 = k * params.dt_s;
+    ASSERT_EQ(p.reset(t0, initial_state(), Foot::kLeft), PlannerStatus::kOk) << "t0 " << t0;
+    EXPECT_EQ(p.output().phase_tick, 190) << "t0 " << t0;
+    EXPECT_EQ(p.output().subphase, Subphase::kStance) << "t0 " << t0;
+    EXPECT_EQ(p.plan_touch_down_time(0), t0);
+    EXPECT_NEAR(p.plan_stance_time(0), 0.31, 1e-12);
+  }
+}
+
+TEST(RunningPlanner, FieldTableDescribesEveryParameter) {
+  const auto& fields = PlannerParams::fields();
+  std::map<std::string, int> seen;
+  for (const auto& f : fields) {
+    EXPECT_EQ(seen[f.name]++, 0) << "duplicate field " << f.name;
+    EXPECT_FALSE(f.doc.empty()) << f.name;
+  }
+  // the defaults are the struct's initialisers, read through the table
+  const PlannerParams def;
+  double v[kMaxFieldSize];
+  auto get = [&](const std::string& name) {
+    for (const auto& f : fields)
+      if (f.name == name) {
+        f.get(def, v);
+        return v[0];
+      }
+    ADD_FAILURE() << "no field " << name;
     return static_cast<double>(NAN);
   };
-  const PlannerOutput& o = p.output();
-  EXPECT_EQ(col("com_pos_z"), o.com_pos.z());
-  EXPECT_EQ(col("leg_force_x"), o.leg_force.x());
-  EXPECT_EQ(col("foot_pos_r_y"), o.foot_pos[1].y());
-  EXPECT_EQ(col("foot_acc_l_z"), o.foot_acc[0].z());
-  EXPECT_EQ(col("contact_r"), o.foot_contact[1] ? 1.0 : 0.0);
-  EXPECT_EQ(col("subphase"), static_cast<double>(o.subphase));
-  EXPECT_EQ(col("phase_time"), o.phase_time_s);
-  EXPECT_EQ(col("cop_y"), o.cop.y());
-  EXPECT_EQ(col("target3_x"), o.footstep_target(0, 2));
-  EXPECT_EQ(col("desired5_y"), o.footstep_desired(1, 4));
-  EXPECT_EQ(col("td2_zd"), o.touch_down(5, 1));
-  EXPECT_EQ(col("to5_x"), o.take_off(0, 4));
+  EXPECT_EQ(get("mass_kg"), 40.0);
+  EXPECT_EQ(get("footstep_mode"), static_cast<double>(FootstepMode::kOptimal));  // thesis ch. 4
+  EXPECT_EQ(get("min_replan_stance_s"), 0.0);
+  EXPECT_EQ(get("v_ref"), 0.5);
+  // every field's range is enforced by validate(), naming the field
+  for (const auto& f : fields) {
+    PlannerParams p;
+    f.get(p, v);
+    const double bad = std::isfinite(f.hi) ? f.hi + 1.0 : (std::isfinite(f.lo) ? f.lo - 1.0 : NAN);
+    if (f.type == FieldType::kBool) continue;  // every value is admissible
+    for (int i = 0; i < f.size; ++i) v[i] = bad;
+    f.set(p, v);
+    try {
+      p.validate();
+      ADD_FAILURE() << "no exception for " << f.name << " = " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("PlannerParams." + f.name + ":", 0), 0u) << e.what();
+    }
+  }
 }

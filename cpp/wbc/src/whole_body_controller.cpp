@@ -69,40 +69,59 @@ void WbcModel::validate() const {
   require(n_links >= 0 && n_links <= 2, "WbcModel.n_links: must be in [0, 2]");
 }
 
+const std::vector<FieldInfo<WbcSettings>>& WbcSettings::fields() {
+  static const std::vector<FieldInfo<WbcSettings>> table = [] {
+    FieldTable<WbcSettings> t;
+    RUNSIM_FIELD(t, w_com, "1/N^2", "CoM (leg force) task weight per axis (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, w_torso, "", "torso orientation weight (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, kp_torso, "1/s^2", "torso orientation stiffness per world axis (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, kd_torso, "1/s", "torso angular damping (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, w_stance, "", "stance-foot (zero 6D acceleration) weight (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, kd_stance, "1/s",
+                 "stance-foot drift damping (ours; 0 = the thesis's bare zero acceleration; 20 stops the "
+                 "slow roll-up of a sole seen when the CoM sits over the other foot, at the price of a "
+                 "larger QP/simulator mismatch)")
+        .min(0.0);
+    RUNSIM_FIELD(t, kp_stance_rot, "1/s^2", "stance-foot tilt stiffness (ours; 0 = thesis)").min(0.0);
+    RUNSIM_FIELD(t, w_swing_max, "", "swing-foot position weight at touch-down (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, w_swing_min, "", "swing-foot position weight at lift-off (our choice: 0.1 w_swing_max)").min(0.0);
+    RUNSIM_FIELD(t, kp_foot, "1/s^2", "swing-foot position stiffness (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, kd_foot, "1/s", "swing-foot velocity gain (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, w_foot_rot_max, "", "swing-foot orientation weight at touch-down (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, w_foot_rot_min, "", "... at lift-off (our choice: 0.1 w_foot_rot_max)").min(0.0);
+    RUNSIM_FIELD(t, kp_foot_rot, "1/s^2", "swing-foot orientation stiffness (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, kd_foot_rot, "1/s", "swing-foot angular damping (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, w_link, "", "closed-linkage task weight (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, w_reg_tau, "", "torque regularisation (our choice; makes the QP strictly convex)").gt(0.0);
+    RUNSIM_FIELD(t, w_reg_force, "1/N^2",
+                 "contact-force regularisation (our choice: spreads the load over the corners, keeps the "
+                 "CoP off the sole edges)")
+        .gt(0.0);
+    RUNSIM_FIELD(t, w_reg_link, "1/N^2",
+                 "linkage-force regularisation (our choice; the only curvature in the 2 directions of "
+                 "lambda that the planar linkage's redundant connect rows leave without effect: 1e-6 made "
+                 "the QP's Hessian fail Cholesky once w_stance >= 1500)")
+        .gt(0.0);
+    RUNSIM_FIELD(t, mu, "", "friction coefficient of the pyramid (our choice; the floor has 1)").gt(0.0).max(2.0);
+    RUNSIM_FIELD(t, fz_max, "N", "max normal force per contact point (our choice)").gt(0.0);
+    RUNSIM_FIELD(t, fz_min, "N",
+                 "min normal force per contact point in stance (thesis: 0; ours keeps the CoP off the "
+                 "sole's edge; <= fz_max)")
+        .min(0.0);
+    RUNSIM_FIELD(t, ramp_time, "s", "contact force ramp at touch-down/lift-off (our choice)").range(0.0, 1.0);
+    RUNSIM_FIELD(t, dt, "s", "control period (advances the ramp)").gt(0.0);
+    RUNSIM_FIELD(t, fallback_decay, "", "fallback torque = decay * previous torque").range(0.0, 1.0);
+    RUNSIM_FIELD(t, qp_max_iterations, "", "active-set iteration limit per tick").range(1, 1000000);
+    return t.take();
+  }();
+  return table;
+}
+
 void WbcSettings::validate() const {
-  auto nonneg3 = [](const Vec3& v) { return v.allFinite() && (v.array() >= 0.0).all(); };
-  auto nonneg = [](double x) { return std::isfinite(x) && x >= 0.0; };
-  require(nonneg3(w_com), "WbcSettings.w_com: must be finite and >= 0");
-  require(nonneg(w_torso), "WbcSettings.w_torso: must be finite and >= 0");
-  require(nonneg3(kp_torso), "WbcSettings.kp_torso: must be finite and >= 0");
-  require(nonneg3(kd_torso), "WbcSettings.kd_torso: must be finite and >= 0");
-  require(nonneg(w_stance), "WbcSettings.w_stance: must be finite and >= 0");
-  require(nonneg(kd_stance), "WbcSettings.kd_stance: must be finite and >= 0");
-  require(nonneg(kp_stance_rot), "WbcSettings.kp_stance_rot: must be finite and >= 0");
-  require(nonneg(w_swing_max), "WbcSettings.w_swing_max: must be finite and >= 0");
-  require(nonneg(w_swing_min) && w_swing_min <= w_swing_max,
-          "WbcSettings.w_swing_min: must be in [0, w_swing_max]");
-  require(nonneg3(kp_foot), "WbcSettings.kp_foot: must be finite and >= 0");
-  require(nonneg3(kd_foot), "WbcSettings.kd_foot: must be finite and >= 0");
-  require(nonneg(w_foot_rot_max), "WbcSettings.w_foot_rot_max: must be finite and >= 0");
-  require(nonneg(w_foot_rot_min) && w_foot_rot_min <= w_foot_rot_max,
-          "WbcSettings.w_foot_rot_min: must be in [0, w_foot_rot_max]");
-  require(nonneg3(kp_foot_rot), "WbcSettings.kp_foot_rot: must be finite and >= 0");
-  require(nonneg3(kd_foot_rot), "WbcSettings.kd_foot_rot: must be finite and >= 0");
-  require(nonneg(w_link), "WbcSettings.w_link: must be finite and >= 0");
-  require(std::isfinite(w_reg_tau) && w_reg_tau > 0.0, "WbcSettings.w_reg_tau: must be > 0");
-  require(std::isfinite(w_reg_force) && w_reg_force > 0.0,
-          "WbcSettings.w_reg_force: must be > 0");
-  require(std::isfinite(w_reg_link) && w_reg_link > 0.0, "WbcSettings.w_reg_link: must be > 0");
-  require(std::isfinite(mu) && mu > 0.0, "WbcSettings.mu: must be finite and > 0");
-  require(std::isfinite(fz_max) && fz_max > 0.0, "WbcSettings.fz_max: must be finite and > 0");
-  require(std::isfinite(fz_min) && fz_min >= 0.0 && fz_min <= fz_max,
-          "WbcSettings.fz_min: must be in [0, fz_max]");
-  require(nonneg(ramp_time), "WbcSettings.ramp_time: must be finite and >= 0");
-  require(std::isfinite(dt) && dt > 0.0, "WbcSettings.dt: must be finite and > 0");
-  require(std::isfinite(fallback_decay) && fallback_decay >= 0.0 && fallback_decay <= 1.0,
-          "WbcSettings.fallback_decay: must be in [0, 1]");
-  require(qp_max_iterations > 0, "WbcSettings.qp_max_iterations: must be > 0");
+  validate_fields(*this, fields(), "WbcSettings");
+  require(w_swing_min <= w_swing_max, "WbcSettings.w_swing_min: must be in [0, w_swing_max]");
+  require(w_foot_rot_min <= w_foot_rot_max, "WbcSettings.w_foot_rot_min: must be in [0, w_foot_rot_max]");
+  require(fz_min <= fz_max, "WbcSettings.fz_min: must be in [0, fz_max]");
 }
 
 WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSettings& settings)

@@ -27,6 +27,11 @@ using FootstepMat = Eigen::Matrix<double, kMaxPreview, 2>;
 /// Boundary data of the horizon for both horizontal axes (column 0 = x, column 1 = y).
 struct HorizonInputs {
   int n = 0;                        ///< preview phases, 2 <= n <= kMaxPreview
+  /// World xy of the frame the horizontal positions are expressed in (s_td1 row 0, the footsteps,
+  /// h and S_TO position rows are relative to it; the functions below never read it). The planner
+  /// uses the last stance foot, so that its numbers do not grow with the distance from the world
+  /// origin.
+  Vec2 origin = Vec2::Zero();
   Eigen::Matrix2d s_td1 = Eigen::Matrix2d::Zero();  ///< S_TD,1: row 0 position (m), row 1 velocity (m/s)
   Vec2 a_td1 = Vec2::Zero();        ///< chiddot_TD,1, m s^-2
   Vec2 a_ton = Vec2::Zero();        ///< chiddot_TO,n, m s^-2

@@ -10,13 +10,21 @@
 /// Timing convention: phase i = flight T_f,i, then stance T_s,i (period T_p,i = T_f,i + T_s,i);
 /// every preview phase uses params.flight_time_s and params.stance_time_s. The phase time t_p,1 is
 /// 0 at the take-off that starts phase 1's flight. Phase i+1's stance foot is the other foot.
+///
+/// Tick clock: the planner counts time in ticks of dt_s (tick k = round(t / dt_s)). Phase
+/// boundaries are whole ticks (T_f = round(T_f / dt) ticks, T_s likewise), so every flight and
+/// stance lasts exactly its number of ticks whatever the rounding of t; tick k is in stance iff
+/// k - (phase start tick) >= T_f ticks, and a take-off happens at exactly T_p ticks. The
+/// continuous plan is evaluated at the real times t and t + dt.
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "runsim/common/field_info.hpp"
 #include "runsim/common/fwd.hpp"
 #include "runsim/planner/horizon.hpp"
 #include "runsim/planner/phase.hpp"
@@ -57,17 +65,21 @@ enum class PlannerStatus : int {
 
 const char* to_string(PlannerStatus status);
 
-/// Planner parameters. SI units. Defaults: thesis Tables A.1/A.2 (chapter 5, point mass).
+/// Planner parameters. SI units. Defaults: thesis Tables A.1/A.2 (chapter 5, point mass) with
+/// optimal footsteps (ch. 4). fields() is the one description of every member (unit, range or
+/// choices, doc; the defaults are the initialisers below); validate() checks it.
 struct PlannerParams {
   double mass_kg = 40.0;              ///< m
   double gravity = kGravity;          ///< g in m s^-2 (g vector = [0, 0, -g])
-  double dt_s = 1e-3;                 ///< planner sampling time; references are at t + dt
+  double dt_s = 1e-3;                 ///< planner sampling time = one tick; references are at t + dt
   int n_preview = 5;                  ///< n, 2 <= n <= kMaxPreview
-  double stance_time_s = 0.264;       ///< T_s of every preview phase
+  /// T_s of every preview phase. Phase durations are whole ticks: T_s and T_f must be multiples
+  /// of dt_s (within 1e-9 relative); the planner uses round(T / dt) ticks.
+  double stance_time_s = 0.264;
   double flight_time_s = 0.136;       ///< T_f of every preview phase (flight before its stance)
   double z_td_des_m = 0.83;           ///< desired touch-down height z_TD,des
   double z_floor_m = 0.0;             ///< floor height for the force focus point
-  int n_focus_samples = 10;           ///< n_f, interior midpoints of the stance (1..kMaxFocusSamples)
+  int n_focus_samples = 10;           ///< n_f, interior midpoints of the stance (2..kMaxFocusSamples)
   Vec3 v_ref = Vec3(0.5, 0.0, 0.0);   ///< commanded CoM velocity (z ignored)
   Vec2 chidot_to_n_des = Vec2::Zero();   ///< desired final take-off velocity (x, y) (QP cost)
   Vec2 chiddot_to_n_des = Vec2::Zero();  ///< final take-off acceleration (design input)
@@ -76,11 +88,12 @@ struct PlannerParams {
   /// Height of the foot reference point above the floor when the foot is on the ground (target z
   /// of a landing foot = z_floor_m + foot_height_m). 0 for a sole-centred foot frame.
   double foot_height_m = 0.0;
-  /// Re-planning guard near take-off: while the remaining stance time T_p,1 - t_p,1 is below this,
-  /// phase 1 is not re-planned and the last plan is evaluated (its boundary-value problem becomes
-  /// ill-conditioned as the remaining time -> 0). Must be in [0, stance_time_s).
-  double min_replan_stance_s = 0.01;
-  FootstepMode footstep_mode = FootstepMode::kAnalytic;
+  /// Optional re-planning guard near take-off: while the remaining stance time T_p,1 - t_p,1 is
+  /// below this, phase 1 is not re-planned and the last plan is evaluated. 0 (default): re-plan
+  /// every tick (thesis 3.3.1); on the tick clock the last stance tick plans one remaining tick.
+  /// Must be in [0, stance_time_s).
+  double min_replan_stance_s = 0.0;
+  FootstepMode footstep_mode = FootstepMode::kOptimal;
   DesiredPattern desired_pattern = DesiredPattern::kGrid;
   Gait gait = Gait::kRunning;
 
@@ -95,6 +108,16 @@ struct PlannerParams {
   double foot_width_m = 0.09;         ///< support polygon width (CoP region, y)
   int region_polygon_edges = 16;      ///< edges of the inscribed polygon approximating the half-ellipse arc (>= 2)
   bool cop_adaptation = true;         ///< in stance, footstep 1 free in the support polygon; off: fixed to the stance foot
+
+  /// Every member: name, unit, range or choices, doc (built once, at first use; allocates).
+  static const std::vector<FieldInfo<PlannerParams>>& fields();
+  /// Throws std::invalid_argument "PlannerParams.<field>: ..." for the first bad field: the
+  /// ranges of fields(), then the cross-field rules (z_floor_m < z_td_des_m, W_min < W_max,
+  /// min_replan_stance_s < stance_time_s, phase times whole ticks, at least one stance tick).
+  void validate() const;
+  /// Phase durations in ticks: round(T / dt_s) (call after validate()).
+  int stance_ticks() const;
+  int flight_ticks() const;
 };
 
 /// Measured state at time t (world frame).
@@ -119,6 +142,8 @@ struct PlannerOutput {
   Foot stance_foot = Foot::kLeft;                      ///< foot of preview phase 1 (at time t)
   int phase_count = 0;                                 ///< completed phases since reset (at time t)
   double phase_time_s = 0.0;                           ///< t_p,1 at time t (0 at the start of phase 1's flight)
+  std::int64_t tick = 0;                               ///< tick of time t: round(t / dt_s)
+  int phase_tick = 0;                                  ///< t_p,1 in ticks (tick - phase 1's start tick)
   Vec2 cop = Vec2::Zero();                             ///< force focus point of phase 1 = target footstep 1
   PlannerStatus status = PlannerStatus::kOk;           ///< status of the update that produced this output
   bool replanned = true;                               ///< false when the near-take-off guard froze the plan
@@ -163,9 +188,10 @@ class RunningPlanner {
   /// Time from the last update to the last take-off of the horizon, s.
   double horizon_s() const;
 
-  /// Affine map S_TO = G X_ft + h of the last re-plan (per axis; see HorizonAffine).
+  /// Affine map S_TO = G X_ft + h of the last re-plan (per axis; see HorizonAffine), in the
+  /// horizon's frame: positions in X_ft, h and S_TO relative to horizon_inputs().origin.
   const HorizonAffine& affine() const { return affine_; }
-  /// Boundary data of the last re-plan (S_TD,1, accelerations, flight times).
+  /// Boundary data of the last re-plan (S_TD,1 relative to origin, accelerations, flight times).
   const HorizonInputs& horizon_inputs() const { return hin_; }
   /// Per-phase horizontal matrices of the last re-plan (phase i at index i, i < n).
   const HorizontalPhase& horizontal_phase(int i) const { return hphase_[i]; }
@@ -177,34 +203,25 @@ class RunningPlanner {
   double plan_touch_down_time(int i) const { return td_time_[i]; }
   double plan_stance_time(int i) const { return ts_[i]; }
 
-  /// Number of values written by write_log_row(): 39 + 16 n.
-  int log_row_size() const;
-  /// Column names of write_log_row(), in order (allocates; call at set-up).
-  std::vector<std::string> log_row_names() const;
-  /// Write every per-tick output into a caller-allocated row (no allocation). Layout, in order:
-  /// com_pos(3) com_vel(3) com_acc(3) leg_force(3) foot_pos_l(3) foot_pos_r(3) foot_vel_l(3)
-  /// foot_vel_r(3) foot_acc_l(3) foot_acc_r(3) contact_l contact_r subphase stance_foot
-  /// phase_count phase_time cop(2) status, then for i = 1..n: target x,y; desired x,y; touch-down
-  /// [x y z xd yd zd]; take-off [x y z xd yd zd] (grouped by quantity, see log_row_names()).
-  /// \return false (and writes nothing) if out.size() != log_row_size().
-  bool write_log_row(Eigen::Ref<Vec> out) const;
-
  private:
   struct FootState {
     bool planted = true;  ///< on the ground, held at pos
     Vec3 pos = Vec3::Zero(), vel = Vec3::Zero(), acc = Vec3::Zero();  ///< reference at t_ref
     double t_ref = 0.0;   ///< time of the reference state above
-    double t_lo = 0.0;    ///< lift-off time of the current swing
-    double t_land = 0.0;  ///< planned landing time of the current swing
+    std::int64_t lo_tick = 0;    ///< lift-off tick of the current swing
+    std::int64_t land_tick = 0;  ///< planned landing tick of the current swing
     double z_lo = 0.0;    ///< height at lift-off
   };
 
   bool input_finite(const PlannerInput& s) const;
+  /// Tick of time t (false if t is not finite or beyond the tick range).
+  bool tick_of(double t, std::int64_t& k) const;
+  double tick_time(std::int64_t k) const { return static_cast<double>(k) * params_.dt_s; }
   void shift_phase();
   void desired_footsteps();
-  PlannerStatus replan(double t, const PlannerInput& state, bool stance);
+  PlannerStatus replan(double t, std::int64_t k, const PlannerInput& state, bool stance);
   PlannerStatus choose_targets(bool stance, const PlannerInput& state);
-  void evaluate_outputs(double t);
+  void evaluate_outputs(double t, std::int64_t k);
   Subphase eval_plan(double t_abs, Vec3& pos, Vec3& vel, Vec3& acc) const;
   void eval_foot(int f, double t_eval, const Vec2& target, Vec3& p, Vec3& v, Vec3& a) const;
   Vec2 lateral_offset(Foot f) const;
@@ -212,14 +229,15 @@ class RunningPlanner {
   PlannerParams params_;
   PlannerOutput out_;
   int n_ = 0;
-  double t_period_ = 0.0;      ///< T_p
+  int n_f_ = 0, n_s_ = 0, n_p_ = 0;  ///< T_f, T_s, T_p in ticks
+  double t_period_ = 0.0;      ///< T_p = n_p dt
   double t_last_ = 0.0;        ///< time of the last update
   bool started_ = false;
   bool have_plan_ = false;     ///< a plan has been computed since reset
   int plan_phase_count_ = 0;   ///< phase_count_ when the current plan was computed
 
   // phase clock
-  double phase_start_t_ = 0.0; ///< absolute time of phase 1's flight start (t_p,1 = 0)
+  std::int64_t phase_start_tick_ = 0;  ///< tick of phase 1's flight start (t_p,1 = 0)
   Foot stance_foot_ = Foot::kLeft;  ///< stance foot of phase 1 (running)
   int phase_count_ = 0;
   bool stance_captured_ = false;    ///< phase 1's stance foot position has been captured
@@ -245,6 +263,7 @@ class RunningPlanner {
   HorizonAffine affine_;
   FootstepMat x_des_ = FootstepMat::Zero();   ///< desired footsteps (n x 2)
   FootstepMat x_ft_ = FootstepMat::Zero();    ///< target footsteps (n x 2)
+  FootstepMat x_loc_ = FootstepMat::Zero();   ///< target footsteps relative to hin_.origin
   Eigen::Matrix<double, 2 * kMaxPreview, 2> s_to_ = Eigen::Matrix<double, 2 * kMaxPreview, 2>::Zero();
   Eigen::Matrix<double, 2 * kMaxPreview, 2> s_td_ = Eigen::Matrix<double, 2 * kMaxPreview, 2>::Zero();
   std::array<FootState, 2> feet_{};

@@ -54,6 +54,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "runsim/common/field_info.hpp"
 #include "runsim/common/fwd.hpp"
 #include "runsim/qp/qp_solver.hpp"
 
@@ -153,7 +154,12 @@ struct WbcSettings {
   double fallback_decay = 0.9;         ///< fallback torque = decay * previous torque
   int qp_max_iterations = 200;         ///< active-set iteration limit per tick
 
-  /// Throws std::invalid_argument naming the offending field.
+  /// Every member: name, unit, range, doc (built once, at first use; allocates). The defaults
+  /// are the initialisers above.
+  static const std::vector<FieldInfo<WbcSettings>>& fields();
+  /// Throws std::invalid_argument "WbcSettings.<field>: ..." for the first bad field: the ranges
+  /// of fields(), then w_swing_min <= w_swing_max, w_foot_rot_min <= w_foot_rot_max and
+  /// fz_min <= fz_max.
   void validate() const;
 };
 
