@@ -205,13 +205,14 @@ def test_stand_push_swing_write_the_run_folder_and_plot(tmp_path: Path, job: str
 # --- values the C++ side rejects, and bugs --------------------------------------------------------
 
 def test_value_rejected_by_cpp_names_the_key(tmp_path: Path):
-    res = _runsim("pointmass", "--set", "planner.alpha_ft=0", "--out", str(tmp_path / "run"))
-    line = _usage_error(res, "planner.alpha_ft: ", "rejected by the C++ PlannerParams.alpha_ft")
-    assert "must be" in line
+    # T_s = 0.6601 / 2.5 s is not a whole number of 1 ms ticks: only the C++ planner knows
+    res = _runsim("pointmass", "--set", "planner.stance_fraction=0.6601", "--out", str(tmp_path / "run"))
+    line = _usage_error(res, "planner.stance_fraction: ", "rejected by the C++ PlannerParams.stance_time_s")
+    assert "whole number of ticks" in line
     assert not (tmp_path / "run").exists()  # checked before the run folder is made
-    res = _runsim("mujoco", "stand", "--set", "wbc.fz_max_n=1e-3", "--set", "wbc.fz_min_n=1", "--out",
+    res = _runsim("mujoco", "stand", "--set", "wbc.fz_max=1e-3", "--set", "wbc.fz_min=1", "--out",
                   str(tmp_path / "stand"))
-    _usage_error(res, "wbc.fz_min_n: ", "rejected by the C++ WbcSettings.fz_min")
+    _usage_error(res, "wbc.fz_min: ", "rejected by the C++ WbcSettings.fz_min")
 
 
 def test_internal_error_prints_traceback_and_says_bug(tmp_path: Path, monkeypatch, capsys):

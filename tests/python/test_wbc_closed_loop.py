@@ -86,9 +86,9 @@ def test_swing_foot_tracks_quintic(swing):
     # most 4 fz_max dt / ramp_time per tick (the ramp bound), never jumps to/from its full load
     fz_r = L["f_ctrl"][:, 14::3].sum(1)
     cfg = SwingConfig().wbc
-    step_bound = 4 * cfg.fz_max_n * 0.001 / cfg.ramp_time_s
+    step_bound = 4 * cfg.fz_max * 0.001 / cfg.ramp_time
     for t_ev in (m["t_lift_s"], m["t_touchdown_s"]):
-        win = (t > t_ev - 0.005) & (t < t_ev + cfg.ramp_time_s + 0.005)
+        win = (t > t_ev - 0.005) & (t < t_ev + cfg.ramp_time + 0.005)
         jumps = np.abs(np.diff(fz_r[win]))
         assert jumps.max() <= step_bound + 1e-6, (t_ev, jumps.max(), step_bound)
     # back in double stance at the target

@@ -128,8 +128,14 @@ def _convert(path: str, tp: Any, value: Any, meta: typing.Mapping[str, Any]) -> 
     raise TypeError(f"{path}: unsupported config field type {_type_name(tp)}")
 
 
-def from_dict(cls: type[T], data: typing.Mapping[str, Any], prefix: str = "") -> T:
-    """Build and validate dataclass ``cls`` from a (TOML-parsed) mapping; missing keys keep defaults."""
+def from_dict(cls: type[T], data: typing.Mapping[str, Any], prefix: str = "", base: Any = None) -> T:
+    """Build and validate dataclass ``cls`` from a (TOML-parsed) mapping; missing keys keep defaults.
+
+    The defaults are those of ``base`` (an instance of ``cls``) when given, else the class's. A
+    table for a nested section overrides that section field by field on top of the enclosing
+    default (``MujocoRunConfig.wbc = WbcConfig(w_swing_max=1000)`` keeps 1000 under a ``[wbc]``
+    table that does not set it), not on top of the nested class's own defaults.
+    """
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
     for key in data:
@@ -142,10 +148,20 @@ def from_dict(cls: type[T], data: typing.Mapping[str, Any], prefix: str = "") ->
         if name not in data:
             continue
         path = f"{prefix}.{name}" if prefix else name
-        value = _convert(path, hints[name], data[name], fld.metadata)
+        tp = hints[name]
+        if dataclasses.is_dataclass(tp) and isinstance(data[name], dict):
+            if base is not None:
+                default = getattr(base, name)
+            elif fld.default_factory is not dataclasses.MISSING:
+                default = fld.default_factory()
+            else:
+                default = None if fld.default is dataclasses.MISSING else fld.default
+            value = from_dict(type(default) if default is not None else tp, data[name], prefix=path, base=default)
+        else:
+            value = _convert(path, tp, data[name], fld.metadata)
         _check_range(path, value, fld.metadata)
         kwargs[name] = value
-    obj = cls(**kwargs)
+    obj = dataclasses.replace(base, **kwargs) if base is not None else cls(**kwargs)
     check = getattr(obj, "validate", None)
     if callable(check):
         # cross-field checks: validate() raises ConfigError naming the key

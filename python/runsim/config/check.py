@@ -10,20 +10,20 @@ that such an error stops the job before anything is written.
 
 from __future__ import annotations
 
+import importlib
 import re
 from typing import Any
 
 from runsim.config.base import ConfigError
+from runsim.config.cxx import config_key
 
 __all__ = ["cxx_config_error", "preflight"]
 
-#: C++ parameter struct -> (config section, C++ field -> config key where the names differ).
-_STRUCTS: dict[str, tuple[str, dict[str, str]]] = {
-    "PlannerParams": ("planner", {"stance_time_s": "stance_fraction", "flight_time_s": "stance_fraction",
-                                  "v_ref": "v_ref_mps", "chidot_to_n_des": "chidot_to_n_des_mps",
-                                  "chiddot_to_n_des": "chiddot_to_n_des_mps2", "dt_s": "sim.dt_s"}),
-    "WbcSettings": ("wbc", {"fz_max": "fz_max_n", "fz_min": "fz_min_n", "ramp_time": "ramp_time_s",
-                            "dt": "sim.control_dt_s"}),
+#: C++ parameter struct -> (config section, module and name of the section's config class, whose
+#: C++ field table gives each field's key: runsim.config.cxx.config_key).
+_STRUCTS: dict[str, tuple[str, str, str]] = {
+    "PlannerParams": ("planner", "runsim.config.planner", "PlannerConfig"),
+    "WbcSettings": ("wbc", "runsim.config.wbc", "WbcConfig"),
 }
 _MESSAGE = re.compile(r"^(?P<struct>[A-Za-z]+)\.(?P<field>[A-Za-z_0-9]+): (?P<what>.+)$", re.S)
 
@@ -38,9 +38,9 @@ def cxx_config_error(exc: BaseException, prefix: str = "") -> ConfigError | None
     m = _MESSAGE.match(str(exc).strip())
     if m is None or m["struct"] not in _STRUCTS:
         return None
-    section, renames = _STRUCTS[m["struct"]]
+    section, module, name = _STRUCTS[m["struct"]]
     field = m["field"]
-    key = renames.get(field, field)
+    key = config_key(getattr(importlib.import_module(module), name), field) or field
     path = key if "." in key else f"{section}.{key}"
     if prefix:
         path = f"{prefix}.{path}"

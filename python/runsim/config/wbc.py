@@ -1,6 +1,7 @@
 """Configs of the whole-body controller and of its closed-loop MuJoCo runs (frozen dataclasses).
 
 Defaults: thesis Table A.5 for the weights and gains, /work/shared/kangaroo.md for the robot.
+The WBC section is built from the C++ ``WbcSettings`` field table (:mod:`runsim.config.cxx`).
 Range limits sit in the field metadata (:func:`runsim.config.spec`), so
 ``runsim.config.load_config(StandConfig, path)`` validates a TOML file. Where the thesis is
 silent the default is our choice and the field's ``doc`` says so.
@@ -11,44 +12,30 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from runsim._core import wbc as _wbc_core
 from runsim.config.base import spec
+from runsim.config.cxx import cxx_section, to_params
 
-__all__ = ["WbcConfig", "SimConfig", "StandConfig", "SwingConfig", "to_settings"]
+__all__ = ["WbcConfig", "WBC_DERIVED", "SimConfig", "StandConfig", "SwingConfig", "to_settings"]
 
 Vec3 = tuple[float, float, float]
 
 
-@dataclasses.dataclass(frozen=True)
-class WbcConfig:
-    """Weights, gains and limits of ``runsim._core.wbc.WbcSettings`` (Table A.5 defaults)."""
+#: WbcSettings fields that are not config keys -> the key they are derived from (the control period).
+WBC_DERIVED = {"dt": "sim.control_dt_s"}
 
-    w_com: Vec3 = spec((100.0, 100.0, 100.0), min=0.0, length=3, doc="CoM task weight per axis (Table A.5)")
-    w_torso: float = spec(220.0, min=0.0, doc="torso orientation weight (Table A.5)")
-    kp_torso: Vec3 = spec((500.0, 800.0, 200.0), min=0.0, length=3, doc="torso stiffness, 1/s^2 (Table A.5)")
-    kd_torso: Vec3 = spec((25.0, 25.0, 25.0), min=0.0, length=3, doc="torso damping, 1/s (Table A.5)")
-    w_stance: float = spec(1000.0, min=0.0, doc="foot stance weight (Table A.5)")
-    kd_stance: float = spec(0.0, min=0.0, doc="stance-foot drift damping, 1/s (ours; 0 = the thesis's bare zero acceleration; 20 stops the slow roll-up of a sole seen when the CoM sits over the other foot, at the price of a larger QP/simulator mismatch)")
-    kp_stance_rot: float = spec(0.0, min=0.0, doc="stance-foot tilt stiffness, 1/s^2 (ours; 0 = thesis)")
-    w_swing_max: float = spec(400.0, min=0.0, doc="swing foot weight at touch-down (Table A.5)")
-    w_swing_min: float = spec(40.0, min=0.0, doc="swing foot weight at lift-off (our choice: 0.1 w_max)")
-    kp_foot: Vec3 = spec((2000.0, 2000.0, 4000.0), min=0.0, length=3, doc="Table A.5")
-    kd_foot: Vec3 = spec((70.0, 70.0, 150.0), min=0.0, length=3, doc="Table A.5")
-    w_foot_rot_max: float = spec(150.0, min=0.0, doc="foot orientation weight (Table A.5)")
-    w_foot_rot_min: float = spec(15.0, min=0.0, doc="at lift-off (our choice: 0.1 w_max)")
-    kp_foot_rot: Vec3 = spec((500.0, 500.0, 1500.0), min=0.0, length=3, doc="Table A.5")
-    kd_foot_rot: Vec3 = spec((80.0, 80.0, 200.0), min=0.0, length=3, doc="Table A.5")
-    w_link: float = spec(1000.0, min=0.0, doc="closed-linkage weight (Table A.5)")
-    w_reg_tau: float = spec(1e-4, gt=0.0, doc="torque regularisation (our choice)")
-    w_reg_force: float = spec(1e-3, gt=0.0, doc="contact-force regularisation (our choice: spreads the load over the corners, keeps the CoP off the sole edges)")
-    w_reg_link: float = spec(1e-4, gt=0.0, doc="linkage-force regularisation (our choice; the only curvature in the 2 directions of lambda that the planar linkage's redundant connect rows leave without effect: 1e-6 made the QP's Hessian fail Cholesky once w_stance >= 1500, see WbcSettings.w_reg_link)")
-    mu: float = spec(0.6, gt=0.0, max=2.0, doc="friction coefficient of the pyramid (our choice; floor has 1)")
-    fz_max_n: float = spec(1000.0, gt=0.0, doc="max normal force per contact point (our choice)")
-    fz_min_n: float = spec(0.0, min=0.0, doc="min normal force per contact point in stance (thesis: 0; ours keeps the CoP off the sole's edge)")
-    ramp_time_s: float = spec(0.03, min=0.0, max=1.0, doc="contact force ramp at touch-down/lift-off (our choice)")
-    fallback_decay: float = spec(0.9, min=0.0, max=1.0, doc="fallback torque = decay * previous")
-    qp_max_iterations: int = spec(200, min=1, doc="active-set iteration limit per tick")
-    torque_limits: str = spec("robot", choices=("robot", "thesis"),
-                              doc="robot: 80-230 N m / 1100 N (kangaroo.md); thesis: 1000 everywhere (Fig. 7.6)")
+#: Weights, gains and limits of ``runsim._core.wbc.WbcSettings``: one key per C++ field (same
+#: name, default, range and doc, from ``WbcSettings.fields()``; Table A.5 defaults) plus
+#: ``torque_limits``, which picks the model's actuator limits.
+WbcConfig = cxx_section(
+    "WbcConfig", _wbc_core.WbcSettings.fields(), module=__name__,
+    doc="Weights, gains and limits of runsim._core.wbc.WbcSettings (Table A.5 defaults), built from its "
+        "C++ field table (runsim.config.cxx), plus torque_limits.",
+    derived=WBC_DERIVED,
+    extra={"torque_limits": (str, spec("robot", choices=("robot", "thesis"),
+                                       doc="robot: 80-230 N m / 1100 N (kangaroo.md); thesis: 1000 everywhere (Fig. 7.6)"),
+                             "qp_max_iterations")},
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -95,16 +82,9 @@ class SwingConfig:
     sim: SimConfig = spec(SimConfig())
 
 
-def to_settings(cfg: WbcConfig, dt_s: float) -> Any:
-    """``runsim._core.wbc.WbcSettings`` from a :class:`WbcConfig` (validated by the C++ side)."""
-    from runsim import _core
-
-    s = _core.wbc.WbcSettings()
-    for f in dataclasses.fields(cfg):
-        if f.name in ("torque_limits",):
-            continue
-        name = {"fz_max_n": "fz_max", "fz_min_n": "fz_min", "ramp_time_s": "ramp_time"}.get(f.name, f.name)
-        setattr(s, name, getattr(cfg, f.name))
+def to_settings(cfg: Any, dt_s: float) -> Any:
+    """``runsim._core.wbc.WbcSettings`` from a :data:`WbcConfig` (validated by the C++ side)."""
+    s = to_params(cfg, _wbc_core.WbcSettings())
     s.dt = dt_s
     s.validate()
     return s

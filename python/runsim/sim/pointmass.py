@@ -116,9 +116,10 @@ def simulate(cfg: PointMassConfig, log: TickLog | None = None) -> PointMassResul
         d["com_pos"][k], d["com_vel"][k], d["com_acc"][k] = pos, vel, acc
         d["ref_com_pos"][k], d["ref_com_vel"][k], d["ref_com_acc"][k] = out.com_pos, out.com_vel, out.com_acc
         d["leg_force"][k] = out.leg_force
-        d["ref_foot_pos"][k] = np.asarray(out.foot_pos).reshape(-1)
-        d["ref_foot_vel"][k] = np.asarray(out.foot_vel).reshape(-1)
-        d["ref_foot_acc"][k] = np.asarray(out.foot_acc).reshape(-1)
+        # named read-only views of the planner's PlannerOutput (no copies; the log takes the values)
+        d["ref_foot_pos"][k] = out.foot_pos.reshape(-1)
+        d["ref_foot_vel"][k] = out.foot_vel.reshape(-1)
+        d["ref_foot_acc"][k] = out.foot_acc.reshape(-1)
         d["foot_contact"][k] = out.foot_contact
         stance = int(out.subphase) == int(core.Subphase.STANCE)
         d["subphase"][k, 0] = stance
@@ -126,26 +127,26 @@ def simulate(cfg: PointMassConfig, log: TickLog | None = None) -> PointMassResul
         d["phase_count"][k, 0] = out.phase_count
         d["phase_time"][k, 0] = out.phase_time_s
         d["cop"][k] = out.cop
-        target = np.asarray(out.footstep_target)
-        d["footstep_target"][k] = target.reshape(-1)
-        d["footstep_desired"][k] = np.asarray(out.footstep_desired).reshape(-1)
-        d["touch_down"][k] = np.asarray(out.touch_down).reshape(-1)
-        d["take_off"][k] = np.asarray(out.take_off).reshape(-1)
+        d["footstep_target"][k] = out.footstep_target.reshape(-1)  # (2, n): x1..xn, y1..yn
+        d["footstep_desired"][k] = out.footstep_desired.reshape(-1)
+        d["touch_down"][k] = out.touch_down.reshape(-1)  # (6, n): x1..xn, ..., vz1..vzn
+        d["take_off"][k] = out.take_off.reshape(-1)
         log.rows = k + 1
 
         if status != core.PlannerStatus.OK and status != core.PlannerStatus.QP_FAILED:
             diverged, when, reason = True, t, f"planner status {status.name}"
             break
-        stance_xy = np.asarray(out.foot_pos)[int(out.stance_foot), :2]
+        stance_xy = out.foot_pos[int(out.stance_foot), :2]
         why = detector.check(out.com_pos, out.com_vel, out.leg_force, stance, stance_xy)
         if why:
             diverged, when, reason = True, t + dt, why
             break
-        # ideal tracking: the reference at t + dt is the state of the next tick
-        pos = np.array(out.com_pos)
-        vel = np.array(out.com_vel)
-        acc = np.array(out.com_acc)
-        feet = np.array(out.foot_pos)
+        # ideal tracking: the reference at t + dt is the state of the next tick (copies: the views
+        # show the next update's values)
+        pos = out.com_pos.copy()
+        vel = out.com_vel.copy()
+        acc = out.com_acc.copy()
+        feet = out.foot_pos.copy()
         if poll(k + 1):  # SIGINT/SIGTERM under the CLI (runsim.record.interrupt): stop at this tick boundary
             reason = INTERRUPTED
             break

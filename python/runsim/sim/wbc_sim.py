@@ -319,7 +319,7 @@ def run_swing(cfg: SwingConfig = SwingConfig(), *, contacts: bool = True) -> Run
     stopped = len(log["t"]) < n
     metrics = _limit_metrics(log, loop.tau_max, cfg.wbc.mu)
     tt = log["t"]
-    swing = (tt >= t_lift + cfg.wbc.ramp_time_s) & (tt < t_td)
+    swing = (tt >= t_lift + cfg.wbc.ramp_time) & (tt < t_td)
     ferr = np.linalg.norm(log["foot_pos"][:, 1] - log["foot_ref"][:, 1], axis=1)
     end = min(int(np.searchsorted(tt, t_td)) - 1, len(tt) - 1)
     some = bool(np.any(swing))
