@@ -1,0 +1,248 @@
+"""
+The running controller as one step (runsim::control)
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import runsim._core.planner
+import runsim._core.wbc
+import typing
+__all__: list[str] = ['ContactSettings', 'ControllerSettings', 'Measurement', 'PlannerSwitchSettings', 'RunningController', 'SwingSettings', 'SwingXy']
+class SwingXy:
+    """
+    Horizontal swing reference
+    
+    Members:
+    
+      PLANNER : the planner's quintic
+    
+      BLEND : restart at the measured foot state, blend back into the planner's
+    
+      REBASE : a quintic re-planned each tick from its own state to the target
+    """
+    BLEND: typing.ClassVar[SwingXy]
+    PLANNER: typing.ClassVar[SwingXy]
+    REBASE: typing.ClassVar[SwingXy]
+    __members__: typing.ClassVar[dict[str, SwingXy]]
+    @typing.overload
+    def __eq__(self, other: SwingXy) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SwingXy) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ContactSettings:
+    """
+    Contact switch between planned and measured contacts
+    """
+    early_touchdown: bool
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def early_fraction(self) -> float:
+        ...
+    @early_fraction.setter
+    def early_fraction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def late_timeout_s(self) -> float:
+        ...
+    @late_timeout_s.setter
+    def late_timeout_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class SwingSettings:
+    """
+    Swing-foot reference on top of the planner's spline
+    """
+    swing_xy: SwingXy
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def landing_velocity_mps(self) -> float:
+        ...
+    @landing_velocity_mps.setter
+    def landing_velocity_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def late_descent_mps(self) -> float:
+        ...
+    @late_descent_mps.setter
+    def late_descent_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def swing_xy_lead_s(self) -> float:
+        ...
+    @swing_xy_lead_s.setter
+    def swing_xy_lead_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class PlannerSwitchSettings:
+    """
+    One planner switch at a left touch-down
+    """
+    cop_adaptation: bool
+    enabled: bool
+    def __init__(self) -> None:
+        ...
+    @property
+    def after_s(self) -> float:
+        ...
+    @after_s.setter
+    def after_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ControllerSettings:
+    """
+    Settings of the controller's own glue
+    """
+    contact: ContactSettings
+    planner_switch: PlannerSwitchSettings
+    swing: SwingSettings
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+class Measurement:
+    """
+    The measured state and dynamics of one tick. The array attributes are writable numpy views into the C++ struct: fill them in place (a[:] = ...).
+    """
+    def __init__(self, nv: typing.SupportsInt | typing.SupportsIndex, n_links: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def J_feet(self) -> numpy.ndarray:
+        ...
+    @property
+    def J_link(self) -> numpy.ndarray:
+        ...
+    @property
+    def J_torso(self) -> numpy.ndarray:
+        ...
+    @property
+    def M(self) -> numpy.ndarray:
+        ...
+    @property
+    def com_pos(self) -> numpy.ndarray:
+        ...
+    @property
+    def com_vel(self) -> numpy.ndarray:
+        ...
+    @property
+    def dJqd_feet(self) -> numpy.ndarray:
+        ...
+    @property
+    def dJqd_link(self) -> numpy.ndarray:
+        ...
+    @property
+    def dJqd_torso(self) -> numpy.ndarray:
+        ...
+    @property
+    def foot_pos(self) -> numpy.ndarray:
+        ...
+    @property
+    def foot_rot(self) -> numpy.ndarray:
+        ...
+    @property
+    def h(self) -> numpy.ndarray:
+        ...
+    @property
+    def n_links(self) -> int:
+        ...
+    @property
+    def nv(self) -> int:
+        ...
+    @property
+    def qvel(self) -> numpy.ndarray:
+        ...
+    @property
+    def sole_contact(self) -> typing.Annotated[list[bool], "FixedSize(2)"]:
+        ...
+    @sole_contact.setter
+    def sole_contact(self, arg1: typing.Annotated[collections.abc.Sequence[bool], "FixedSize(2)"]) -> None:
+        ...
+    @property
+    def torso_rot(self) -> numpy.ndarray:
+        ...
+class RunningController:
+    """
+    planner -> swing/contact references -> WBC, one step per control period
+    """
+    def __init__(self, model: runsim._core.wbc.WbcModel, planner: runsim._core.planner.PlannerParams, wbc: runsim._core.wbc.WbcSettings, settings: ControllerSettings = ...) -> None:
+        """
+        Raises ValueError naming a bad parameter.
+        """
+    def foot_reference(self, foot: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    def reset(self) -> None:
+        ...
+    def stance(self, foot: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    def step(self, measurement: Measurement) -> None:
+        """
+        One tick at t = tick * dt (releases the GIL); the command is in tau.
+        """
+    def touchdown_stats(self, foot: typing.SupportsInt | typing.SupportsIndex) -> dict:
+        ...
+    @property
+    def dt(self) -> float:
+        ...
+    @property
+    def plan(self) -> runsim._core.planner.PlannerOutput:
+        ...
+    @property
+    def planner_ns(self) -> int:
+        """
+        accumulated planner time, ns
+        """
+    @property
+    def planner_status(self) -> runsim._core.planner.PlannerStatus:
+        ...
+    @property
+    def planner_switch_time(self) -> float:
+        ...
+    @property
+    def tau(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def tick(self) -> int:
+        ...
+    @property
+    def wbc(self) -> runsim._core.wbc.WholeBodyController:
+        ...
+    @property
+    def wbc_ns(self) -> int:
+        """
+        accumulated WBC time (references + QP), ns
+        """
+    @property
+    def wbc_status(self) -> runsim._core.wbc.WbcStatus:
+        ...

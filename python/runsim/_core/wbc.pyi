@@ -1,0 +1,537 @@
+"""
+Inverse-dynamics whole-body controller (runsim::wbc, thesis ch. 6)
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import runsim._core.qp
+import typing
+__all__: list[str] = ['Foot', 'FootMode', 'WbcModel', 'WbcSettings', 'WbcStatus', 'WholeBodyController']
+class Foot:
+    """
+    Foot index of the whole-body controller.
+    
+    Members:
+    
+      LEFT
+    
+      RIGHT
+    """
+    LEFT: typing.ClassVar[Foot]
+    RIGHT: typing.ClassVar[Foot]
+    __members__: typing.ClassVar[dict[str, Foot]]
+    @typing.overload
+    def __eq__(self, other: Foot) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Foot) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class FootMode:
+    """
+    Commanded foot mode; the contact scale ramps towards it.
+    
+    Members:
+    
+      STANCE : foot in contact: contact scale -> 1
+    
+      SWING : foot in the air: contact scale -> 0, forces fixed to zero
+    """
+    STANCE: typing.ClassVar[FootMode]
+    SWING: typing.ClassVar[FootMode]
+    __members__: typing.ClassVar[dict[str, FootMode]]
+    @typing.overload
+    def __eq__(self, other: FootMode) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: FootMode) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class WbcStatus:
+    """
+    Outcome of WholeBodyController.update().
+    
+    Members:
+    
+      OK : QP solved; tau is optimal
+    
+      INVALID_INPUT : NaN/Inf or wrong sizes in the inputs
+    
+      MASS_MATRIX_NOT_PD : M is not positive definite
+    
+      QP_INFEASIBLE : constraints conflict; see describe_conflicts()
+    
+      QP_MAX_ITERATIONS : QP iteration limit reached
+    
+      QP_FAILED : other QP failure
+    """
+    INVALID_INPUT: typing.ClassVar[WbcStatus]
+    MASS_MATRIX_NOT_PD: typing.ClassVar[WbcStatus]
+    OK: typing.ClassVar[WbcStatus]
+    QP_FAILED: typing.ClassVar[WbcStatus]
+    QP_INFEASIBLE: typing.ClassVar[WbcStatus]
+    QP_MAX_ITERATIONS: typing.ClassVar[WbcStatus]
+    __members__: typing.ClassVar[dict[str, WbcStatus]]
+    @typing.overload
+    def __eq__(self, other: WbcStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: WbcStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class WbcModel:
+    """
+    Robot description for the whole-body controller.
+    """
+    def __init__(self, nv: typing.SupportsInt | typing.SupportsIndex, actuated_dofs: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], tau_max: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], corners: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], mass: typing.SupportsFloat | typing.SupportsIndex, n_links: typing.SupportsInt | typing.SupportsIndex) -> None:
+        """
+        nv generalized velocities; actuated_dofs (n_act,) dof indices S selects; tau_max (n_act,) limits (N m / N); corners (2, 3, 4) contact corners in the foot frame relative to the foot point (m); mass (kg); n_links linkage point constraints. Raises ValueError naming a bad parameter.
+        """
+    @property
+    def actuated_dofs(self) -> list[int]:
+        ...
+    @property
+    def mass(self) -> float:
+        ...
+    @property
+    def n_links(self) -> int:
+        ...
+    @property
+    def nv(self) -> int:
+        ...
+    @property
+    def tau_max(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class WbcSettings:
+    """
+    Weights, gains and limits of the controller (defaults: thesis Table A.5). fields() describes every attribute; validate() raises ValueError naming a bad field.
+    """
+    @staticmethod
+    def fields() -> list:
+        """
+        The parameter table: one dict per field (name, key, type, size, unit, default, min, max, gt, lt, choices, doc); the defaults are those of a default-constructed struct.
+        """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad field.
+        """
+    @property
+    def dt(self) -> float:
+        """
+        control period (advances the ramp), s
+        """
+    @dt.setter
+    def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fallback_decay(self) -> float:
+        """
+        fallback torque = decay * previous torque
+        """
+    @fallback_decay.setter
+    def fallback_decay(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fz_max(self) -> float:
+        """
+        max normal force per contact point (our choice), N
+        """
+    @fz_max.setter
+    def fz_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def fz_min(self) -> float:
+        """
+        min normal force per contact point in stance (thesis: 0; ours keeps the CoP off the sole's edge; <= fz_max), N
+        """
+    @fz_min.setter
+    def fz_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd_foot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        swing-foot velocity gain (Table A.5), 1/s
+        """
+    @kd_foot.setter
+    def kd_foot(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def kd_foot_rot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        swing-foot angular damping (Table A.5), 1/s
+        """
+    @kd_foot_rot.setter
+    def kd_foot_rot(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def kd_stance(self) -> float:
+        """
+        stance-foot drift damping (ours; 0 = the thesis's bare zero acceleration; 20 stops the slow roll-up of a sole seen when the CoM sits over the other foot, at the price of a larger QP/simulator mismatch), 1/s
+        """
+    @kd_stance.setter
+    def kd_stance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd_torso(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        torso angular damping (Table A.5), 1/s
+        """
+    @kd_torso.setter
+    def kd_torso(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def kp_foot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        swing-foot position stiffness (Table A.5), 1/s^2
+        """
+    @kp_foot.setter
+    def kp_foot(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def kp_foot_rot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        swing-foot orientation stiffness (Table A.5), 1/s^2
+        """
+    @kp_foot_rot.setter
+    def kp_foot_rot(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def kp_stance_rot(self) -> float:
+        """
+        stance-foot tilt stiffness (ours; 0 = thesis), 1/s^2
+        """
+    @kp_stance_rot.setter
+    def kp_stance_rot(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kp_torso(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        torso orientation stiffness per world axis (Table A.5), 1/s^2
+        """
+    @kp_torso.setter
+    def kp_torso(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def mu(self) -> float:
+        """
+        friction coefficient of the pyramid (our choice; the floor has 1)
+        """
+    @mu.setter
+    def mu(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def qp_max_iterations(self) -> int:
+        """
+        active-set iteration limit per tick
+        """
+    @qp_max_iterations.setter
+    def qp_max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ramp_time(self) -> float:
+        """
+        contact force ramp at touch-down/lift-off (our choice), s
+        """
+    @ramp_time.setter
+    def ramp_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        CoM (leg force) task weight per axis (Table A.5), 1/N^2
+        """
+    @w_com.setter
+    def w_com(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def w_foot_rot_max(self) -> float:
+        """
+        swing-foot orientation weight at touch-down (Table A.5)
+        """
+    @w_foot_rot_max.setter
+    def w_foot_rot_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_foot_rot_min(self) -> float:
+        """
+        ... at lift-off (our choice: 0.1 w_foot_rot_max)
+        """
+    @w_foot_rot_min.setter
+    def w_foot_rot_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_link(self) -> float:
+        """
+        closed-linkage task weight (Table A.5)
+        """
+    @w_link.setter
+    def w_link(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_reg_force(self) -> float:
+        """
+        contact-force regularisation (our choice: spreads the load over the corners, keeps the CoP off the sole edges), 1/N^2
+        """
+    @w_reg_force.setter
+    def w_reg_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_reg_link(self) -> float:
+        """
+        linkage-force regularisation (our choice; the only curvature in the 2 directions of lambda that the planar linkage's redundant connect rows leave without effect: 1e-6 made the QP's Hessian fail Cholesky once w_stance >= 1500), 1/N^2
+        """
+    @w_reg_link.setter
+    def w_reg_link(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_reg_tau(self) -> float:
+        """
+        torque regularisation (our choice; makes the QP strictly convex)
+        """
+    @w_reg_tau.setter
+    def w_reg_tau(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_stance(self) -> float:
+        """
+        stance-foot (zero 6D acceleration) weight (Table A.5)
+        """
+    @w_stance.setter
+    def w_stance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_swing_max(self) -> float:
+        """
+        swing-foot position weight at touch-down (Table A.5)
+        """
+    @w_swing_max.setter
+    def w_swing_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_swing_min(self) -> float:
+        """
+        swing-foot position weight at lift-off (our choice: 0.1 w_swing_max)
+        """
+    @w_swing_min.setter
+    def w_swing_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def w_torso(self) -> float:
+        """
+        torso orientation weight (Table A.5)
+        """
+    @w_torso.setter
+    def w_torso(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WholeBodyController:
+    """
+    Inverse-dynamics whole-body controller (thesis ch. 6).
+    """
+    def __init__(self, model: WbcModel, settings: WbcSettings = ...) -> None:
+        """
+        Size every buffer; ValueError for bad parameters.
+        """
+    def contact_scale(self, foot: Foot) -> float:
+        """
+        Contact scale in [0, 1] (force bound factor).
+        """
+    def describe_conflicts(self) -> str:
+        """
+        Text naming the conflicting constraints after QP_INFEASIBLE.
+        """
+    def foot_mode(self, foot: Foot) -> FootMode:
+        ...
+    def reset(self) -> None:
+        """
+        Forget previous torques and the warm start.
+        """
+    def set_com_acceleration(self, xdd_des: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]) -> None:
+        """
+        Desired CoM acceleration (3,), world, m/s^2.
+        """
+    def set_foot_mode(self, foot: Foot, mode: FootMode, immediate: bool = False) -> None:
+        """
+        Command STANCE or SWING; the contact scale ramps (immediate=True jumps).
+        """
+    def set_foot_reference(self, foot: Foot, pos: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], vel: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], acc: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], rot: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]", "flags.f_contiguous"], swing_progress: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        """
+        Swing-foot reference: pos, vel, acc (3,) of the foot point, rot (3, 3) world from foot, swing_progress in [0, 1] (time-varying weight).
+        """
+    def set_torso_reference(self, rot: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]", "flags.f_contiguous"], omega: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], domega: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]) -> None:
+        """
+        Torso orientation reference.
+        """
+    def update(self, M: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.c_contiguous"], h: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], qdot: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], J_feet: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.c_contiguous"], dJqd_feet: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], foot_pos: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.c_contiguous"], foot_rot: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.c_contiguous"], J_torso: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.c_contiguous"], dJqd_torso: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], torso_rot: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.c_contiguous"], J_link: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.c_contiguous"], dJqd_link: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> WbcStatus:
+        """
+        One control tick: build and solve the QP of thesis eq. 6.16.
+        
+        M (nv, nv) mass matrix; h (nv,) = C qdot + gravity - passive forces; qdot (nv,);
+        J_feet (12, nv) hybrid foot Jacobians at the foot points, rows [lin; ang] per foot, world;
+        dJqd_feet (12,) Jdot qdot; foot_pos (2, 3); foot_rot (6, 3) the two world-from-foot rotations;
+        J_torso (3, nv) torso angular Jacobian; dJqd_torso (3,); torso_rot (3, 3);
+        J_link (3 n_links, nv) Jacobian of the linkage residuals; dJqd_link (3 n_links,).
+        C-order float64 arrays are read without copies. Releases the GIL. Returns a WbcStatus; the
+        command is in tau (the damped previous torques when the status is not OK).
+        """
+    @property
+    def contact_forces(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        contact forces (24,) = 8 points x [fx, fy, fz], left foot first, world, N (copy)
+        """
+    @property
+    def contact_points(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 8]"]:
+        """
+        contact point positions (3, 8), world, view
+        """
+    @property
+    def gradient(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def hessian(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"]:
+        ...
+    @property
+    def inequality_matrix(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"]:
+        ...
+    @property
+    def inequality_upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def link_forces(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        linkage constraint forces (3 n_links,) (copy)
+        """
+    @property
+    def lower_bounds(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def n_act(self) -> int:
+        ...
+    @property
+    def n_in(self) -> int:
+        """
+        friction rows
+        """
+    @property
+    def nu(self) -> int:
+        """
+        number of decision variables
+        """
+    @property
+    def num_conflicts(self) -> int:
+        ...
+    @property
+    def qdd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        predicted qdd (nv,), view
+        """
+    @property
+    def qp_iterations(self) -> int:
+        ...
+    @property
+    def qp_status(self) -> runsim._core.qp.QpStatus:
+        ...
+    @property
+    def status(self) -> WbcStatus:
+        ...
+    @property
+    def task_errors(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[5, 1]"]:
+        """
+        [com N, torso, foot L, foot R, linkage] infinity norms, view
+        """
+    @property
+    def tau(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        torque command (n_act,), view
+        """
+    @property
+    def u(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        decision vector (nu,), view
+        """
+    @property
+    def upper_bounds(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
