@@ -187,11 +187,19 @@ void expose_control(py::module_& parent) {
       .def_readwrite("fall_height_m", &FallSettings::fall_height_m)
       .def_readwrite("fall_tilt_deg", &FallSettings::fall_tilt_deg)
       .def_readwrite("body_contact", &FallSettings::body_contact);
-  py::class_<LoopSettings>(mj, "LoopSettings", "Substeps, the push schedule and the fall test")
+  using mujoco::PerturbSettings;
+  py::class_<PerturbSettings>(mj, "PerturbSettings", "Sensing noise and actuation delay (runsim.sim.perturb)")
+      .def(py::init<>())
+      .def_readwrite("com_noise_m", &PerturbSettings::com_noise_m)
+      .def_readwrite("com_vel_noise_mps", &PerturbSettings::com_vel_noise_mps)
+      .def_readwrite("actuation_delay_ticks", &PerturbSettings::actuation_delay_ticks)
+      .def_readwrite("seed", &PerturbSettings::seed);
+  py::class_<LoopSettings>(mj, "LoopSettings", "Substeps, the push schedule, the fall test, noise and delay")
       .def(py::init<>())
       .def_readwrite("substeps", &LoopSettings::substeps)
       .def_readwrite("push", &LoopSettings::push)
-      .def_readwrite("fall", &LoopSettings::fall);
+      .def_readwrite("fall", &LoopSettings::fall)
+      .def_readwrite("perturb", &LoopSettings::perturb);
   using mujoco::KangarooPlant;
   py::class_<KangarooPlant>(mj, "KangarooPlant",
                             "The biped in MuJoCo as the controller's plant: fills a Measurement through MuJoCo's C API. "
@@ -223,12 +231,17 @@ void expose_control(py::module_& parent) {
                          "KangarooPlant -> RunningController -> MuJoCo at 1 kHz, logged into preallocated buffers. "
                          "Takes a mujoco.MjModel and MjData (kept alive by the loop) whose initial state is set.")
       .def(py::init([](py::object model, py::object data, const planner::PlannerParams& p,
-                       const wbc::WbcSettings& w, const ControllerSettings& c, const LoopSettings& l, int capacity) {
+                       const wbc::WbcSettings& w, const ControllerSettings& c, const LoopSettings& l, int capacity,
+                       py::object nominal) {
+             const mjModel* mn = nominal.is_none() ? nullptr : address_of<const mjModel>(nominal, "MjModel");
              return std::make_unique<ClosedLoop>(address_of<const mjModel>(model, "MjModel"),
-                                                 address_of<mjData>(data, "MjData"), p, w, c, l, capacity);
+                                                 address_of<mjData>(data, "MjData"), p, w, c, l, capacity, mn);
            }),
            py::arg("model"), py::arg("data"), py::arg("planner"), py::arg("wbc"), py::arg("controller"),
-           py::arg("loop"), py::arg("capacity"), py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
+           py::arg("loop"), py::arg("capacity"), py::arg("nominal_model") = py::none(), py::keep_alive<1, 2>(),
+           py::keep_alive<1, 3>(), py::keep_alive<1, 9>(),
+           "nominal_model: the MjModel the controller believes in when the simulated one carries model errors "
+           "(None: the simulated model).")
       .def(
           "run",
           [](ClosedLoop& l, int n) {
@@ -244,6 +257,8 @@ void expose_control(py::module_& parent) {
       .def_property_readonly("push_ticks", &ClosedLoop::push_ticks)
       .def_property_readonly("controller", &ClosedLoop::controller, py::return_value_policy::reference_internal)
       .def_property_readonly("tau_max", [](const ClosedLoop& l) { return l.controller().wbc().model().tau_max; })
+      .def_property_readonly("controller_mass_kg", [](const ClosedLoop& l) { return l.controller().wbc().model().mass; },
+                             "the total mass of the controller's (nominal) model")
       .def(
           "timing",
           [](const ClosedLoop& l) {

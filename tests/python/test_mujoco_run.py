@@ -339,3 +339,53 @@ def test_swing_reference_restarts_at_the_measured_foot_in_the_run(run3):
                                        atol=1e-12, err_msg=f"foot {f} tick {k}")
             n += 1
     assert n >= 6, f"only {n} swings with a rebase in 3 s (one per 0.5 s phase)"
+
+
+# --- perturbations applied by the C++ loop (runsim.sim.perturb, [perturb]) ---------------------------
+
+def test_model_errors_are_unknown_to_the_controller():
+    # the simulated robot is 10 % heavier with its torso CoM moved; the controller's model is the nominal one
+    cfg = from_dict(mujoco_run.MujocoRunConfig, {"duration_s": 0.5, "perturb": {"mass_scale": 1.1,
+                                                                                "torso_com_offset_m": [0.02, 0.0, 0.0]}})
+    loop, m, d = mujoco_run.build_loop(cfg)
+    nominal, _ = mujoco_run.initial_state(cfg)
+    assert float(np.sum(m.body_mass)) == pytest.approx(1.1 * float(np.sum(nominal.body_mass)))
+    assert loop.controller_mass_kg == pytest.approx(float(np.sum(nominal.body_mass)), rel=1e-12)
+    loop.run(500)
+    assert loop.status == _core.mujoco.LoopStatus.COMPLETED
+    data = loop.log_channels()
+    # the controller's CoM is the nominal model's in the simulated state, not the simulated robot's
+    dn = mujoco.MjData(nominal)
+    dn.qpos[:], dn.qvel[:] = data["qpos"][499], data["qvel"][499]
+    mujoco.mj_forward(nominal, dn)
+    np.testing.assert_allclose(data["com_pos"][499], dn.subtree_com[0], atol=1e-12)
+    ds = mujoco.MjData(m)
+    ds.qpos[:] = data["qpos"][499]
+    mujoco.mj_forward(m, ds)
+    assert np.linalg.norm(ds.subtree_com[0] - dn.subtree_com[0]) > 1e-3
+
+
+def test_actuation_delay_applies_the_command_of_k_minus_n():
+    cfg = from_dict(mujoco_run.MujocoRunConfig, {"duration_s": 0.2, "perturb": {"actuation_delay_ticks": 3}})
+    loop, m, d = mujoco_run.build_loop(cfg)
+    applied = []
+    for _ in range(100):
+        loop.run(1)
+        applied.append(np.array(d.ctrl))
+    tau = loop.log_channels()["torques"]
+    for k in range(100):
+        np.testing.assert_array_equal(applied[k], tau[max(k - 3, 0)], err_msg=f"tick {k}")
+
+
+def test_sensing_noise_is_seeded():
+    def com(seed, sd):
+        cfg = from_dict(mujoco_run.MujocoRunConfig, {"duration_s": 0.1, "perturb": {"com_noise_m": sd, "seed": seed}})
+        out = mujoco_run.simulate(cfg, record_frames=False)
+        assert out.log.attrs["perturb_applied"] is not None or sd == 0.0
+        return np.array(out.log.data["com_pos"][: out.log.rows])
+
+    a, b, c, clean = com(1, 0.002), com(1, 0.002), com(2, 0.002), com(1, 0.0)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+    # the first tick's noise is all there is (same state): white, about the stated size
+    assert 0.0 < np.abs(a[0] - clean[0]).max() < 5 * 0.002

@@ -26,10 +26,27 @@ planner::PlannerParams with_foot_height(planner::PlannerParams p, double h) {
 }
 }  // namespace
 
+namespace {
+mjData* nominal_data(const mjModel* m_nom, const mjModel* m, const mjData* d) {
+  if (!m_nom) return nullptr;
+  if (m_nom->nq != m->nq || m_nom->nv != m->nv || m_nom->nu != m->nu)
+    throw std::invalid_argument("ClosedLoop: the nominal model must have the simulated model's nq, nv and nu");
+  mjData* dn = mj_makeData(m_nom);
+  std::copy(d->qpos, d->qpos + m->nq, dn->qpos);
+  std::copy(d->qvel, d->qvel + m->nv, dn->qvel);
+  mj_forward(m_nom, dn);
+  return dn;
+}
+}  // namespace
+
 ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams planner, const wbc::WbcSettings& wbc,
-                       const control::ControllerSettings& controller, const LoopSettings& loop, int capacity)
-    : m_(m), d_(d), plant_(m, d), settings_(loop), foot_height_(plant_.foot_height()),
-      ctrl_(std::make_unique<control::RunningController>(plant_.wbc_model(), with_foot_height(planner, foot_height_),
+                       const control::ControllerSettings& controller, const LoopSettings& loop, int capacity,
+                       const mjModel* m_nominal)
+    : m_(m), d_(d), plant_(m, d), m_nom_(m_nominal), d_nom_(nominal_data(m_nominal, m, d)),
+      nominal_(m_nominal ? std::make_unique<KangarooPlant>(m_nominal, d_nom_.get()) : nullptr),
+      view_(nominal_ ? nominal_.get() : &plant_), rng_(loop.perturb.seed), settings_(loop),
+      foot_height_(view_->foot_height()),
+      ctrl_(std::make_unique<control::RunningController>(view_->wbc_model(), with_foot_height(planner, foot_height_),
                                                          wbc, controller)),
       meas_(m->nv, plant_.n_links()),
       log_(capacity, planner.n_preview, m->nq, m->nv, m->nu),
@@ -43,7 +60,14 @@ ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams plann
   if (!(p.duration_s > 0.0)) throw std::invalid_argument("PushSettings.duration_s: must be > 0");
   if (p.stance_foot != 0 && p.stance_foot != 1) throw std::invalid_argument("PushSettings.stance_foot: 0 or 1");
   push_ticks_ = p.force.norm() > 0.0 ? static_cast<int>(std::lround(p.duration_s / dt_)) : 0;
+  const PerturbSettings& q = settings_.perturb;
+  if (!(q.com_noise_m >= 0.0) || !(q.com_vel_noise_mps >= 0.0) || q.actuation_delay_ticks < 0)
+    throw std::invalid_argument("PerturbSettings: noise and delay must be >= 0");
+  delay_buf_ = RowMat::Zero(q.actuation_delay_ticks + 1, m->nu);
+  tau_apply_ = Vec::Zero(m->nu);
 }
+
+ClosedLoop::~ClosedLoop() = default;
 
 LoopStatus ClosedLoop::run(int n) {
   if (status_ != LoopStatus::kRunning) return status_;
@@ -64,7 +88,20 @@ LoopStatus ClosedLoop::run(int n) {
     const Clock::time_point c0 = Clock::now();
     mj_step1(m_, d_);
     const Clock::time_point c1 = Clock::now();
-    plant_.gather(meas_);
+    if (nominal_) {  // the controller's view: its nominal model in the simulated state
+      std::copy(d_->qpos, d_->qpos + m_->nq, d_nom_->qpos);
+      std::copy(d_->qvel, d_->qvel + m_->nv, d_nom_->qvel);
+      mj_step1(m_nom_, d_nom_.get());
+      nominal_->gather(meas_);
+      plant_.read_contacts(meas_);  // the contacts are the simulated robot's
+    } else {
+      plant_.gather(meas_);
+    }
+    const PerturbSettings& q = settings_.perturb;
+    if (q.com_noise_m > 0.0 || q.com_vel_noise_mps > 0.0) {
+      for (int j = 0; j < 3; ++j) meas_.com_pos[j] += q.com_noise_m * n01_(rng_);
+      for (int j = 0; j < 3; ++j) meas_.com_vel[j] += q.com_vel_noise_mps * n01_(rng_);
+    }
     const Clock::time_point c2 = Clock::now();
     const control::Command& cmd = ctrl_->step(meas_);
     const Clock::time_point c3 = Clock::now();
@@ -76,7 +113,15 @@ LoopStatus ClosedLoop::run(int n) {
     const bool pushing = push_k0_ >= 0 && k < push_k0_ + push_ticks_;
     const Vec3 push_now = pushing ? push.force : Vec3::Zero();
     for (int j = 0; j < 3; ++j) d_->xfrc_applied[6 * plant_.ids().base_body + j] = push_now[j];
-    for (int a = 0; a < m_->nu; ++a) d_->ctrl[a] = cmd.tau[a];
+    const int nd = q.actuation_delay_ticks;
+    if (nd > 0) {  // a ring of nd + 1 commands: this tick's goes in, the one of tick k - nd comes out
+      if (k == 0) delay_buf_.rowwise() = cmd.tau.transpose();  // the first command is held
+      delay_buf_.row(k % (nd + 1)) = cmd.tau.transpose();
+      tau_apply_ = delay_buf_.row((k + 1) % (nd + 1)).transpose();
+    } else {
+      tau_apply_ = cmd.tau;
+    }
+    for (int a = 0; a < m_->nu; ++a) d_->ctrl[a] = tau_apply_[a];
     const Clock::time_point c4 = Clock::now();
     mj_step2(m_, d_);
     for (int s = 1; s < settings_.substeps; ++s) mj_step(m_, d_);

@@ -126,6 +126,11 @@ void KangarooPlant::gather(control::Measurement& out) {
     out.com_pos[i] = d->subtree_com[i];
     out.com_vel[i] = d->subtree_linvel[i];
   }
+  read_contacts(out);
+}
+
+void KangarooPlant::read_contacts(control::Measurement& out) {
+  const mjData* d = d_;
   // contacts: OR of the codes of every geom touching the floor (geom 0)
   unsigned code = 0;
   for (int c = 0; c < d->ncon; ++c) {

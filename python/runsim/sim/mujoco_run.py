@@ -252,37 +252,58 @@ def loop_settings(cfg: MujocoRunConfig) -> Any:
     s.fall.fall_height_m = cfg.fall.fall_height_m
     s.fall.fall_tilt_deg = cfg.fall.fall_tilt_deg
     s.fall.body_contact = cfg.fall.body_contact
+    q = cfg.perturb
+    s.perturb.com_noise_m = q.com_noise_m
+    s.perturb.com_vel_noise_mps = q.com_vel_noise_mps
+    s.perturb.actuation_delay_ticks = q.actuation_delay_ticks
+    s.perturb.seed = q.seed
     return s
 
 
-def initial_state(cfg: MujocoRunConfig) -> tuple[Any, Any]:
-    """(MjModel, MjData) standing still on both feet with legs of cfg.leg_length_m (mj_forward done)."""
+def initial_state(cfg: MujocoRunConfig, *, perturbed: bool = False) -> tuple[Any, Any]:
+    """(MjModel, MjData) standing still on both feet with legs of cfg.leg_length_m (mj_forward done).
+
+    ``perturbed``: the simulated robot with cfg.perturb's model errors (runsim.sim.perturb); the
+    pose is the same (the errors change masses and friction, not the geometry)."""
     import mujoco
 
     from runsim.sim import robot
+    from runsim.sim.perturb import apply_model_perturbation
 
     m = robot.load_model(cfg.sim.model, timestep_s=cfg.sim.control_dt_s / cfg.sim.substeps,
                          torque_limits=cfg.wbc.torque_limits)
+    q0 = robot.standing_qpos(m, leg_length_m=cfg.leg_length_m)
+    if perturbed:
+        apply_model_perturbation(m, cfg.perturb)
     d = mujoco.MjData(m)
-    d.qpos[:] = robot.standing_qpos(m, leg_length_m=cfg.leg_length_m)
+    d.qpos[:] = q0
     mujoco.mj_forward(m, d)
     return m, d
 
 
 def build_loop(cfg: MujocoRunConfig, capacity: int | None = None) -> tuple[Any, Any, Any]:
     """(loop, MjModel, MjData): the C++ closed loop (``runsim._core.mujoco.ClosedLoop``) of a run
-    config at its initial state; the loop keeps the model and data alive."""
+    config at its initial state; the loop keeps the model and data alive. With model errors in
+    cfg.perturb the simulated robot (the returned model) carries them and the controller sees the
+    nominal model (an unperturbed copy put in the simulated state each tick); sensing noise and
+    actuation delay are applied by the loop."""
     from runsim._core import mujoco as cmj
     from runsim.config.wbc import to_settings
 
     check_mujoco_version()
-    m, d = initial_state(cfg)
+    nominal = None
+    if cfg.perturb.model_changed():
+        m, d = initial_state(cfg, perturbed=True)
+        nominal, _ = initial_state(cfg)
+    else:
+        m, d = initial_state(cfg)
     dt = cfg.sim.control_dt_s
     params = make_planner_params(cfg.planner, dt)
     params.z_floor_m = cfg.planner.z_floor_m
     params.min_replan_stance_s = cfg.planner.min_replan_stance_s
     n = int(round(cfg.duration_s / dt)) if capacity is None else capacity
-    loop = cmj.ClosedLoop(m, d, params, to_settings(cfg.wbc, dt), controller_settings(cfg), loop_settings(cfg), n)
+    loop = cmj.ClosedLoop(m, d, params, to_settings(cfg.wbc, dt), controller_settings(cfg), loop_settings(cfg), n,
+                          nominal)
     return loop, m, d
 
 
@@ -306,7 +327,12 @@ def _run_attrs(cfg: MujocoRunConfig, loop: Any) -> dict[str, Any]:
     k0, ticks, dt = int(loop.push_start_tick), int(loop.push_ticks), cfg.sim.control_dt_s
     sw = float(loop.controller.planner_switch_time)
     switched = not math.isnan(sw)
+    q = cfg.perturb
+    applied = None
+    if q.model_changed() or q.loop_changed():  # what the loop applied (runsim.sim.perturb)
+        applied = dataclasses.asdict(q)
     return {
+        "perturb_applied": applied,
         "push_force_n": [float(v) for v in cfg.push.force_vector()] if ticks else None,
         "push_angle_deg": p.angle_deg if ticks else None,
         "push_duration_s": ticks * dt if ticks else None,

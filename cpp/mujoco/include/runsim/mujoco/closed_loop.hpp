@@ -18,6 +18,7 @@
 #pragma once
 
 #include <memory>
+#include <random>
 
 #include <mujoco/mujoco.h>
 
@@ -55,18 +56,34 @@ enum class LoopStatus : int {
 
 const char* to_string(LoopStatus s);
 
+/// Sensing noise and actuation delay of a robustness run (runsim.sim.perturb; defaults: none).
+struct PerturbSettings {
+  double com_noise_m = 0.0;        ///< std of white noise on the measured CoM position, per axis
+  double com_vel_noise_mps = 0.0;  ///< std of white noise on the measured CoM velocity, per axis
+  int actuation_delay_ticks = 0;   ///< the torques of tick k act at tick k + this (the first held)
+  unsigned long long seed = 0;     ///< seed of the noise (std::mt19937_64)
+};
+
 struct LoopSettings {
   int substeps = 1;     ///< MuJoCo steps per control tick
   PushSettings push;
   FallSettings fall;
+  PerturbSettings perturb;
 };
 
 class ClosedLoop {
  public:
   /// The caller has set d's initial state (mj_forward done). planner.foot_height_m is set here
   /// from the initial foot points. Allocates the log for `capacity` ticks.
+  /// \param m_nominal  the model the controller believes in (nullptr: the simulated one). With a
+  ///                   nominal model the simulated robot m may differ (mass, CoM, friction: model
+  ///                   errors unknown to the controller): each tick the nominal copy is put in the
+  ///                   simulated state (qpos, qvel) and the controller's dynamics, CoM and foot
+  ///                   points are read from it; the sole contacts are the simulated robot's.
   ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams planner, const wbc::WbcSettings& wbc,
-             const control::ControllerSettings& controller, const LoopSettings& loop, int capacity);
+             const control::ControllerSettings& controller, const LoopSettings& loop, int capacity,
+             const mjModel* m_nominal = nullptr);
+  ~ClosedLoop();
 
   /// Run up to n more ticks (stops early at a fall or a full log). Returns the status.
   LoopStatus run(int n);
@@ -94,9 +111,20 @@ class ClosedLoop {
   void write_log(int k, const Vec3& push_now, const double* qpos0, const double* qvel0);
   LoopStatus fall_test();
 
+  struct DataDeleter {
+    void operator()(mjData* d) const { mj_deleteData(d); }
+  };
   const mjModel* m_;
   mjData* d_;
-  KangarooPlant plant_;
+  KangarooPlant plant_;                         ///< the simulated robot (contacts, forces, pushes)
+  const mjModel* m_nom_ = nullptr;              ///< the controller's nominal model, or null
+  std::unique_ptr<mjData, DataDeleter> d_nom_;  ///< its data, put in the simulated state each tick
+  std::unique_ptr<KangarooPlant> nominal_;      ///< gathers the controller's view from it
+  KangarooPlant* view_;                         ///< the plant the controller's dynamics come from
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> n01_{0.0, 1.0};
+  RowMat delay_buf_;                            ///< (delay + 1) x n_act ring of torque commands
+  Vec tau_apply_;
   LoopSettings settings_;
   double foot_height_ = 0.0;
   std::unique_ptr<control::RunningController> ctrl_;

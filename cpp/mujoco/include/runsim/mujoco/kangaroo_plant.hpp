@@ -52,6 +52,9 @@ class KangarooPlant {
   /// Dynamics, CoM state and sole contacts of the current MjData (after mj_step1): mj_fullM,
   /// one mj_jac + mj_jacDot per foot, two mj_jacDot per linkage, one mj_subtreeVel.
   void gather(control::Measurement& out);
+  /// Only the sole contacts of the current MjData (gather() does this too): for a loop whose
+  /// controller sees a nominal model while the contacts are those of the simulated robot.
+  void read_contacts(control::Measurement& out);
   /// Whether a geom other than the two soles touched the floor at the last gather().
   bool body_contact() const { return body_contact_; }
   /// MuJoCo's normal contact force on each sole from the last mj_step2 (pyramidal cones).
