@@ -212,6 +212,11 @@ class ClosedLoop:
     def controller(self) -> runsim._core.control.RunningController:
         ...
     @property
+    def controller_mass_kg(self) -> float:
+        """
+        the total mass of the controller's (nominal) model
+        """
+    @property
     def fall_value(self) -> float:
         ...
     @property
