@@ -18,7 +18,7 @@ as the measured one (thesis ch. 7), zero at t = 0 (a_ini, Table A.4).
 
 Start (standstill): the robot stands on both feet; the planner is reset at t = 0 to the
 touch-down of the left foot (phase 1 in stance) with the right foot lifting. The right foot's WBC
-mode switches to swing at the first tick, so its forces ramp to zero over ``wbc.ramp_time_s``
+mode switches to swing at the first tick, so its forces ramp to zero over ``wbc.ramp_time``
 while the planner accelerates the CoM, which starts between the feet, over the left foot's CoP box.
 
 Contact switching (ours; cpp/control/contact_switch.hpp): stance -> swing at the planner's
