@@ -209,8 +209,8 @@ def test_configs_load(configs_dir):
     assert default.planner.stance_time_s == pytest.approx(0.31) and default.planner.flight_time_s == pytest.approx(0.19)
     assert default.planner.chidot_to_n_des_mps == (0.2, 0.0) and default.planner.n_preview == 5
     assert default.planner.footstep_mode == "optimal" and default.planner.alpha_ft_first_stance == 0.0
-    # a [wbc] table rebuilds WbcConfig from its own defaults (Table A.5's w_swing_max 400): the shipped
-    # run configs state the MuJoCo run's swing weight themselves
+    # a [wbc] table overrides the run's WbcConfig(w_swing_max=1000) field by field: every shipped run
+    # config has the MuJoCo run's swing weight (tests/python/test_params.py checks the override itself)
     for p in configs_dir.glob("mujoco_run*.toml"):
         assert load_config(mujoco_run.MujocoRunConfig, p).wbc.w_swing_max == default.wbc.w_swing_max, p.name
 
