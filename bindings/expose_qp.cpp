@@ -133,6 +133,8 @@ void expose_qp(py::module_& parent) {
           py::arg("A") = empty_mat, py::arg("l") = empty_vec, py::arg("u") = empty_vec,
           py::arg("lb") = empty_vec, py::arg("ub") = empty_vec, py::call_guard<py::gil_scoped_release>())
       .def("reset_warm_start", &QpSolver::reset_warm_start, "Forget the previous active set (next solve is cold).")
+      .def("reset", &QpSolver::reset,
+           "Forget the active set and the cached factorisation of H (next solve is truly cold).")
       .def("set_warm_start", &QpSolver::set_warm_start, py::arg("active_in"), py::arg("active_box"),
            "Start the next solve from this active set (-1 lower, +1 upper, 0 inactive; int32 arrays "
            "of size n_in and n or 0). A wrong guess is corrected by the solve.")

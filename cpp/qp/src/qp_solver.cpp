@@ -225,6 +225,11 @@ void QpSolver::reset_warm_start() {
   num_warm_ = 0;
 }
 
+void QpSolver::reset() {
+  reset_warm_start();
+  cache_valid_ = false;
+}
+
 void QpSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXi>& active_in,
                               const Eigen::Ref<const Eigen::VectorXi>& active_box) {
   if (active_in.size() > max_in_)
@@ -1070,10 +1075,25 @@ double QpSolver::refinement_step(const Problem<MatA>& p) {
     ref_rc_[k] = static_cast<double>(static_cast<LD>(ws_sign_[k]) * nx - b_ws_[k]);
   }
   for (int i = 0; i < n; ++i) ref_rx_[i] = static_cast<double>(acc[i]);
-  // correction through the factorisation
-  ensure_j();
-  const auto J = j_.topLeftCorner(n, n);
-  ref_t_.head(n).noalias() = J.transpose() * ref_rx_.head(n);
+  // correction through the factorisation; a deferred J = J0 P_0 ... P_{q-1} (warm start with
+  // no iteration, see ensure_j()) is applied as J0 and the q reflections, O(n^2 + q n),
+  // instead of being formed (O(q n^2))
+  auto apply_reflections = [&](Eigen::Ref<Vec> v, bool transposed) {
+    for (int c = 0; c < q; ++c) {
+      const int k = transposed ? c : q - 1 - c;
+      const double beta = hh_beta_[k];
+      if (beta == 0.0) continue;
+      const auto hv = hh_.col(k).head(n - k);
+      const double sv = beta * hv.dot(v.tail(n - k));
+      v.tail(n - k) -= sv * hv;
+    }
+  };
+  if (j_lazy_) {
+    ref_t_.head(n).noalias() = j0_.topLeftCorner(n, n).transpose() * ref_rx_.head(n);
+    apply_reflections(ref_t_.head(n), true);
+  } else {
+    ref_t_.head(n).noalias() = j_.topLeftCorner(n, n).transpose() * ref_rx_.head(n);
+  }
   auto y = ref_y_.head(n);
   y.tail(n - q) = -ref_t_.segment(q, n - q);
   if (q > 0) {
@@ -1084,7 +1104,12 @@ double QpSolver::refinement_step(const Problem<MatA>& p) {
     R.template triangularView<Eigen::Upper>().solveInPlace(ref_rc_.head(q));
     ws_u_.head(q) += ref_rc_.head(q);
   }
-  ref_t_.head(n).noalias() = J * y;  // dx
+  if (j_lazy_) {
+    apply_reflections(y, false);
+    ref_t_.head(n).noalias() = j0_.topLeftCorner(n, n) * y;  // dx
+  } else {
+    ref_t_.head(n).noalias() = j_.topLeftCorner(n, n) * y;  // dx
+  }
   x_.head(n) += ref_t_.head(n);
   ax_fresh_ = false;
   const double xs = std::max(1.0, x_.head(n).template lpNorm<Eigen::Infinity>());

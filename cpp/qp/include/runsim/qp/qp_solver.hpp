@@ -135,6 +135,9 @@ class QpSolver {
 
   /// Forget the previous active set: the next solve() starts cold.
   void reset_warm_start();
+  /// Forget everything kept between solves (the active set and the cached factorisation of
+  /// H): the next solve() is truly cold, as the first one after construction.
+  void reset();
 
   QpSettings& settings() { return settings_; }
   const QpSettings& settings() const { return settings_; }
