@@ -139,55 +139,90 @@ def test_bad_push_config_names_the_key(key, value, match):
 
 
 def test_push_recovery_quick_end_to_end(tmp_path):
+    import pyarrow.parquet as pq
+
+    sw = robot_experiments.QUICK_PUSH_SWEEP
     assert robot_experiments.push_recovery(out=tmp_path, quick=True) == 0
-    s = json.loads((tmp_path / "sweep.json").read_text())
-    assert s["angles_deg"] == [0, 90, 180, 270] and s["durations_s"] == [0.2]
-    assert len(s["results"]) == 8  # 4 directions x with / without CoP
+    s = json.loads((tmp_path / "results.json").read_text())
+    assert s["levels_ns"] == [40.0, 80.0, 120.0] and len(s["results"]) == 2  # 2 directions, 0.2 s, with CoP
+    trials = pq.read_table(tmp_path / "push_trials.parquet").to_pylist()
+    assert all(t["status"] == "ok" for t in trials), [t["error"] for t in trials]
+    by = {(t["cfg.angle_deg"], t["cfg.impulse_ns"]): t for t in trials}
+    assert len(by) == len(trials) == s["trials"]
+    for t in trials:
+        # the push got its impulse at mid left stance; a run that did not fall ran exactly to the window's end
+        assert t["impulse_ns"] == pytest.approx(t["cfg.impulse_ns"])
+        assert t["push_start_s"] == pytest.approx(3.155)
+        assert t["fell"] or t["simulated_s"] == pytest.approx(3.155 + 0.2 + sw.window_s)
+        assert t["recovered"] == (not t["fell"])  # --quick does not ask for convergence
+    base = by[(0.0, 0.0)]
     for r in s["results"]:
-        if r["j_max_ns"] is None:  # its baseline fell: nothing bisected
-            assert s["baseline"][f"dt=0.2 s, {'with' if r['cop_adaptation'] else 'without'} CoP"]["fell"]
+        a = r["angle_deg"]
+        assert r["baseline_recovered"] == base["recovered"]
+        if not r["baseline_recovered"]:
             continue
-        trials = {round(t["impulse_ns"], 9): t for t in r["trials"]}
-        assert r["trials"][0]["impulse_ns"] == pytest.approx(s["bracket_ns"][1])  # the upper end first
+        coarse = {j: by[(a, j)]["recovered"] for j in s["levels_ns"]}
+        fails = [j for j in s["levels_ns"] if not coarse[j]]
+        # non-monotone levels are exactly the recovered ones above the first coarse failure
+        assert json.loads(r["non_monotone_ns"]) == ([j for j in s["levels_ns"] if fails and j > fails[0] and coarse[j]])
         if r["censored"]:
-            assert not trials[round(r["j_max_ns"], 9)]["fell"]
+            assert not fails and r["j_max_ns"] == 120.0
             continue
-        # the bracket closed to the tolerance, its lower end recovered, its upper end fell
-        assert r["j_fell_ns"] - r["j_max_ns"] <= s["tol_ns"] + 1e-9
-        assert trials[round(r["j_fell_ns"], 9)]["fell"]
+        # the bracket closed to the tolerance below the first failure: its ends were simulated
+        assert r["j_fell_ns"] - r["j_max_ns"] <= sw.tol_ns + 1e-9 and r["j_fell_ns"] <= fails[0]
+        assert not by[(a, r["j_fell_ns"])]["recovered"]
         if r["j_max_ns"] > 0:
-            assert not trials[round(r["j_max_ns"], 9)]["fell"]
-        for t in r["trials"]:  # each push got its configured impulse at mid left stance
-            assert t["push_start_s"] == pytest.approx(3.155)
-            assert t["fell"] or t["simulated_s"] == pytest.approx(3.155 + 0.2 + s["recovery_window_s"])
-    for r in s["baseline"].values():
-        assert r["impulse_ns"] == 0.0
-    assert (tmp_path / "results.md").read_text().count("\n| ") >= 5
+            assert by[(a, r["j_max_ns"])]["recovered"]
+        # every coarse level below J_max is recovered
+        assert all(coarse[j] for j in s["levels_ns"] if j <= r["j_max_ns"])
+    assert pq.read_table(tmp_path / "push_recovery.parquet").num_rows == 2
+    assert (tmp_path / "results.md").read_text().count("\n| ") >= 3
     assert (tmp_path / "fig7_7_push_recovery.png").stat().st_size > 0
-    # the largest recovered forward push as a full run: it got that impulse and did not fall
-    best = next(r for r in s["results"] if r["angle_deg"] == 0 and r["cop_adaptation"])
-    reps = json.loads((tmp_path / "results.json").read_text())
-    if best["j_max_ns"]:
-        (name, rep), = reps.items()
-        assert not rep["fell"] and rep["push_impulse_ns"] == pytest.approx(best["j_max_ns"])
-        assert (tmp_path / name / "log.npz").is_file()
+    # a rerun reuses every trial
+    before = sorted(p.name for p in (tmp_path / "trials").iterdir())
+    assert robot_experiments.push_recovery(out=tmp_path, quick=True) == 0
+    assert sorted(p.name for p in (tmp_path / "trials").iterdir()) == before
+
+
+def test_recovered_needs_no_fall_and_convergence():
+    assert robot_experiments.recovered(fell=False, converged=True, require_converged=True)
+    assert not robot_experiments.recovered(fell=False, converged=False, require_converged=True)
+    assert robot_experiments.recovered(fell=False, converged=False, require_converged=False)
+    assert not robot_experiments.recovered(fell=True, converged=True, require_converged=False)
+    levels = [10.0, 20.0, 30.0, 40.0]
+    b = robot_experiments.coarse_brackets(levels, {10.0: True, 20.0: False, 30.0: True, 40.0: False})
+    assert b == {"lo": 10.0, "hi": 20.0, "censored": False, "non_monotone": [30.0]}
+    assert robot_experiments.coarse_brackets(levels, dict.fromkeys(levels, True))["censored"]
+    assert robot_experiments.coarse_brackets(levels, dict.fromkeys(levels, False))["lo"] == 0.0
+
+
+def test_wilson_interval():
+    # textbook values: 8 of 10 -> [0.490, 0.943]; 0 of 10 -> [0, 0.278]
+    assert robot_experiments.wilson(8, 10) == pytest.approx((0.4902, 0.9433), abs=1e-4)
+    assert robot_experiments.wilson(0, 10) == pytest.approx((0.0, 0.2775), abs=1e-4)
+    a = robot_experiments.draw_mc_configs(5, 3)
+    assert a == robot_experiments.draw_mc_configs(5, 3) and a != robot_experiments.draw_mc_configs(5, 4)
+    f = a[0]["factors"]
+    assert 0.9 <= f["mass_scale"] <= 1.1 and 0.5 <= f["floor_friction"] <= 1.0 and f["actuation_delay_ticks"] in (0, 1)
 
 
 def test_top_speed_quick_end_to_end(tmp_path):
+    import pyarrow.parquet as pq
+
     assert robot_experiments.top_speed(out=tmp_path, quick=True) == 0
     s = json.loads((tmp_path / "sweep.json").read_text())
-    runs = s["runs"]
-    assert [r["speed_mps"] for r in runs] == [0.5, 1.0, 1.5]
+    runs = pq.read_table(tmp_path / "speed_trials.parquet").to_pylist()
+    assert [r["speed_mps"] for r in runs] == [0.5, 1.0, 1.5] and all(r["status"] == "ok" for r in runs)
     top = s["top"]["robot"]
-    # the top speed is the last of an unbroken run of completed speeds from the lowest
-    completed = [not r["fell"] for r in runs]
-    k = completed.index(False) if False in completed else len(runs)
+    # the top speed is the last of an unbroken run of held speeds from the lowest
+    held = [r["held"] for r in runs]
+    k = held.index(False) if False in held else len(runs)
     assert top["top_speed_mps"] == (runs[k - 1]["speed_mps"] if k else None)
-    assert (top["first_failing"] is None) == (k == len(runs))
+    assert (top["first_failing_speed_mps"] is None) == (k == len(runs))
     for r in runs:
-        assert r["fell"] or r["simulated_s"] == pytest.approx(3.0)
+        assert r["held"] == (not r["fell"]) and (r["fell"] or r["simulated_s"] == pytest.approx(3.0))
     assert runs[0]["mean_speed_last_2s_mps"] == pytest.approx(0.5, abs=0.1)  # the default speed runs
     assert "top speed" in (tmp_path / "results.md").read_text()
-    reps = json.loads((tmp_path / "results.json").read_text())
+    reps = json.loads((tmp_path / "results.json").read_text())["runs"]
     (name, rep), = reps.items()
     assert rep["v_ref_mps"][0] == (top["top_speed_mps"] or 0.5) and (tmp_path / name / "log.npz").is_file()

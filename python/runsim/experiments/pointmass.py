@@ -21,7 +21,7 @@ from runsim.config.base import from_dict, to_dict
 from runsim.config.planner import PointMassConfig
 from runsim.record import interrupt
 from runsim.record.log import make_run_dir, start_run
-from runsim.experiments.robot import push_recovery, top_speed
+from runsim.experiments.robot import monte_carlo, push_recovery, top_speed
 
 __all__ = ["EXPERIMENTS", "run_pointmass_variant", "run_experiment", "Stopped"]
 
@@ -195,7 +195,7 @@ def run_all(out: Path | None = None, quick: bool = False) -> int:
     """Every experiment above, each in its own folder under out."""
     base = make_run_dir("experiments", out, plots=False)
     for name, (func, _) in EXPERIMENTS.items():
-        if name != "all":
+        if name not in ("all", "monte-carlo"):  # the Monte Carlo is not a thesis experiment (1000 runs)
             func(out=base / name, quick=quick)
     return 0
 
@@ -237,7 +237,9 @@ EXPERIMENTS: dict[str, tuple[Callable[..., int], str]] = {
     "analytic-vs-optimal": (analytic_vs_optimal, analytic_vs_optimal.__doc__ or ""),
     "hard-starts": (hard_starts, hard_starts.__doc__ or ""),
     "hopping": (hopping, hopping.__doc__ or ""),
-    "push-recovery": (_unpolled(push_recovery), push_recovery.__doc__ or ""),
-    "top-speed": (_unpolled(top_speed), top_speed.__doc__ or ""),
+    # the robot sweeps run on runsim.sweep's engine, which polls for a stop itself (SweepStopped)
+    "push-recovery": (push_recovery, push_recovery.__doc__ or ""),
+    "top-speed": (top_speed, top_speed.__doc__ or ""),
+    "monte-carlo": (monte_carlo, monte_carlo.__doc__ or ""),
     "all": (run_all, run_all.__doc__ or ""),
 }

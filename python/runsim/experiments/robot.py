@@ -1,49 +1,57 @@
-"""Robot experiments of thesis ch. 7.1 and ch. 8 in MuJoCo: ``runsim experiment push-recovery``
-and ``runsim experiment top-speed`` (docs/mujoco_run.md, "Push recovery" and "Top speed").
+"""Robot experiments of thesis ch. 7.1 and ch. 8 in MuJoCo, on the sweep engine (runsim.sweep):
+``runsim experiment push-recovery``, ``top-speed`` and ``monte-carlo`` (docs/mujoco_run.md,
+docs/sweeps.md). Every trial is a row of a Parquet table in the experiment's folder; a rerun
+with ``--out DIR --resume`` skips the trials that finished, Ctrl-C keeps them.
 
-Push recovery (thesis 7.1, Fig. 7.7). Running forward at 0.5 m/s from a standstill (the default
-run config, robot's own actuator limits), the torso is pushed (runsim.mujoco_run.PushConfig) in
-the middle of the first left stance at or after ``PUSH_AFTER_S`` = 3.0 s (the gait has converged
-by 3.0 s at 2 Hz), i.e. at 3.155 s. For each direction (24 every 15 deg, 0 deg = forward, 90 deg
-= to the robot's left), each duration (0.2 s, 0.8 s) and with / without CoP adaptation, the
-largest recoverable impulse J = F dt is found by bisection on F:
+**Recovered** (docs/metrics.md, "Recovered"): the run does not fall (docs/metrics.md, "Fell") for
+``window_s`` = 10 s after the push ends, and at the end of that window it runs converged again
+(docs/metrics.md, "Converged": the last three steps' footstep adjustments within 1 mm of each
+other and the last stride's mean velocity within 0.05 m/s of the command). Each trial is
+simulated exactly until the window ends (or the fall).
 
-Files: ``results.md`` (table), ``sweep.json`` (every trial), ``fig7_7_push_recovery.png`` and one
-full run folder (log, plots) of the largest recovered forward push; ``results.json`` maps that
-run's name to its results, as the other experiments do.
+Push recovery (thesis 7.1, Fig. 7.7). Running forward at 0.5 m/s from a standstill (default run
+config, robot's own limits), the torso is pushed (runsim.sim.mujoco_run.PushConfig) in the
+middle of the first left stance at or after ``push_after_s`` = 3.0 s, i.e. at 3.155 s. For each
+direction (24 every 15 deg, 0 deg = forward, 90 deg = to the robot's left), duration (0.2 s,
+0.8 s) and with / without CoP adaptation the largest recoverable impulse J = F dt is found in
+two steps, with no monotonicity assumed over the bracket:
 
-* **recovered** = the robot has not fallen (docs/metrics.md, "Fell") by ``RECOVERY_WINDOW_S`` =
-  3.0 s (six steps at 2 Hz) after the push ends; the run is simulated exactly that long;
-* **bracket** J in [0, ``J_HI_NS``] = [0, 200] N s (F up to 1000 N at 0.2 s, 250 N at 0.8 s;
-  the thesis's largest is 113 N s); the upper end is simulated first: if it is recovered the
-  result is reported as censored (J_max >= 200 N s);
-* **tolerance** 1 N s on J (8 halvings); J_max is the largest recovered impulse found, the
-  smallest fallen one is reported beside it. Bisection assumes that recoverability is monotone
-  in F along a direction; each result lists its trials so that a violation would be visible.
+1. **coarse grid**: J = 10, 20, ... 200 N s, every level simulated (and the unpushed baseline J =
+   0 of each duration and CoP setting); ``J_ok`` = the largest level below the first level that
+   is not recovered; the levels above that first failure that *are* recovered are reported as
+   **non-monotone** (in the table, the figure and the Parquet summary), not hidden;
+2. **refinement**: bisection between ``J_ok`` and that first failure to ``tol_ns`` = 1 N s
+   (4 rounds; within a 10 N s cell recoverability is assumed monotone).
 
-Without CoP adaptation the run starts with CoP adaptation (from a standstill the CoM starts
-between the feet and needs the CoP in the left foot's box) and switches to a planner without it
-at the left touch-down at ``NOCOP_SWITCH_S`` (runsim.mujoco_run.PlannerSwitchConfig). Every
-setting first runs its unpushed baseline over the same window; if the baseline falls, that
-setting has no J_max (reported, not bisected).
+``J_max`` is the refined ``J_ok``: every tested impulse up to it is recovered. A setting whose
+baseline is not recovered has no J_max; one whose every level is recovered is censored (>= 200).
+Without CoP adaptation the run starts with it (from a standstill the CoM starts between the feet
+and needs the CoP in the left foot's box) and switches to a planner without it at the left
+touch-down at ``nocop_switch_s`` = 2.0 s (PlannerSwitchConfig).
 
-Top speed (thesis ch. 8: up to 2.1 m/s, limited by the torso's yaw moment). One run per
-commanded speed, each from a standstill at constant v_ref (no ramp: the planner's v_ref is a
-construction parameter), v_ref = 0.5, 0.6, ... ``TOP_SPEED_MAX_MPS`` m/s, 10 s each, with the
-robot's own limits and with the thesis's 1000 N m. The top speed is the highest v_ref that runs
-10 s without falling with every lower speed of the grid also running 10 s; the first failing
-speed above it is diagnosed from its log (fall reason, torso yaw, saturated actuators, WBC and
-planner failures).
+Top speed (thesis ch. 8: up to 2.1 m/s, limited by the torso's yaw moment). One run per commanded
+speed, from a standstill with v_ref stepped to the speed at t = 0 (v_ref is a planner construction
+parameter: a ramped v_ref needs a per-tick v_ref in the closed loop, not there yet), 0.5 ... 2.5 m/s
+for 10 s each, robot's own limits and the thesis's 1000 N m; top speed = the highest speed held
+10 s without falling with every lower grid speed also held; the first failing speed is diagnosed
+(fall reason, torso yaw, saturated actuators, WBC and planner failures).
 
-Both sweeps run on a multiprocessing pool of ``WORKERS`` = 2 processes (spawn).
+Monte Carlo (robustness at 0.5 m/s). N trials, each drawing (``numpy.random.default_rng(seed)``,
+in the main process, so each trial's config holds its draws): model mass x U(0.9, 1.1), torso CoM
+offset U(-2, 2) cm per axis, floor friction U(0.5, 1.0), CoM noise std U(0, 5) mm and velocity
+noise std U(0, 0.05) m/s, a one-tick actuation delay with probability 1/2, and a push (angle
+U(0, 360) deg, impulse U(0, 40) N s, duration U(0.2, 0.8) s) at 3.155 s; success = recovered.
+The success rate is reported with a 95 % Wilson interval, overall and per factor (quintile bins).
+The model errors, noise and delay are runsim.sim.perturb's hooks: each row says whether the
+closed loop applied them (``perturb_applied``); until it calls them only the push is in effect.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import multiprocessing as mp
 import time
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -51,26 +59,19 @@ import numpy as np
 
 from runsim.config.base import from_dict, to_dict
 from runsim.record.log import make_run_dir, start_run
+from runsim.sweep.jobs import PRELOAD_MUJOCO
 
-__all__ = ["PUSH_AFTER_S", "RECOVERY_WINDOW_S", "J_HI_NS", "J_TOL_NS", "THESIS_PUSH", "push_recovery",
-           "top_speed", "push_trial", "bisect_push", "speed_trial"]
+__all__ = ["PushSweep", "PUSH_SWEEP", "QUICK_PUSH_SWEEP", "THESIS_PUSH", "THESIS_PUSH_MAX", "push_start_s", "push_trial",
+           "push_recovery", "speed_trial", "top_speed", "mc_trial", "monte_carlo", "draw_mc_configs", "wilson",
+           "coarse_brackets", "recovered"]
 
-WORKERS = 2
-PUSH_AFTER_S = 3.0
-RECOVERY_WINDOW_S = 3.0
-J_HI_NS = 200.0
-J_TOL_NS = 1.0
-NOCOP_SWITCH_S = 2.0
 ANGLES_DEG = tuple(range(0, 360, 15))
-DURATIONS_S = (0.2, 0.8)
-QUICK_ANGLES_DEG = (0, 90, 180, 270)
-QUICK_DURATIONS_S = (0.2,)
-QUICK_J_TOL_NS = 50.0  # 2 halvings of [0, 200] N s
-QUICK_RECOVERY_WINDOW_S = 1.0
 TOP_SPEED_MIN_MPS, TOP_SPEED_MAX_MPS, TOP_SPEED_STEP_MPS = 0.5, 2.5, 0.1
 TOP_SPEED_DURATION_S = 10.0
 QUICK_SPEEDS_MPS = (0.5, 1.0, 1.5)
 QUICK_SPEED_DURATION_S = 3.0
+#: a trial that runs longer than this many times its simulated time is killed (recorded as timeout)
+TIMEOUT_PER_SIM_S = 30.0
 
 #: Thesis 7.1 / Fig. 7.7 (values given in the text; the rest is only in the polar plot).
 THESIS_PUSH = {
@@ -79,7 +80,39 @@ THESIS_PUSH = {
     "dt=0.8 s, with CoP": "max 113 N s (141 N) forward (0 deg); much larger than 0.2 s longitudinally",
     "dt=0.8 s, without CoP": "about as for 0.2 s",
 }
+#: The thesis's stated maxima with CoP adaptation: duration -> (J [N s], angle [deg]).
+THESIS_PUSH_MAX = {0.2: (74.0, 345.0), 0.8: (113.0, 0.0)}
 THESIS_TOP_SPEED_MPS = 2.1
+
+
+@dataclass(frozen=True)
+class PushSweep:
+    """The push-recovery design (module docstring)."""
+
+    angles_deg: tuple[int, ...] = ANGLES_DEG
+    durations_s: tuple[float, ...] = (0.2, 0.8)
+    cop: tuple[bool, ...] = (True, False)
+    coarse_step_ns: float = 10.0
+    j_hi_ns: float = 200.0
+    tol_ns: float = 1.0
+    window_s: float = 10.0
+    require_converged: bool = True
+    push_after_s: float = 3.0
+    nocop_switch_s: float = 2.0
+
+    def levels(self) -> list[float]:
+        n = int(math.floor(self.j_hi_ns / self.coarse_step_ns + 1e-9))
+        out = [round(self.coarse_step_ns * k, 6) for k in range(1, n + 1)]
+        if out[-1] < self.j_hi_ns:
+            out.append(self.j_hi_ns)
+        return out
+
+
+PUSH_SWEEP = PushSweep()
+#: --quick: 2 directions, 0.2 s, with CoP, coarse 40 N s to 120 N s, refined to 10 N s, 1.5 s window
+#: without the convergence condition (too short to re-converge): a smoke test of the machinery.
+QUICK_PUSH_SWEEP = PushSweep(angles_deg=(0, 180), durations_s=(0.2,), cop=(True,), coarse_step_ns=40.0, j_hi_ns=120.0,
+                             tol_ns=10.0, window_s=1.5, require_converged=False)
 
 
 def _base_config(overrides: dict[str, Any]) -> Any:
@@ -106,185 +139,278 @@ def push_start_s(cfg: Any) -> float:
     return off + max(k, 0) * 2.0 * tp + 0.5 * ts
 
 
-def _setting(cop: bool, dt_push: float, window_s: float) -> dict[str, Any]:
-    ov: dict[str, Any] = {"push.after_s": PUSH_AFTER_S, "push.duration_s": dt_push, "push.stance_foot": "left"}
-    if not cop:
-        ov.update({"planner_switch.enabled": True, "planner_switch.after_s": NOCOP_SWITCH_S,
+def _engine() -> Any:
+    from runsim.sweep.engine import Engine
+    from runsim.sweep.jobs import engine_defaults
+
+    return Engine(**engine_defaults())
+
+
+def _out(name: str, out: Path | None, quick: bool) -> Path:
+    # a stable default folder (not a timestamp), so that the same call resumes
+    return make_run_dir(name, out if out is not None else Path("runs") / (name + ("-quick" if quick else "")), plots=False)
+
+
+# --- the recovery test shared by push-recovery and monte-carlo -----------------------------------
+def push_overrides(c: dict[str, Any]) -> dict[str, Any]:
+    """MujocoRunConfig overrides of a push trial config (keys of :func:`push_trial`)."""
+    dt, j = float(c["duration_s"]), float(c["impulse_ns"])
+    ov: dict[str, Any] = {"push.after_s": float(c["push_after_s"]), "push.duration_s": dt, "push.stance_foot": "left",
+                          "push.force_n": j / dt, "push.angle_deg": float(c["angle_deg"])}
+    if not c["cop_adaptation"]:
+        ov.update({"planner_switch.enabled": True, "planner_switch.after_s": float(c["nocop_switch_s"]),
                    "planner_switch.cop_adaptation": False})
+    for k, v in c.get("perturb", {}).items():
+        ov[f"perturb.{k}"] = v
     cfg = _base_config(ov)
-    ov["duration_s"] = round(push_start_s(cfg) + dt_push + window_s, 6)
+    ov["duration_s"] = round(push_start_s(cfg) + dt + float(c["window_s"]), 6)
     return ov
 
 
-def push_trial(overrides: dict[str, Any]) -> dict[str, Any]:
-    """One run with these config overrides; whether (and why) it fell, and the push it got."""
+def recovered(fell: bool, converged: bool, require_converged: bool) -> bool:
+    """docs/metrics.md, "Recovered": no fall through the window and (if required) converged at its end."""
+    return (not fell) and (converged or not require_converged)
+
+
+def _run_recovery(c: dict[str, Any]) -> dict[str, Any]:
+    from runsim.analysis import metrics
+    from runsim.analysis.robot_metrics import robot_steps
     from runsim.sim.mujoco_run import simulate
 
-    cfg = _base_config(overrides)
+    cfg = _base_config(push_overrides(c))
     out = simulate(cfg, record_frames=False)
     a = out.log.attrs
-    return {"force_n": cfg.push.force_n, "impulse_ns": a.get("push_impulse_ns") or 0.0, "fell": bool(out.fell),
-            "fell_at_s": out.fell_at_s, "reason": out.reason, "push_start_s": a.get("push_start_s"),
-            "push_end_s": a.get("push_end_s"), "planner_switch_s": a.get("planner_switch_s"),
-            "simulated_s": out.log.rows * float(a["dt_s"]), "wall_s": out.wall_s}
+    rows = out.log.rows
+    data = {k: v[:rows] for k, v in out.log.data.items()}
+    steps = robot_steps(data, cfg.planner.n_preview, cfg.planner.z_td_des_m)
+    conv = metrics.convergence(steps, data, np.asarray(cfg.planner.v_ref_mps[:2]), cfg.planner.phase_time_s, out.fell)
+    mv = conv.get("mean_velocity_last_stride_mps") or [math.nan, math.nan]
+    start = push_start_s(cfg)
+    end = start + float(c["duration_s"])
+    return {"impulse_ns": float(c["impulse_ns"]), "force_n": float(cfg.push.force_n), "fell": bool(out.fell),
+            "fell_at_s": out.fell_at_s, "fell_after_push_end_s": None if out.fell_at_s is None else out.fell_at_s - end,
+            "reason": out.reason, "push_start_s": a.get("push_start_s") or start, "push_end_s": a.get("push_end_s") or end,
+            "planner_switch_s": a.get("planner_switch_s"), "simulated_s": rows * float(a["dt_s"]), "steps": len(steps),
+            "converged_at_end": bool(conv["converged"]), "final_adjustment_mm": None if conv["final_adjustment_m"] is None
+            else 1e3 * conv["final_adjustment_m"], "mean_vx_last_stride_mps": float(mv[0]),
+            "mean_vy_last_stride_mps": float(mv[1]),
+            "recovered": recovered(bool(out.fell), bool(conv["converged"]), bool(c["require_converged"])),
+            "perturb_applied": a.get("perturb_applied") is not None, "sim_wall_s": out.wall_s}
 
 
-def bisect_push(task: dict[str, Any]) -> dict[str, Any]:
-    """Largest recovered impulse along one direction (module docstring): bisection on F."""
-    dt_push, tol, ov0 = task["duration_s"], task["tol_ns"], task["overrides"]
-    trials = []
-
-    def trial(j: float) -> bool:
-        ov = dict(ov0, **{"push.force_n": j / dt_push, "push.angle_deg": float(task["angle_deg"])})
-        r = push_trial(ov)
-        trials.append(r)
-        return not r["fell"]
-
-    lo, hi = 0.0, J_HI_NS
-    censored = trial(hi)
-    if censored:
-        lo = hi
-    else:
-        while hi - lo > tol:
-            mid = 0.5 * (lo + hi)
-            if trial(mid):
-                lo = mid
-            else:
-                hi = mid
-    return {**{k: task[k] for k in ("angle_deg", "duration_s", "cop_adaptation")},
-            "j_max_ns": lo, "f_max_n": lo / dt_push, "j_fell_ns": None if censored else hi,
-            "censored": censored, "tol_ns": tol, "trials": trials}
+def push_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
+    """One push: config {angle_deg, duration_s, cop_adaptation, impulse_ns, window_s,
+    require_converged, push_after_s, nocop_switch_s}; whether it was recovered, and why not."""
+    return _run_recovery(config)
 
 
-def _representative(out: Path, name: str, overrides: dict[str, Any]) -> dict[str, Any]:
-    """One full run folder (log.npz, results, plots) of a sweep's notable setting, as the other
-    experiments write; the experiment's results.json maps its name to the run's results."""
-    from runsim.sim.mujoco_run import run_main
-
-    cfg = _base_config(dict(overrides, name=name))
-    run_dir = start_run(name, out / name, cfg, 0, {"job": "experiment", "run": name})
-    return run_main(run_dir, cfg)["results"]
+push_trial.preload = PRELOAD_MUJOCO  # type: ignore[attr-defined]
 
 
-def _pool() -> Any:
-    return mp.get_context("spawn").Pool(WORKERS)
+def _trial_config(sw: PushSweep, angle: float, dt: float, cop: bool, j: float) -> dict[str, Any]:
+    return {"angle_deg": float(angle) if j > 0 else 0.0, "duration_s": float(dt), "cop_adaptation": bool(cop),
+            "impulse_ns": float(j), "window_s": sw.window_s, "require_converged": sw.require_converged,
+            "push_after_s": sw.push_after_s, "nocop_switch_s": sw.nocop_switch_s}
+
+
+def coarse_brackets(levels: list[float], ok: dict[float, bool]) -> dict[str, Any]:
+    """From the coarse grid's outcomes (impulse -> recovered, every level present): the bracket
+    (J_ok, first failure) and the recovered levels above the first failure (non-monotone)."""
+    first_fail = next((j for j in levels if not ok[j]), None)
+    if first_fail is None:
+        return {"lo": levels[-1], "hi": None, "censored": True, "non_monotone": []}
+    lo = max([0.0] + [j for j in levels if j < first_fail])
+    return {"lo": lo, "hi": first_fail, "censored": False, "non_monotone": [j for j in levels if j > first_fail and ok[j]]}
 
 
 def _key(dt_push: float, cop: bool) -> str:
     return f"dt={dt_push:g} s, {'with' if cop else 'without'} CoP"
 
 
-def _plot_polar(path: Path, results: list[dict[str, Any]], durations: tuple[float, ...]) -> Path:
-    from runsim.plots import pointmass as plots
-
-    plt = plots._plt()
-    fig, axes = plt.subplots(1, len(durations), subplot_kw={"projection": "polar"}, figsize=(5.5 * len(durations), 5.2))
-    axes = np.atleast_1d(axes)
-    for ax, dt_push, tag in zip(axes, durations, "ab"):
-        for cop, style in ((True, "-o"), (False, "--s")):
-            rs = sorted((r for r in results if r["duration_s"] == dt_push and r["cop_adaptation"] == cop
-                         and r["j_max_ns"] is not None), key=lambda r: r["angle_deg"])
-            if not rs:
-                ax.plot([], [], style, label=f"{'with' if cop else 'without'} CoP: no result (baseline falls)")
-                continue
-            th = np.radians([r["angle_deg"] for r in rs] + [rs[0]["angle_deg"]])
-            j = [r["j_max_ns"] for r in rs] + [rs[0]["j_max_ns"]]
-            ax.plot(th, j, style, ms=3, label=f"{'with' if cop else 'without'} CoP (ours)")
-        thesis = (74.0, 345.0) if dt_push == 0.2 else (113.0, 0.0) if dt_push == 0.8 else None
-        if thesis:
-            ax.plot(math.radians(thesis[1]), thesis[0], "k*", ms=10, label=f"thesis max, with CoP ({thesis[0]:g} N s)")
-        ax.set_title(f"({tag}) dt = {dt_push:g} s: J_max [N s]", fontsize=10)
-        ax.set_theta_zero_location("E")
-        ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, -0.28))
-    fig.suptitle("Largest recoverable push impulse, running at 0.5 m/s (Fig. 7.7; 0 deg = forward, 90 deg = left)",
-                 fontsize=10)
-    return plots._save(fig, path)
-
-
-def push_recovery(out: Path | None = None, quick: bool = False) -> int:
+def push_recovery(out: Path | None = None, quick: bool = False, sweep: PushSweep | None = None) -> int:
     """ch. 7.1: largest recoverable push impulse per direction while running at 0.5 m/s (Fig. 7.7)."""
-    out = make_run_dir("experiment-push-recovery", out, plots=False)
-    angles = QUICK_ANGLES_DEG if quick else ANGLES_DEG
-    durations = QUICK_DURATIONS_S if quick else DURATIONS_S
-    tol = QUICK_J_TOL_NS if quick else J_TOL_NS
-    window = QUICK_RECOVERY_WINDOW_S if quick else RECOVERY_WINDOW_S
+    from runsim.sweep.store import ResultStore
+    from runsim.sweep.trial import Trial, fn_name
+
+    sw = sweep or (QUICK_PUSH_SWEEP if quick else PUSH_SWEEP)
+    out = _out("experiment-push-recovery", out, quick)
+    store = ResultStore(out)
+    name = fn_name(push_trial)
+    levels = sw.levels()
+    settings = [(a, d, c) for d in sw.durations_s for c in sw.cop for a in sw.angles_deg]
+    sim_s = 3.2 + max(sw.durations_s) + sw.window_s
+    timeout = TIMEOUT_PER_SIM_S * sim_s
+    print(f"experiment push-recovery: {len(sw.angles_deg)} directions x {len(sw.durations_s)} durations x CoP "
+          f"{list(sw.cop)}; coarse J = {levels[0]:g}..{levels[-1]:g} N s, refined to {sw.tol_ns:g} N s; recovered = no "
+          f"fall for {sw.window_s:g} s after the push{' and converged' if sw.require_converged else ''}; folder {out}")
     t0 = time.perf_counter()
-    settings = [(d, c) for d in durations for c in (True, False)]
-    print(f"experiment push-recovery: {len(angles)} directions x {len(durations)} durations x with/without CoP, "
-          f"J in [0, {J_HI_NS:g}] N s, tolerance {tol:g} N s, recovered = not fallen {window:g} s after the push")
-    with _pool() as pool:
-        base = pool.map(push_trial, [_setting(c, d, window) for d, c in settings])
-        baseline = {_key(d, c): b for (d, c), b in zip(settings, base)}
-        tasks = [{"angle_deg": a, "duration_s": d, "cop_adaptation": c, "tol_ns": tol, "overrides": _setting(c, d, window)}
-                 for d, c in settings if not baseline[_key(d, c)]["fell"] for a in angles]
-        results = []
-        for r in pool.imap_unordered(bisect_push, tasks):
-            results.append(r)
-            print(f"  {_key(r['duration_s'], r['cop_adaptation'])}, {r['angle_deg']:3d} deg: J_max {r['j_max_ns']:.1f} N s "
-                  f"({r['f_max_n']:.0f} N), {len(r['trials'])} runs")
-    for d, c in settings:
-        b = baseline[_key(d, c)]
-        if b["fell"]:
-            print(f"  {_key(d, c)}: the unpushed baseline falls at {b['fell_at_s']:.2f} s ({b['reason']}): no J_max")
-            results += [{"angle_deg": a, "duration_s": d, "cop_adaptation": c, "j_max_ns": None, "f_max_n": None,
-                         "j_fell_ns": None, "censored": False, "tol_ns": tol, "trials": []} for a in angles]
-    results.sort(key=lambda r: (r["duration_s"], not r["cop_adaptation"], r["angle_deg"]))
+    all_ids: list[str] = []
+    with _engine() as eng:
+        workers = eng.n_workers
+
+        def trial(a: float, d: float, c: bool, j: float) -> Trial:
+            return Trial(name, _trial_config(sw, a, d, c, j), 0)
+
+        base = {(d, c): trial(0, d, c, 0.0) for d in sw.durations_s for c in sw.cop}
+        coarse = {(a, d, c, j): trial(a, d, c, j) for a, d, c in settings for j in levels}
+        stage = eng.run(push_trial, [*base.values(), *coarse.values()], store, desc="push: coarse grid", timeout_s=timeout)
+        all_ids += list(stage.rows)
+        rows = dict(stage.rows)
+        results: dict[tuple[float, float, bool], dict[str, Any]] = {}
+        for a, d, c in settings:
+            b = rows.get(base[(d, c)].id, {})
+            r: dict[str, Any] = {"angle_deg": a, "duration_s": d, "cop_adaptation": c,
+                                 "baseline_recovered": bool(b.get("recovered")), "trials": len(levels) + 1}
+            oks = {j: bool(rows[coarse[(a, d, c, j)].id].get("recovered")) for j in levels}
+            bad = [j for j in levels if rows[coarse[(a, d, c, j)].id]["status"] != "ok"]
+            if not r["baseline_recovered"] or bad:
+                r.update({"lo": None, "hi": None, "censored": False, "non_monotone": [], "failed_trials": bad})
+            else:
+                r.update(coarse_brackets(levels, oks))
+            r["coarse"] = oks
+            results[(a, d, c)] = r
+        # refinement: bisection rounds over every open bracket at once
+        rnd = 0
+        while True:
+            open_ = [k for k, r in results.items() if r["lo"] is not None and r["hi"] is not None
+                     and r["hi"] - r["lo"] > sw.tol_ns + 1e-9]
+            if not open_:
+                break
+            rnd += 1
+            mids = {k: trial(k[0], k[1], k[2], round(0.5 * (results[k]["lo"] + results[k]["hi"]), 6)) for k in open_}
+            st = eng.run(push_trial, list(mids.values()), store, desc=f"push: refinement {rnd}", timeout_s=timeout)
+            all_ids += list(st.rows)
+            for k, t in mids.items():
+                row = st.rows[t.id]
+                results[k]["trials"] += 1
+                if row["status"] != "ok":
+                    results[k].setdefault("failed_trials", []).append(t.config["impulse_ns"])
+                    results[k]["hi"] = results[k]["lo"]  # stop refining it; reported
+                elif row["recovered"]:
+                    results[k]["lo"] = t.config["impulse_ns"]
+                else:
+                    results[k]["hi"] = t.config["impulse_ns"]
     wall = time.perf_counter() - t0
-    fig = _plot_polar(out / "fig7_7_push_recovery.png", results, durations)
-    runs = sum(len(r["trials"]) for r in results) + len(base)
-    summary = {"quick": quick, "angles_deg": list(angles), "durations_s": list(durations), "bracket_ns": [0.0, J_HI_NS],
-               "tol_ns": tol, "recovery_window_s": window, "push_after_s": PUSH_AFTER_S, "nocop_switch_s": NOCOP_SWITCH_S,
-               "workers": WORKERS, "wall_s": wall, "runs": runs, "baseline": baseline, "results": results,
-               "thesis": THESIS_PUSH}
-    (out / "sweep.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
-    # the largest recovered forward push of the first duration, with CoP adaptation, as a full run
-    look0 = {(r["angle_deg"], r["duration_s"], r["cop_adaptation"]): r for r in results}
-    best = look0.get((angles[0], durations[0], True))
-    reps = {}
-    if best is not None and best["j_max_ns"]:
-        name = f"largest-recovered-{angles[0]}deg-{durations[0]:g}s"
-        reps[name] = _representative(out, name, dict(_setting(True, durations[0], window), **{
-            "push.force_n": best["f_max_n"], "push.angle_deg": float(angles[0])}))
-    (out / "results.json").write_text(json.dumps(reps, indent=2, default=float) + "\n")
-
-    def cell(r: dict[str, Any] | None) -> str:
-        if r is None or r["j_max_ns"] is None:
-            return "-"
-        s = f"{r['j_max_ns']:.1f} ({r['f_max_n']:.0f} N)"
-        return (">= " + s) if r["censored"] else s
-
-    look = {(r["angle_deg"], r["duration_s"], r["cop_adaptation"]): r for r in results}
-    cols = [(d, c) for d, c in settings]
-    lines = ["# Experiment: push recovery while running at 0.5 m/s (thesis 7.1, Fig. 7.7)", "",
-             f"J_max = largest recovered impulse F dt [N s] (force in brackets); bisection on F over J in "
-             f"[0, {J_HI_NS:g}] N s to {tol:g} N s; recovered = not fallen (docs/metrics.md) {window:g} s after the "
-             f"push ends. Push on the torso CoM, world frame, starting mid left stance at "
-             f"{push_start_s(_base_config(_setting(True, durations[0], window))):.3f} s. Angle: direction of the force, "
-             "0 deg = forward, 90 deg = to the robot's left. Robot's own actuator limits.", "",
-             "| angle [deg] | " + " | ".join(_key(d, c) for d, c in cols) + " |", "|---|" + "---|" * len(cols)]
-    for a in angles:
-        lines.append(f"| {a} | " + " | ".join(cell(look.get((a, d, c))) for d, c in cols) + " |")
-    lines += ["", "Thesis (Fig. 7.7, text):", ""]
-    lines += [f"- {k}: {v}" for k, v in THESIS_PUSH.items()]
-    lines += ["", "Unpushed baselines over the same window:", ""]
-    for k, b in baseline.items():
-        lines.append(f"- {k}: " + (f"fell at {b['fell_at_s']:.2f} s ({b['reason']})" if b["fell"] else "no fall"))
-    lines += ["", f"{runs} runs in {wall:.0f} s wall on {WORKERS} workers. Figure: {fig.name}. Every trial: sweep.json; "
-              f"the largest recovered forward push as a full run (log, plots): {', '.join(reps) or 'none'}.",
-              f"Command: `runsim experiment push-recovery{' --quick' if quick else ''}`. Reproduce one trial: "
-              "`runsim mujoco run --duration 7 --set push.force_n=F --set push.angle_deg=A --set push.duration_s=DT`."]
+    trials_table = store.consolidate(order=all_ids, name="push_trials.parquet")
+    summary = _push_summary(out, sw, results, levels)
+    fig = _plot_polar(out / "fig7_7_push_recovery.png", summary, sw)
+    n_ok = sum(1 for r in store.table(order=all_ids).column("status").to_pylist() if r == "ok")
+    lines = _push_markdown(sw, summary, levels, len(all_ids), wall, workers, fig, quick)
     (out / "results.md").write_text("\n".join(lines) + "\n")
-    print(f"results in {out}/results.md ({wall:.0f} s)")
+    (out / "results.json").write_text(json.dumps({"sweep": asdict(sw), "levels_ns": levels, "results": summary,
+                                                  "trials": len(all_ids), "trials_ok": n_ok, "wall_s": wall,
+                                                  "workers": workers, "thesis": THESIS_PUSH}, indent=2, default=float) + "\n")
+    print(f"push-recovery: {len(all_ids)} trials ({n_ok} ok) in {wall:.0f} s on {workers} workers; "
+          f"tables {trials_table.name}, push_recovery.parquet; results in {out}/results.md")
     return 0
 
 
-def speed_trial(task: dict[str, Any]) -> dict[str, Any]:
-    """One run from a standstill at v_ref = task['speed'] for task['duration_s'], with its diagnosis."""
-    from runsim.sim.mujoco_run import simulate
-    from runsim.analysis.robot_metrics import ACTUATORS
+def _push_summary(out: Path, sw: PushSweep, results: dict[Any, dict[str, Any]], levels: list[float]) -> list[dict[str, Any]]:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
 
-    cfg = _base_config({"planner.v_ref_mps": [float(task["speed"]), 0.0, 0.0], "duration_s": task["duration_s"],
-                        "wbc.torque_limits": task["limits"]})
+    rows = []
+    for (a, d, c), r in sorted(results.items(), key=lambda kv: (kv[0][1], not kv[0][2], kv[0][0])):
+        j = r["lo"] if r["lo"] is not None else None
+        rows.append({"angle_deg": float(a), "duration_s": d, "cop_adaptation": c, "j_max_ns": j,
+                     "f_max_n": None if j is None else j / d, "j_fell_ns": r["hi"], "censored": r["censored"],
+                     "baseline_recovered": r["baseline_recovered"], "non_monotone_ns": json.dumps(r["non_monotone"]),
+                     "n_non_monotone": len(r["non_monotone"]), "trials": r["trials"],
+                     "failed_trials_ns": json.dumps(r.get("failed_trials", [])),
+                     "coarse_recovered": json.dumps({f"{k:g}": v for k, v in r["coarse"].items()})})
+    pq.write_table(pa.Table.from_pylist(rows), out / "push_recovery.parquet")
+    return rows
+
+
+def _cell(r: dict[str, Any] | None) -> str:
+    if r is None:
+        return "-"
+    if not r["baseline_recovered"]:
+        return "baseline not recovered"
+    if r["j_max_ns"] is None:
+        return "trial failed"
+    s = f"{r['j_max_ns']:.1f} ({r['f_max_n']:.0f} N)"
+    if r["censored"]:
+        s = ">= " + s
+    nm = json.loads(r["non_monotone_ns"])
+    if nm:
+        s += " *also " + ", ".join(f"{v:g}" for v in nm)
+    return s
+
+
+def _push_markdown(sw: PushSweep, summary: list[dict[str, Any]], levels: list[float], n: int, wall: float, workers: int,
+                   fig: Path, quick: bool) -> list[str]:
+    cols = [(d, c) for d in sw.durations_s for c in sw.cop]
+    look = {(r["angle_deg"], r["duration_s"], r["cop_adaptation"]): r for r in summary}
+    lines = ["# Experiment: push recovery while running at 0.5 m/s (thesis 7.1, Fig. 7.7)", "",
+             f"J_max = largest impulse F dt [N s] (force in brackets) with every tested impulse up to it recovered: coarse "
+             f"grid {levels[0]:g}..{levels[-1]:g} N s every {sw.coarse_step_ns:g} N s, then bisection to {sw.tol_ns:g} N s "
+             f"below the first failing level. Recovered = no fall for {sw.window_s:g} s after the push ends"
+             f"{' and converged running at the end' if sw.require_converged else ''} (docs/metrics.md). '*also X' = "
+             "non-monotone: recovered at X N s although a smaller coarse level failed. Push on the torso CoM, world "
+             "frame, mid left stance at 3.155 s; 0 deg = forward, 90 deg = the robot's left. Robot's own limits.", "",
+             "| angle [deg] | " + " | ".join(_key(d, c) for d, c in cols) + " |", "|---|" + "---|" * len(cols)]
+    for a in sw.angles_deg:
+        lines.append(f"| {a} | " + " | ".join(_cell(look.get((float(a), d, c))) for d, c in cols) + " |")
+    nm = [r for r in summary if r["n_non_monotone"]]
+    lines += ["", f"Non-monotone settings: {len(nm)} of {len(summary)}.", "", "Thesis (Fig. 7.7, text):", ""]
+    lines += [f"- {k}: {v}" for k, v in THESIS_PUSH.items()]
+    for d, (j, ang) in THESIS_PUSH_MAX.items():
+        ours = [r for r in summary if r["duration_s"] == d and r["cop_adaptation"] and r["j_max_ns"] is not None]
+        if ours:
+            best = max(ours, key=lambda r: r["j_max_ns"])
+            fwd = look.get((0.0, d, True))
+            lines.append(f"- dt = {d:g} s with CoP: thesis {j:g} N s at {ang:g} deg; ours max {best['j_max_ns']:.1f} N s at "
+                         f"{best['angle_deg']:g} deg, forward {fwd['j_max_ns'] if fwd else '-'} N s")
+    lines += ["", f"{n} trials in {wall:.0f} s wall on {workers} workers. Figure: {fig.name}. Tables: push_trials.parquet "
+              "(every trial), push_recovery.parquet (one row per direction, duration, CoP).",
+              f"Command: `runsim experiment push-recovery{' --quick' if quick else ''}` (resume: add `--out DIR --resume`)."]
+    return lines
+
+
+def _plot_polar(path: Path, summary: list[dict[str, Any]], sw: PushSweep) -> Path:
+    from runsim.plots import pointmass as plots
+
+    plt = plots._plt()
+    durations = sw.durations_s
+    fig, axes = plt.subplots(1, len(durations), subplot_kw={"projection": "polar"}, figsize=(5.5 * len(durations), 5.4))
+    axes = np.atleast_1d(axes)
+    for ax, dt_push, tag in zip(axes, durations, "ab"):
+        for cop, style in ((True, "-o"), (False, "--s")):
+            if cop not in sw.cop:
+                continue
+            rs = sorted((r for r in summary if r["duration_s"] == dt_push and r["cop_adaptation"] == cop
+                         and r["j_max_ns"] is not None), key=lambda r: r["angle_deg"])
+            label = f"{'with' if cop else 'without'} CoP (ours)"
+            if not rs:
+                ax.plot([], [], style, label=f"{'with' if cop else 'without'} CoP: no result (baseline not recovered)")
+                continue
+            th = np.radians([r["angle_deg"] for r in rs] + [rs[0]["angle_deg"]])
+            j = [r["j_max_ns"] for r in rs] + [rs[0]["j_max_ns"]]
+            line, = ax.plot(th, j, style, ms=3, label=label)
+            nm = [(math.radians(r["angle_deg"]), v) for r in rs for v in json.loads(r["non_monotone_ns"])]
+            if nm:
+                ax.plot(*zip(*nm), "x", color=line.get_color(), ms=5,
+                        label=f"{'with' if cop else 'without'} CoP: recovered above a failure (non-monotone)")
+        if dt_push in THESIS_PUSH_MAX:
+            j, ang = THESIS_PUSH_MAX[dt_push]
+            ax.plot(math.radians(ang), j, "k*", ms=11, label=f"thesis max, with CoP ({j:g} N s at {ang:g} deg)")
+        ax.set_title(f"({tag}) dt = {dt_push:g} s: J_max [N s]", fontsize=10)
+        ax.set_theta_zero_location("E")
+        ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, -0.36))
+    fig.suptitle(f"Largest recoverable push impulse at 0.5 m/s (Fig. 7.7; recovered = no fall for {sw.window_s:g} s"
+                 f"{' and converged' if sw.require_converged else ''}; 0 deg = forward, 90 deg = left)", fontsize=9)
+    return plots._save(fig, path)
+
+
+# --- top speed ------------------------------------------------------------------------------------
+def speed_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
+    """One run from a standstill at v_ref = config['speed_mps'] for config['duration_s'], with its diagnosis."""
+    from runsim.analysis.robot_metrics import ACTUATORS
+    from runsim.sim.mujoco_run import simulate
+
+    cfg = _base_config({"planner.v_ref_mps": [float(config["speed_mps"]), 0.0, 0.0], "duration_s": config["duration_s"],
+                        "wbc.torque_limits": config["limits"]})
     out = simulate(cfg, record_frames=False)
     rows = out.log.rows
     D = {k: v[:rows] for k, v in out.log.data.items()}
@@ -297,78 +423,262 @@ def speed_trial(task: dict[str, Any]) -> dict[str, Any]:
     sat = {ACTUATORS[j]: float(np.mean(ratio[last, j] > 0.99)) for j in range(12) if np.any(ratio[last, j] > 0.99)}
     t = D["t"][:, 0]
     win = t > t[-1] - 2.0
-    return {"speed_mps": float(task["speed"]), "limits": task["limits"], "fell": bool(out.fell), "fell_at_s": out.fell_at_s,
-            "reason": out.reason, "simulated_s": rows * dt, "mean_speed_last_2s_mps": float(np.mean(D["com_vel"][win, 0])),
-            "max_abs_yaw_deg": float(np.degrees(np.max(np.abs(yaw)))), "max_abs_yaw_rate_dps": float(np.degrees(np.max(np.abs(yaw_rate)))),
+    peak = np.max(ratio, axis=0)
+    return {"speed_mps": float(config["speed_mps"]), "limits": config["limits"], "fell": bool(out.fell),
+            "fell_at_s": out.fell_at_s, "reason": out.reason, "simulated_s": rows * dt,
+            "held": (not out.fell) and rows * dt >= float(config["duration_s"]) - 0.5 * dt,
+            "mean_speed_last_2s_mps": float(np.mean(D["com_vel"][win, 0])),
+            "max_abs_yaw_deg": float(np.degrees(np.max(np.abs(yaw)))),
+            "max_abs_yaw_rate_dps": float(np.degrees(np.max(np.abs(yaw_rate)))),
             "yaw_at_end_deg": float(np.degrees(yaw[-1])), "max_torque_ratio": float(ratio.max()),
-            "saturated_last_0.5s": sat, "wbc_not_ok_ticks": int(np.sum(D["wbc_status"][:, 0] != 0)),
+            "max_torque_ratio_actuator": ACTUATORS[int(np.argmax(peak))],
+            "saturated_last_0.5s": json.dumps(sat), "wbc_not_ok_ticks": int(np.sum(D["wbc_status"][:, 0] != 0)),
             "planner_not_ok_ticks": int(np.sum(D["status"][:, 0] != 0)),
-            "max_torso_tilt_deg": float(np.degrees(D["torso_tilt"][:, 0].max())), "wall_s": out.wall_s}
+            "max_torso_tilt_deg": float(np.degrees(D["torso_tilt"][:, 0].max())), "sim_wall_s": out.wall_s}
+
+
+speed_trial.preload = PRELOAD_MUJOCO  # type: ignore[attr-defined]
 
 
 def _diagnose(r: dict[str, Any]) -> str:
-    sat = ", ".join(f"{k} {100 * v:.0f} %" for k, v in sorted(r["saturated_last_0.5s"].items(), key=lambda kv: -kv[1]))
+    sat = json.loads(r["saturated_last_0.5s"])
+    s = ", ".join(f"{k} {100 * v:.0f} %" for k, v in sorted(sat.items(), key=lambda kv: -kv[1]))
     return (f"{r['reason']} at {r['fell_at_s']:.2f} s; torso yaw up to {r['max_abs_yaw_deg']:.1f} deg "
-            f"(rate {r['max_abs_yaw_rate_dps']:.0f} deg/s); actuators at their limit in the last 0.5 s: {sat or 'none'}; "
+            f"(rate {r['max_abs_yaw_rate_dps']:.0f} deg/s); actuators at their limit in the last 0.5 s: {s or 'none'}; "
             f"WBC / planner failure ticks {r['wbc_not_ok_ticks']} / {r['planner_not_ok_ticks']}")
 
 
+def _representative(out: Path, name: str, overrides: dict[str, Any]) -> dict[str, Any]:
+    """One full run folder (log.npz, results, plots) of a sweep's notable setting."""
+    from runsim.sim.mujoco_run import run_main
+
+    cfg = _base_config(dict(overrides, name=name))
+    run_dir = start_run(name, out / name, cfg, 0, {"job": "experiment", "run": name})
+    return run_main(run_dir, cfg)["results"]  # type: ignore[no-any-return]
+
+
 def top_speed(out: Path | None = None, quick: bool = False) -> int:
-    """ch. 8: highest commanded speed that runs 10 s from a standstill (thesis: 2.1 m/s)."""
-    out = make_run_dir("experiment-top-speed", out, plots=False)
+    """ch. 8: highest commanded speed held 10 s from a standstill without falling (thesis: 2.1 m/s)."""
+    from runsim.sweep.store import ResultStore
+    from runsim.sweep.trial import Trial, fn_name
+
+    out = _out("experiment-top-speed", out, quick)
     if quick:
         speeds, limits, dur = QUICK_SPEEDS_MPS, ("robot",), QUICK_SPEED_DURATION_S
     else:
         n = int(round((TOP_SPEED_MAX_MPS - TOP_SPEED_MIN_MPS) / TOP_SPEED_STEP_MPS)) + 1
         speeds = tuple(round(TOP_SPEED_MIN_MPS + i * TOP_SPEED_STEP_MPS, 3) for i in range(n))
         limits, dur = ("robot", "thesis"), TOP_SPEED_DURATION_S
-    print(f"experiment top-speed: v_ref in {speeds[0]}..{speeds[-1]} m/s, {dur:g} s from a standstill, limits {limits}")
+    print(f"experiment top-speed: v_ref stepped to {speeds[0]}..{speeds[-1]} m/s at t = 0 from a standstill, {dur:g} s, "
+          f"limits {limits}; folder {out}")
+    store = ResultStore(out)
+    trials = [Trial(fn_name(speed_trial), {"speed_mps": v, "limits": lim, "duration_s": dur}, 0) for lim in limits for v in speeds]
     t0 = time.perf_counter()
-    tasks = [{"speed": v, "limits": lim, "duration_s": dur} for lim in limits for v in speeds]
-    with _pool() as pool:
-        runs = pool.map(speed_trial, tasks)
+    with _engine() as eng:
+        workers = eng.n_workers
+        res = eng.run(speed_trial, trials, store, desc="top speed", timeout_s=TIMEOUT_PER_SIM_S * dur)
     wall = time.perf_counter() - t0
+    store.consolidate(order=[t.id for t in trials], name="speed_trials.parquet")
+    by = {(t.config["limits"], t.config["speed_mps"]): res.rows[t.id] for t in trials}
     summary: dict[str, Any] = {"quick": quick, "duration_s": dur, "speeds_mps": list(speeds), "wall_s": wall,
-                               "workers": WORKERS, "thesis_top_speed_mps": THESIS_TOP_SPEED_MPS, "runs": runs, "top": {}}
+                               "workers": workers, "thesis_top_speed_mps": THESIS_TOP_SPEED_MPS, "top": {}}
     lines = ["# Experiment: top speed from a standstill (thesis ch. 8: up to 2.1 m/s, limited by the torso's yaw moment)", "",
-             f"One run per commanded speed, constant v_ref from a standstill, {dur:g} s; top speed = highest v_ref that "
-             "runs the whole time without falling with every lower grid speed also running.", "",
+             f"One run per commanded speed, v_ref stepped at t = 0 from a standstill, {dur:g} s; top speed = highest v_ref held "
+             "the whole time without falling with every lower grid speed also held.", "",
              "| v_ref [m/s] | " + " | ".join(f"{lim} limits: outcome | mean v_x last 2 s | max yaw [deg] | max torque ratio"
                                             for lim in limits) + " |",
              "|---|" + "---|---|---|---|" * len(limits)]
-    by = {(r["limits"], r["speed_mps"]): r for r in runs}
     for v in speeds:
         cells = []
         for lim in limits:
             r = by[(lim, v)]
-            cells += ["fell at %.2f s" % r["fell_at_s"] if r["fell"] else "10 s" if dur == 10 else f"{dur:g} s",
+            if r["status"] != "ok":
+                cells += [f"trial {r['status']}", "-", "-", "-"]
+                continue
+            cells += ["fell at %.2f s" % r["fell_at_s"] if r["fell"] else f"held {dur:g} s",
                       f"{r['mean_speed_last_2s_mps']:.2f}", f"{r['max_abs_yaw_deg']:.1f}", f"{r['max_torque_ratio']:.2f}"]
         lines.append(f"| {v:.1f} | " + " | ".join(cells) + " |")
     lines.append("")
     for lim in limits:
         top, first_fail = None, None
         for v in speeds:
-            if by[(lim, v)]["fell"]:
-                first_fail = by[(lim, v)]
+            r = by[(lim, v)]
+            if r["status"] != "ok" or not r["held"]:
+                first_fail = r
                 break
             top = v
-        summary["top"][lim] = {"top_speed_mps": top, "first_failing": first_fail,
-                               "diagnosis": _diagnose(first_fail) if first_fail else None,
-                               "completed_speeds": [v for v in speeds if not by[(lim, v)]["fell"]]}
+        ok_fail = first_fail is not None and first_fail["status"] == "ok"
+        summary["top"][lim] = {"top_speed_mps": top, "first_failing_speed_mps": first_fail["cfg.speed_mps"] if first_fail else None,
+                               "diagnosis": _diagnose(first_fail) if ok_fail else None,
+                               "held_speeds": [v for v in speeds if by[(lim, v)].get("held")]}
         lines.append(f"- **{lim} limits**: top speed {top if top is not None else '-'} m/s (thesis {THESIS_TOP_SPEED_MPS} m/s)"
-                     + (f"; the first failing run, {first_fail['speed_mps']:.1f} m/s: {_diagnose(first_fail)}" if first_fail
-                        else "; no run of the grid fell"))
-    lines += ["", f"{len(runs)} runs in {wall:.0f} s wall on {WORKERS} workers. "
-              f"Command: `runsim experiment top-speed{' --quick' if quick else ''}`."]
+                     + (f"; the first failing run, {first_fail['cfg.speed_mps']:.1f} m/s: "
+                        + (_diagnose(first_fail) if ok_fail else f"trial {first_fail['status']}: {first_fail['error']}")
+                        if first_fail else "; every run of the grid was held"))
+    lines += ["", f"{len(trials)} runs in {wall:.0f} s wall on {workers} workers. Table: speed_trials.parquet. "
+              f"Command: `runsim experiment top-speed{' --quick' if quick else ''}`. A ramped v_ref needs a per-tick "
+              "v_ref in the closed loop (not there yet)."]
     (out / "sweep.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
-    # the top speed of the robot's limits (or the lowest speed) as a full run folder
     v_top = summary["top"][limits[0]]["top_speed_mps"] or speeds[0]
     name = f"v{v_top:g}-{limits[0]}-limits"
     reps = {name: _representative(out, name, {"planner.v_ref_mps": [float(v_top), 0.0, 0.0], "duration_s": dur,
                                               "wbc.torque_limits": limits[0]})}
-    (out / "results.json").write_text(json.dumps(reps, indent=2, default=float) + "\n")
-    lines[-1] += f" Every run: sweep.json; the top-speed run as a full run folder: {name}."
+    (out / "results.json").write_text(json.dumps({**summary, "runs": reps}, indent=2, default=float) + "\n")
+    lines[-1] += f" The top-speed run as a full run folder: {name}."
     (out / "results.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines[-len(limits) - 2:]))
+    print(f"results in {out}/results.md ({wall:.0f} s)")
+    return 0
+
+
+# --- Monte Carlo --------------------------------------------------------------------------------
+#: The factors of a Monte-Carlo trial: name -> (how it is drawn, its config key)
+MC_FACTORS = {
+    "mass_scale": "U(0.9, 1.1)", "torso_com_dx_m": "U(-0.02, 0.02)", "torso_com_dy_m": "U(-0.02, 0.02)",
+    "torso_com_dz_m": "U(-0.02, 0.02)", "floor_friction": "U(0.5, 1.0)", "com_noise_m": "U(0, 0.005)",
+    "com_vel_noise_mps": "U(0, 0.05)", "actuation_delay_ticks": "0 or 1, p = 1/2", "push_angle_deg": "U(0, 360)",
+    "push_impulse_ns": "U(0, 40)", "push_duration_s": "U(0.2, 0.8)",
+}
+
+
+def draw_mc_configs(n: int, seed: int, window_s: float = 10.0, require_converged: bool = True) -> list[dict[str, Any]]:
+    """The n trial configs of a Monte-Carlo run (module docstring); the same (n, seed) gives the same list."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        f = {"mass_scale": rng.uniform(0.9, 1.1), "torso_com_dx_m": rng.uniform(-0.02, 0.02),
+             "torso_com_dy_m": rng.uniform(-0.02, 0.02), "torso_com_dz_m": rng.uniform(-0.02, 0.02),
+             "floor_friction": rng.uniform(0.5, 1.0), "com_noise_m": rng.uniform(0.0, 0.005),
+             "com_vel_noise_mps": rng.uniform(0.0, 0.05), "actuation_delay_ticks": int(rng.integers(0, 2)),
+             "push_angle_deg": rng.uniform(0.0, 360.0), "push_impulse_ns": rng.uniform(0.0, 40.0),
+             "push_duration_s": rng.uniform(0.2, 0.8)}
+        f = {k: round(float(v), 6) if not isinstance(v, int) else v for k, v in f.items()}
+        out.append({"factors": f, "window_s": window_s, "require_converged": require_converged, "push_after_s": 3.0})
+    return out
+
+
+def mc_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
+    """One Monte-Carlo trial: the push and perturbations of config['factors']; seed = the noise seed."""
+    f = config["factors"]
+    c = {"angle_deg": f["push_angle_deg"], "duration_s": f["push_duration_s"], "cop_adaptation": True,
+         "impulse_ns": f["push_impulse_ns"], "window_s": config["window_s"], "require_converged": config["require_converged"],
+         "push_after_s": config["push_after_s"], "nocop_switch_s": 2.0,
+         "perturb": {"mass_scale": f["mass_scale"], "torso_com_offset_m": [f["torso_com_dx_m"], f["torso_com_dy_m"],
+                                                                           f["torso_com_dz_m"]],
+                     "floor_friction": f["floor_friction"], "com_noise_m": f["com_noise_m"],
+                     "com_vel_noise_mps": f["com_vel_noise_mps"], "actuation_delay_ticks": f["actuation_delay_ticks"],
+                     "seed": int(seed)}}
+    return _run_recovery(c)
+
+
+mc_trial.preload = PRELOAD_MUJOCO  # type: ignore[attr-defined]
+
+
+def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
+    """95 % Wilson score interval of a success rate k / n ((nan, nan) for n = 0)."""
+    if n == 0:
+        return math.nan, math.nan
+    p = k / n
+    den = 1.0 + z * z / n
+    mid = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return max(0.0, mid - half), min(1.0, mid + half)
+
+
+def _per_factor(rows: list[dict[str, Any]], bins: int = 5) -> dict[str, list[dict[str, Any]]]:
+    out: dict[str, list[dict[str, Any]]] = {}
+    ok = np.array([bool(r["recovered"]) for r in rows])
+    for name in MC_FACTORS:
+        x = np.array([float(r[f"cfg.factors.{name}"]) for r in rows])
+        if name == "actuation_delay_ticks":
+            edges = [(v, v) for v in sorted(set(x.tolist()))]
+        else:
+            q = np.quantile(x, np.linspace(0, 1, bins + 1)) if len(x) else np.zeros(bins + 1)
+            edges = [(float(q[i]), float(q[i + 1])) for i in range(bins)]
+        cells = []
+        for i, (lo, hi) in enumerate(edges):
+            sel = (x == lo) if lo == hi else ((x >= lo) & ((x <= hi) if i == len(edges) - 1 else (x < hi)))
+            k, n = int(ok[sel].sum()), int(sel.sum())
+            lo_ci, hi_ci = wilson(k, n)
+            cells.append({"lo": lo, "hi": hi, "n": n, "success": k, "rate": k / n if n else math.nan,
+                          "ci95": [lo_ci, hi_ci]})
+        out[name] = cells
+    return out
+
+
+def _plot_mc(path: Path, per: dict[str, list[dict[str, Any]]], overall: tuple[float, float, float]) -> Path:
+    from runsim.plots import pointmass as plots
+
+    plt = plots._plt()
+    names = list(per)
+    cols = 4
+    rows_n = math.ceil(len(names) / cols)
+    fig, axes = plt.subplots(rows_n, cols, figsize=(3.4 * cols, 2.6 * rows_n), sharey=True)
+    axes = np.atleast_1d(axes).reshape(-1)
+    for ax, name in zip(axes, names):
+        cells = [c for c in per[name] if c["n"]]
+        x = [0.5 * (c["lo"] + c["hi"]) for c in cells]
+        y = [c["rate"] for c in cells]
+        err = [[c["rate"] - c["ci95"][0] for c in cells], [c["ci95"][1] - c["rate"] for c in cells]]
+        ax.errorbar(x, y, yerr=err, fmt="o-", ms=3, capsize=2)
+        ax.axhspan(overall[1], overall[2], color="0.85", zorder=0)
+        ax.set_title(f"{name} ({MC_FACTORS[name]})", fontsize=7)
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    for ax in axes[len(names):]:
+        ax.axis("off")
+    fig.suptitle(f"Monte Carlo at 0.5 m/s: success rate per factor (95 % Wilson intervals; grey: overall "
+                 f"{100 * overall[0]:.0f} % [{100 * overall[1]:.0f}, {100 * overall[2]:.0f}])", fontsize=9)
+    fig.tight_layout()
+    return plots._save(fig, path)
+
+
+def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = None, seed: int = 0) -> int:
+    """Robustness at 0.5 m/s: N random trials (model errors, friction, noise, delay, a push); success rate."""
+    import pyarrow.parquet as pq
+
+    from runsim.sweep.store import ResultStore
+    from runsim.sweep.trial import Trial, fn_name
+
+    n = n if n is not None else (4 if quick else 1000)
+    window = 1.5 if quick else 10.0
+    out = _out("experiment-monte-carlo", out, quick)
+    configs = draw_mc_configs(n, seed, window_s=window, require_converged=not quick)
+    trials = [Trial(fn_name(mc_trial), c, i) for i, c in enumerate(configs)]
+    print(f"experiment monte-carlo: {n} trials at 0.5 m/s (seed {seed}); recovered = no fall for {window:g} s after the "
+          f"push{'' if quick else ' and converged'}; folder {out}")
+    store = ResultStore(out)
+    t0 = time.perf_counter()
+    with _engine() as eng:
+        workers = eng.n_workers
+        res = eng.run(mc_trial, trials, store, desc="monte carlo", timeout_s=TIMEOUT_PER_SIM_S * (4.0 + window))
+    wall = time.perf_counter() - t0
+    table = store.consolidate(order=[t.id for t in trials], name="mc_trials.parquet")
+    rows = [r for r in pq.read_table(table).to_pylist() if r["status"] == "ok"]
+    k = sum(1 for r in rows if r["recovered"])
+    lo, hi = wilson(k, len(rows))
+    rate = k / len(rows) if rows else math.nan
+    per = _per_factor(rows) if rows else {}
+    applied = sum(1 for r in rows if r["perturb_applied"])
+    fig = _plot_mc(out / "fig_monte_carlo.png", per, (rate, lo, hi)) if rows else None
+    lines = ["# Experiment: Monte-Carlo robustness at 0.5 m/s", "",
+             f"{len(res.rows)} trials ({len(rows)} ok, {len(res.rows) - len(rows)} failed to run), seed {seed}. Success = "
+             f"recovered (docs/metrics.md): no fall for {window:g} s after the push{'' if quick else ' and converged'}.", "",
+             f"**Success rate: {100 * rate:.1f} % ({k} of {len(rows)}), 95 % Wilson interval [{100 * lo:.1f}, {100 * hi:.1f}] %**",
+             "", f"Model errors, friction, noise and delay applied by the closed loop in {applied} of {len(rows)} trials"
+             + ("" if applied == len(rows) else " (runsim.sim.perturb hooks not called by the loop yet: only the push acts)"),
+             "", "| factor | drawn | bins: success rate [95 % CI] (n) |", "|---|---|---|"]
+    for name, cells in per.items():
+        txt = "; ".join(f"{c['lo']:.3g}..{c['hi']:.3g}: {100 * c['rate']:.0f} % [{100 * c['ci95'][0]:.0f}, "
+                        f"{100 * c['ci95'][1]:.0f}] ({c['n']})" for c in cells if c["n"])
+        lines.append(f"| {name} | {MC_FACTORS[name]} | {txt} |")
+    lines += ["", f"{len(trials)} trials in {wall:.0f} s wall on {workers} workers. Table: mc_trials.parquet; figure: "
+              f"{fig.name if fig else '-'}. Command: `runsim experiment monte-carlo{' --quick' if quick else ''}`."]
+    (out / "results.md").write_text("\n".join(lines) + "\n")
+    (out / "results.json").write_text(json.dumps({"n": n, "seed": seed, "ok": len(rows), "success": k, "rate": rate,
+                                                  "ci95": [lo, hi], "perturb_applied": applied, "per_factor": per,
+                                                  "factors": MC_FACTORS, "wall_s": wall, "workers": workers},
+                                                 indent=2, default=float) + "\n")
+    print("\n".join(lines[4:7]))
     print(f"results in {out}/results.md ({wall:.0f} s)")
     return 0
