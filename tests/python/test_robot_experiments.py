@@ -226,3 +226,21 @@ def test_top_speed_quick_end_to_end(tmp_path):
     reps = json.loads((tmp_path / "results.json").read_text())["runs"]
     (name, rep), = reps.items()
     assert rep["v_ref_mps"][0] == (top["top_speed_mps"] or 0.5) and (tmp_path / name / "log.npz").is_file()
+
+
+def test_monte_carlo_quick_end_to_end(tmp_path):
+    import pyarrow.parquet as pq
+
+    assert robot_experiments.monte_carlo(out=tmp_path, quick=True, n=3, seed=11) == 0
+    s = json.loads((tmp_path / "results.json").read_text())
+    rows = pq.read_table(tmp_path / "mc_trials.parquet").to_pylist()
+    assert len(rows) == 3 and all(r["status"] == "ok" for r in rows)
+    want = robot_experiments.draw_mc_configs(3, 11, window_s=1.5, require_converged=False)
+    assert [json.loads(r["config_json"]) for r in rows] == want  # each trial ran its own draws
+    k = sum(r["recovered"] for r in rows)
+    assert s["success"] == k and s["ci95"] == pytest.approx(list(robot_experiments.wilson(k, 3)))
+    assert s["perturb_applied"] == 3  # the closed loop applied the model errors, noise and delay
+    for r in rows:
+        assert r["recovered"] == (not r["fell"])
+        assert r["fell_before_push"] == (r["fell"] and r["fell_at_s"] <= r["push_start_s"])
+    assert (tmp_path / "fig_monte_carlo.png").stat().st_size > 0

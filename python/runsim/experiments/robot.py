@@ -189,6 +189,7 @@ def _run_recovery(c: dict[str, Any]) -> dict[str, Any]:
     end = start + float(c["duration_s"])
     return {"impulse_ns": float(c["impulse_ns"]), "force_n": float(cfg.push.force_n), "fell": bool(out.fell),
             "fell_at_s": out.fell_at_s, "fell_after_push_end_s": None if out.fell_at_s is None else out.fell_at_s - end,
+            "fell_before_push": out.fell_at_s is not None and out.fell_at_s <= start,
             "reason": out.reason, "push_start_s": a.get("push_start_s") or start, "push_end_s": a.get("push_end_s") or end,
             "planner_switch_s": a.get("planner_switch_s"), "simulated_s": rows * float(a["dt_s"]), "steps": len(steps),
             "converged_at_end": bool(conv["converged"]), "final_adjustment_mm": None if conv["final_adjustment_m"] is None
@@ -398,8 +399,8 @@ def _plot_polar(path: Path, summary: list[dict[str, Any]], sw: PushSweep) -> Pat
         ax.set_title(f"({tag}) dt = {dt_push:g} s: J_max [N s]", fontsize=10)
         ax.set_theta_zero_location("E")
         ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, -0.36))
-    fig.suptitle(f"Largest recoverable push impulse at 0.5 m/s (Fig. 7.7; recovered = no fall for {sw.window_s:g} s"
-                 f"{' and converged' if sw.require_converged else ''}; 0 deg = forward, 90 deg = left)", fontsize=9)
+    fig.suptitle(f"Largest recoverable push impulse at 0.5 m/s (Fig. 7.7)\nrecovered = no fall for {sw.window_s:g} s"
+                 f"{' and converged' if sw.require_converged else ''}; 0 deg = forward, 90 deg = left", fontsize=9)
     return plots._save(fig, path)
 
 
@@ -656,6 +657,7 @@ def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = No
     table = store.consolidate(order=[t.id for t in trials], name="mc_trials.parquet")
     rows = [r for r in pq.read_table(table).to_pylist() if r["status"] == "ok"]
     k = sum(1 for r in rows if r["recovered"])
+    early = sum(1 for r in rows if r["fell_before_push"])
     lo, hi = wilson(k, len(rows))
     rate = k / len(rows) if rows else math.nan
     per = _per_factor(rows) if rows else {}
@@ -667,6 +669,7 @@ def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = No
              f"**Success rate: {100 * rate:.1f} % ({k} of {len(rows)}), 95 % Wilson interval [{100 * lo:.1f}, {100 * hi:.1f}] %**",
              "", f"Model errors, friction, noise and delay applied by the closed loop in {applied} of {len(rows)} trials"
              + ("" if applied == len(rows) else " (runsim.sim.perturb hooks not called by the loop yet: only the push acts)"),
+             "", f"Fell before the push (the model errors, noise and delay alone): {early} of {len(rows)}.",
              "", "| factor | drawn | bins: success rate [95 % CI] (n) |", "|---|---|---|"]
     for name, cells in per.items():
         txt = "; ".join(f"{c['lo']:.3g}..{c['hi']:.3g}: {100 * c['rate']:.0f} % [{100 * c['ci95'][0]:.0f}, "
@@ -676,6 +679,7 @@ def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = No
               f"{fig.name if fig else '-'}. Command: `runsim experiment monte-carlo{' --quick' if quick else ''}`."]
     (out / "results.md").write_text("\n".join(lines) + "\n")
     (out / "results.json").write_text(json.dumps({"n": n, "seed": seed, "ok": len(rows), "success": k, "rate": rate,
+                                                  "fell_before_push": early,
                                                   "ci95": [lo, hi], "perturb_applied": applied, "per_factor": per,
                                                   "factors": MC_FACTORS, "wall_s": wall, "workers": workers},
                                                  indent=2, default=float) + "\n")
