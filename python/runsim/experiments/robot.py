@@ -42,8 +42,9 @@ offset U(-2, 2) cm per axis, floor friction U(0.5, 1.0), CoM noise std U(0, 5) m
 noise std U(0, 0.05) m/s, a one-tick actuation delay with probability 1/2, and a push (angle
 U(0, 360) deg, impulse U(0, 40) N s, duration U(0.2, 0.8) s) at 3.155 s; success = recovered.
 The success rate is reported with a 95 % Wilson interval, overall and per factor (quintile bins).
-The model errors, noise and delay are runsim.sim.perturb's hooks: each row says whether the
-closed loop applied them (``perturb_applied``); until it calls them only the push is in effect.
+The model errors, noise and delay are ``[perturb]`` (runsim.sim.perturb), applied by the closed
+loop with the model errors unknown to the controller; each row says whether the loop applied them
+(``perturb_applied``) and whether the robot fell before the push (``fell_before_push``).
 """
 
 from __future__ import annotations
