@@ -7,6 +7,10 @@ if(TARGET runsim::qp AND EXISTS ${RUNSIM_BENCH_DIR}/qp_bench.cpp)
   add_executable(qp_bench qp_bench.cpp)
   target_include_directories(qp_bench PRIVATE ${RUNSIM_BENCH_DIR}/../../cpp/qp/tests)
   target_link_libraries(qp_bench PRIVATE runsim::qp)
+  if(TARGET runsim::planner)  # --dump-footstep: the planner's condensed footstep QPs
+    target_link_libraries(qp_bench PRIVATE runsim::planner)
+    target_compile_definitions(qp_bench PRIVATE RUNSIM_QP_BENCH_PLANNER)
+  endif()
 endif()
 
 # planner: one tick of RunningPlanner::update (Google Benchmark, Debian libbenchmark-dev)

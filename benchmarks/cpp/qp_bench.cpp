@@ -5,16 +5,42 @@
 /// problem. Prints median, p10, p90, p99 (microseconds) and iterations.
 ///
 /// Usage: qp_bench [sequences=5] [repeats=3]
+///        qp_bench --dump-footstep FILE [push_dvy_mps=0] [t_start_s=5] [ticks=300]
+///
+/// --dump-footstep (built when runsim::planner exists): runs the C++ RunningPlanner (default
+/// PlannerParams with footstep_mode kOptimal) in the ideal-tracking loop of the planner
+/// tests (the reference at t + dt is the next measured state) for t_start_s + ticks ms, with
+/// an optional lateral CoM velocity kick push_dvy_mps at t_start_s (a push), and writes the
+/// condensed footstep QP that the planner solved at each of the last `ticks` ticks, exactly as
+/// it handed it to QpSolver, plus the planner's own solution, to FILE (raw float64 records,
+/// read by benchmarks/python/bench_qp.py --import-footstep). The planner's QP workspace is
+/// private: this benchmark-only translation unit reads it by compiling the planner headers
+/// with `private` defined as `public` (same layout; no planner source is changed).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "qp_test_problems.hpp"
 #include "runsim/qp/qp_solver.hpp"
+
+#ifdef RUNSIM_QP_BENCH_PLANNER
+#include <array>
+#include <map>
+#include <optional>
+#include <sstream>
+#define private public
+#include "runsim/planner/footstep_qp.hpp"
+#include "runsim/planner/running_planner.hpp"
+#undef private
+#endif
 
 using runsim::qp::QpSolver;
 using runsim::qp::QpStatus;
@@ -42,9 +68,82 @@ void report(const char* fam, const char* mode, const std::vector<double>& t, con
               pct(t, 0.9), pct(t, 0.99), pct(it, 0.5), pct(it, 0.9), fails);
 }
 
+#ifdef RUNSIM_QP_BENCH_PLANNER
+/// See the file comment (--dump-footstep). Record: n, n_eq, n_in, tick, then H (n x n,
+/// column-major), f, A_eq (row-major), b_eq, A (row-major), l, u, lb, ub, x_planner (n).
+int dump_footstep(const char* path, double push_dvy, double t_start, int ticks) {
+  using namespace runsim::planner;
+  PlannerParams params;
+  params.footstep_mode = FootstepMode::kOptimal;  // the footstep/CoP QP of thesis ch. 4
+  RunningPlanner planner(params);
+  const double dt = params.dt_s;
+  PlannerInput in;
+  in.com_pos = runsim::Vec3(0.0, 0.0, 0.85);
+  in.com_vel = runsim::Vec3(0.5, 0.0, 0.0);
+  in.foot_pos[0] = runsim::Vec3(0.0, 0.1, 0.0);
+  in.foot_pos[1] = runsim::Vec3(0.0, -0.1, 0.0);
+  planner.reset(0.0, in, Foot::kLeft);
+  std::FILE* fp = std::fopen(path, "wb");
+  if (!fp) return 1;
+  const int start = static_cast<int>(std::lround(t_start / dt));
+  int written = 0, skipped = 0;
+  for (int k = 1; k <= start + ticks; ++k) {
+    const PlannerOutput& o = planner.output();
+    in.com_pos = o.com_pos;
+    in.com_vel = o.com_vel;
+    in.com_acc = o.com_acc;
+    in.foot_pos = o.foot_pos;
+    if (k == start) in.com_vel.y() += push_dvy;
+    planner.update(k * dt, in);
+    if (k < start) continue;
+    if (!planner.output().replanned || planner.qp_ == nullptr || planner.output().qp_iterations < 0) {
+      ++skipped;
+      continue;
+    }
+    const FootstepQp& q = *planner.qp_;
+    const int n = q.n_var_, ne = q.n_eq_, ni = q.n_in_;
+    if (n == 0) {
+      ++skipped;
+      continue;
+    }
+    std::vector<double> rec;
+    rec.insert(rec.end(), {double(n), double(ne), double(ni), double(k)});
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) rec.push_back(q.H_(i, j));
+    for (int i = 0; i < n; ++i) rec.push_back(q.f_[i]);
+    for (int i = 0; i < ne; ++i)
+      for (int j = 0; j < n; ++j) rec.push_back(q.A_eq_(i, j));
+    for (int i = 0; i < ne; ++i) rec.push_back(q.b_eq_[i]);
+    for (int i = 0; i < ni; ++i)
+      for (int j = 0; j < n; ++j) rec.push_back(q.A_(i, j));
+    for (int i = 0; i < ni; ++i) rec.push_back(q.l_[i]);
+    for (int i = 0; i < ni; ++i) rec.push_back(q.u_[i]);
+    for (int i = 0; i < n; ++i) rec.push_back(q.lb_[i]);
+    for (int i = 0; i < n; ++i) rec.push_back(q.ub_[i]);
+    const runsim::Vec x = q.solver_->x();
+    for (int i = 0; i < n; ++i) rec.push_back(i < x.size() ? x[i] : 0.0);
+    std::fwrite(rec.data(), sizeof(double), rec.size(), fp);
+    ++written;
+  }
+  std::fclose(fp);
+  std::printf("wrote %d footstep QPs to %s (%d ticks without a QP solve; planner status %d, mode %d)\n", written,
+              path, skipped, static_cast<int>(planner.output().status), static_cast<int>(params.footstep_mode));
+  return written > 0 ? 0 : 1;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 2 && std::strcmp(argv[1], "--dump-footstep") == 0) {
+#ifdef RUNSIM_QP_BENCH_PLANNER
+    return dump_footstep(argv[2], argc > 3 ? std::atof(argv[3]) : 0.0, argc > 4 ? std::atof(argv[4]) : 5.0,
+                         argc > 5 ? std::atoi(argv[5]) : 300);
+#else
+    std::fprintf(stderr, "qp_bench: built without runsim::planner\n");
+    return 2;
+#endif
+  }
   const int n_seq = argc > 1 ? std::atoi(argv[1]) : 5;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 3;
   const int length = 200;

@@ -1,15 +1,27 @@
 """runsim._core.qp.QpSolver through the binding: cross-checks against reference solvers (daqp,
 quadprog, proxsuite, skipped when not installed), KKT certificates computed here, the binding's
-contract (no-copy inputs, read-only views, status enum, conflicting rows, GIL flag), and the
-benchmark's quick mode."""
+contract (no-copy inputs, read-only views, status enum, conflicting rows, GIL flag), the
+accuracy guarantee of OPTIMAL on ill-conditioned problems (docs/qp.md), the closed-loop footstep
+data of the benchmark, and the benchmark's quick mode. The benchmark is a standalone script
+(benchmarks/python/bench_qp.py), loaded here from the repository by path."""
 
 from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from runsim import _core
-from runsim import bench_qp as bq
+
+_BENCH = Path(__file__).resolve().parents[2] / "benchmarks" / "python" / "bench_qp.py"
+_spec = importlib.util.spec_from_file_location("bench_qp", _BENCH)
+assert _spec is not None and _spec.loader is not None
+bq = importlib.util.module_from_spec(_spec)
+sys.modules["bench_qp"] = bq  # dataclasses resolve their module by name
+_spec.loader.exec_module(bq)
 
 # scaled KKT tolerance demanded by the issue (1e-8), scaling as in bench_qp.kkt
 KKT_TOL = 1e-8
@@ -44,9 +56,50 @@ def _random_problem(rng: np.random.Generator, n: int, n_eq: int, n_in: int) -> b
     return bq.Qp(H, 10 * rng.standard_normal(n), A_eq, A_eq @ x0, A, l, u, x0 - 1.0, x0 + 1.0)
 
 
-def _families(quick: bool = True) -> list[bq.Qp]:
-    seqs = bq.sequences(quick)
-    return [p for fam in seqs.values() for seq in fam for p in seq[::5]]
+def _families(quick: bool = True, planner: bool = True) -> list[bq.Qp]:
+    """Every 5th problem of the benchmark's quick families (without the ill-conditioned
+    generated ones, which have their own test); planner: include the closed-loop footstep QPs."""
+    fams = bq.families(quick, closed_loop=False)
+    return [p for name, fam in fams.items() if "cond" not in name and (planner or "planner" not in name)
+            for seq in fam for p in seq[::5]]
+
+
+def _ref_solve(ref: str, p: bq.Qp) -> tuple[bool, np.ndarray]:
+    """(success, x) of a reference solver on p."""
+    if ref == "daqp":
+        import daqp
+
+        A, bu, bl, sense = bq._daqp_data(p)
+        x, _, flag, _ = daqp.solve(np.ascontiguousarray(p.H), p.f, A, bu, bl, sense, primal_tol=1e-9)
+        return flag == 1, np.asarray(x)
+    if ref == "quadprog":
+        import quadprog
+
+        cols, b = [p.A_eq.T], [p.b_eq]
+        il, iu = np.flatnonzero(np.isfinite(p.l)), np.flatnonzero(np.isfinite(p.u))
+        cols += [p.A[il].T, -p.A[iu].T]
+        b += [p.l[il], -p.u[iu]]
+        if p.lb.size:
+            jl, ju = np.flatnonzero(np.isfinite(p.lb)), np.flatnonzero(np.isfinite(p.ub))
+            eye = np.eye(p.n)
+            cols += [eye[:, jl], -eye[:, ju]]
+            b += [p.lb[jl], -p.ub[ju]]
+        try:
+            x = quadprog.solve_qp(p.H, -p.f, np.ascontiguousarray(np.hstack(cols)), np.concatenate(b), p.b_eq.size)[0]
+            return True, np.asarray(x)
+        except ValueError:
+            return False, np.zeros(p.n)
+    import proxsuite
+
+    qp = proxsuite.proxqp.dense.QP(p.n, p.b_eq.size, p.l.size, bool(p.lb.size))
+    qp.settings.eps_abs, qp.settings.eps_rel, qp.settings.verbose = 1e-9, 0.0, False
+    clip = lambda v: np.clip(v, -1e20, 1e20)  # noqa: E731
+    kw = {"H": p.H, "g": p.f, "A": p.A_eq, "b": p.b_eq, "C": p.A, "l": clip(p.l), "u": clip(p.u)}
+    if p.lb.size:
+        kw.update(l_box=clip(p.lb), u_box=clip(p.ub))
+    qp.init(**kw)
+    qp.solve()
+    return qp.results.info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED, np.asarray(qp.results.x).copy()
 
 
 def test_hand_solved_and_views() -> None:
@@ -118,14 +171,15 @@ def test_kkt_on_random_and_family_problems() -> None:
 @pytest.mark.parametrize("ref", ["daqp", "quadprog", "proxsuite"])
 def test_matches_reference_solvers(ref: str) -> None:
     pytest.importorskip(ref)
-    cls = {"daqp": bq.Daqp, "quadprog": bq.Quadprog, "proxsuite": bq.ProxQp}[ref]
     rng = np.random.default_rng(3)
-    probs = [_random_problem(rng, 30, 5, 60) for _ in range(40)] + _families()
+    # ProxQP at eps_abs 1e-9 does not converge on one planner footstep QP of the push run
+    # (cond(H) ~1e8): the planner's QPs are compared with DAQP and quadprog only
+    probs = [_random_problem(rng, 30, 5, 60) for _ in range(40)] + _families(planner=ref != "proxsuite")
     # proxsuite is an ADMM-type interior method stopped at eps_abs 1e-9: looser agreement
     tol = 1e-5 if ref == "proxsuite" else X_TOL
     for p in probs:
         s = _solve(p)
-        ok, x, *_ = cls(p, False).solve(p)
+        ok, x = _ref_solve(ref, p)
         assert ok
         err = np.abs(s.x - x).max() / max(1.0, np.abs(x).max())
         assert err <= tol, f"{ref}: |x - x_ref| {err:.2e} > {tol:.0e}"
@@ -160,7 +214,7 @@ def test_infeasible_agrees_with_reference() -> None:
         s = _core.qp.QpSolver(15, 2, 22)
         assert s.solve(p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub) == _core.qp.QpStatus.INFEASIBLE
         assert len(s.conflicting()) >= 2
-        ok, *_ = bq.Quadprog(p, False).solve(p)
+        ok, _ = _ref_solve("quadprog", p)
         assert not ok  # quadprog agrees: no solution
 
 
@@ -179,13 +233,103 @@ def test_warm_start_from_wrong_active_set() -> None:
 
 
 def test_bench_quick_runs(tmp_path) -> None:
-    res = bq.run(tmp_path, quick=True)
+    """The benchmark's quick mode (no MuJoCo capture): every runner solves every problem, ours
+    to the KKT tolerance, and ours agrees with DAQP's cold solve."""
+    res = bq.run(tmp_path, quick=True, closed_loop=False)
     assert (tmp_path / "bench_qp.json").exists() and (tmp_path / "bench_qp.md").exists()
+    assert any(name.startswith("footstep (planner)") for name in res["families"]), "benchmarks/data/footstep_qp.npz"
     for fam, fr in res["families"].items():
-        for key, e in fr["solvers"].items():
-            if key.startswith("runsim"):
-                assert e["failures"] == 0, (fam, key)
-                assert e["kkt_max"] <= KKT_TOL, (fam, key, e["kkt_max"])
+        assert fr["failures"]["ours warm"] == 0 and fr["failures"]["ours cold"] == 0, (fam, fr["failures"])
+        assert fr["ours_worst_scaled_kkt"] <= KKT_TOL, (fam, fr["ours_worst_scaled_kkt"])
+        assert fr["x_disagree_1e-5"] == 0, fam
+        if fr["worst_error_vs_known_x"]:  # the ill-conditioned families: ours is right (DAQP need not be)
+            assert fr["worst_error_vs_known_x"]["ours warm"] <= 1e-4, (fam, fr["worst_error_vs_known_x"])
+            assert fr["worst_error_vs_known_x"]["ours cold"] <= 1e-4, (fam, fr["worst_error_vs_known_x"])
+        assert set(fr["ratios"]) >= {"warm_internal", "cold_internal"}
+
+
+def test_planner_footstep_data_is_the_planners_qp() -> None:
+    """benchmarks/data/footstep_qp.npz holds the planner's condensed footstep QPs (10 variables,
+    >= 100 consecutive ticks per run) and each is solved to the KKT tolerance. (That our solution
+    on the stored data equals the planner's own, which the dump records, was checked when the
+    file was made: 7.6e-10 at most; the .npz does not keep the planner's solution.)"""
+    seqs = bq.load_footstep()
+    assert seqs, "benchmarks/data/footstep_qp.npz missing"
+    for name, seq in seqs.items():
+        assert len(seq) >= 100, name
+        s = _core.qp.QpSolver(seq[0].n, 2, max(p.A.shape[0] for p in seq))
+        for p in seq:
+            assert p.n == 10
+            assert s.solve(p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub) == _core.qp.QpStatus.OPTIMAL
+            zb = s.z_box if p.lb.size else np.zeros(p.n)
+            assert max(bq.kkt(p, s.x, s.y_eq, s.z_in, zb).values()) <= KKT_TOL
+
+
+def _exact_x(p: bq.Qp, act: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Optimum of p for the known active rows act (right-hand sides rhs): the KKT system solved
+    in double and refined 6 times with long-double residuals."""
+    n, N = p.n, p.A[act]
+    m = act.size
+    K = np.block([[p.H, N.T], [N, np.zeros((m, m))]])
+    r0 = np.concatenate([-p.f, rhs])
+    Kl, rl = K.astype(np.longdouble), r0.astype(np.longdouble)
+    sol = np.linalg.solve(K, r0).astype(np.longdouble)
+    for _ in range(6):
+        sol = sol + np.linalg.solve(K, (rl - Kl @ sol).astype(float)).astype(np.longdouble)
+    return sol[:n].astype(float)
+
+
+@pytest.mark.parametrize("cond", [1e10, 1e12])
+def test_no_wrong_optimal_on_ill_conditioned_problems(cond: float) -> None:
+    """The issue's family: 36 variables, 72 rows, dense H with eigenvalues in [1/cond, 1]
+    (before verification ~34 % of cond 1e10 problems came back OPTIMAL and wrong). Every
+    OPTIMAL: violation <= 1e-6 and |x - x_exact| <= 1e-6 max(1, |x_exact|); every INACCURATE
+    carries residuals (its error estimate or a residual misses a tolerance)."""
+    rng = np.random.default_rng(int(np.log10(cond)))
+    s = _core.qp.QpSolver(36, 0, 72)
+    s.settings.warm_start = False
+    n_opt = 0
+    for _ in range(150):
+        p = bq.known_sequence(cond, int(rng.integers(0, 16)), 1, rng)[0]
+        assert p.known is not None
+        _, act, rhs = p.known  # the active set known by construction
+        xe = _exact_x(p, act, rhs)
+        st = s.solve(p.H, p.f, A=p.A, l=p.l, u=p.u)
+        if st == _core.qp.QpStatus.OPTIMAL:
+            n_opt += 1
+            ax = p.A @ s.x
+            viol = max(0.0, float((p.l - ax).max()), float((ax - p.u).max()))
+            err = float(np.abs(s.x - xe).max()) / max(1.0, float(np.abs(xe).max()))
+            assert viol <= 1e-6 and err <= 1e-6, f"wrong OPTIMAL: violation {viol:.1e}, error {err:.1e}"
+            assert s.kkt.error_estimate <= s.settings.accuracy_tol
+        else:
+            assert st == _core.qp.QpStatus.INACCURATE, st
+            k = s.kkt
+            assert k.refinement_steps > 0 and (k.error_estimate > s.settings.accuracy_tol or k.primal > 0)
+    assert n_opt >= 140  # INACCURATE stays rare on these families (0 of 1000 in the C++ test)
+
+
+def test_inaccurate_status_and_kkt_fields_are_bound() -> None:
+    assert _core.qp.qp_status_name(_core.qp.QpStatus.INACCURATE) == "inaccurate"
+    rng = np.random.default_rng(12)
+    p = bq.known_sequence(1e10, 8, 1, rng)[0]
+    s = _core.qp.QpSolver(36, 0, 72)
+    s.settings.accuracy_tol = 0.0  # unreachable: refinement runs, re-factorises, then gives up
+    assert s.solve(p.H, p.f, A=p.A, l=p.l, u=p.u) == _core.qp.QpStatus.INACCURATE
+    k = s.kkt
+    assert k.refactorized and k.refinement_steps >= 2 and k.error_estimate > 0.0
+    assert np.all(np.isfinite(s.x))
+    # reset() forgets the cached factorisation too: the next solve is the same as a fresh solver's
+    s.settings.accuracy_tol = 1e-7
+    s.reset()
+    assert s.solve(p.H, p.f, A=p.A, l=p.l, u=p.u) == _core.qp.QpStatus.OPTIMAL
+    fresh = _core.qp.QpSolver(36, 0, 72)
+    fresh.solve(p.H, p.f, A=p.A, l=p.l, u=p.u)
+    np.testing.assert_array_equal(s.x, fresh.x)
+    # a diagonal H of condition 1e14 is solved, not rejected
+    H = np.diag(np.logspace(-14, 0, 36))
+    assert s.solve(H, np.ones(36)) == _core.qp.QpStatus.OPTIMAL
+    np.testing.assert_allclose(s.x, -1.0 / np.diag(H), rtol=1e-12)
 
 
 def test_solve_releases_the_gil() -> None:
