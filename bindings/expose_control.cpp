@@ -61,11 +61,29 @@ py::dict stats_dict(const TouchdownStats& s) {
 }
 
 #ifdef RUNSIM_EXPOSE_MUJOCO
+/// The raw mjModel/mjData behind a mujoco.MjModel/MjData of the Python package this extension
+/// was built against (same release: the process holds one MuJoCo).
 template <typename T>
 T* address_of(const py::object& obj, const char* what) {
-  if (!py::hasattr(obj, "_address"))
-    throw std::invalid_argument(std::string(what) + ": expected a mujoco." + what + " (no _address attribute)");
+  py::module_ mj = py::module_::import("mujoco");
+  const std::string version = py::str(mj.attr("__version__"));
+  const std::string built = std::to_string(mjVERSION_HEADER / 1000000) + "." +
+                            std::to_string(mjVERSION_HEADER / 1000 % 1000) + "." + std::to_string(mjVERSION_HEADER % 1000);
+  if (version.rfind(built, 0) != 0)
+    throw std::runtime_error("runsim was built against mujoco " + built + " but mujoco " + version +
+                             " is imported: reinstall runsim with the pinned mujoco");
+  if (!py::isinstance(obj, mj.attr(what)))
+    throw std::invalid_argument(std::string(what) + ": expected a mujoco." + what + ", got " +
+                                std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
   return reinterpret_cast<T*>(obj.attr("_address").cast<std::uintptr_t>());
+}
+
+/// An MjData made for this model (sizes agree), else ValueError.
+void check_pair(const mjModel* m, const py::object& data) {
+  const auto n = [&](const char* a) { return py::len(data.attr(a)); };
+  if (static_cast<int>(n("qpos")) != m->nq || static_cast<int>(n("qvel")) != m->nv ||
+      static_cast<int>(n("ctrl")) != m->nu)
+    throw std::invalid_argument("MjData: not made from this MjModel (qpos/qvel/ctrl sizes differ)");
 }
 #endif
 }  // namespace
@@ -205,8 +223,9 @@ void expose_control(py::module_& parent) {
                             "The biped in MuJoCo as the controller's plant: fills a Measurement through MuJoCo's C API. "
                             "Takes a mujoco.MjModel and MjData (kept alive).")
       .def(py::init([](py::object model, py::object data) {
-             return std::make_unique<KangarooPlant>(address_of<const mjModel>(model, "MjModel"),
-                                                    address_of<mjData>(data, "MjData"));
+             const mjModel* m = address_of<const mjModel>(model, "MjModel");
+             check_pair(m, data);
+             return std::make_unique<KangarooPlant>(m, address_of<mjData>(data, "MjData"));
            }),
            py::arg("model"), py::arg("data"), py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
       .def(
@@ -234,8 +253,9 @@ void expose_control(py::module_& parent) {
                        const wbc::WbcSettings& w, const ControllerSettings& c, const LoopSettings& l, int capacity,
                        py::object nominal) {
              const mjModel* mn = nominal.is_none() ? nullptr : address_of<const mjModel>(nominal, "MjModel");
-             return std::make_unique<ClosedLoop>(address_of<const mjModel>(model, "MjModel"),
-                                                 address_of<mjData>(data, "MjData"), p, w, c, l, capacity, mn);
+             const mjModel* m = address_of<const mjModel>(model, "MjModel");
+             check_pair(m, data);
+             return std::make_unique<ClosedLoop>(m, address_of<mjData>(data, "MjData"), p, w, c, l, capacity, mn);
            }),
            py::arg("model"), py::arg("data"), py::arg("planner"), py::arg("wbc"), py::arg("controller"),
            py::arg("loop"), py::arg("capacity"), py::arg("nominal_model") = py::none(), py::keep_alive<1, 2>(),

@@ -11,14 +11,15 @@ target_include_directories(runsim_control PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(runsim_control PUBLIC runsim::planner runsim::wbc runsim::common)
 
 if(RUNSIM_BUILD_TESTS)
+  get_target_property(_wbc_dir runsim::wbc SOURCE_DIR)
   add_executable(control_test tests/control_test.cpp)
+  target_include_directories(control_test PRIVATE ${_wbc_dir}/tests)
   target_link_libraries(control_test PRIVATE runsim::control GTest::gtest_main)
   gtest_discover_tests(control_test)
 
   # no-allocation proof: every source on the controller's path recompiled with Eigen's malloc
   # guard and assertions on, plus a counting malloc interposer (as the WBC's own test)
   get_target_property(_planner_dir runsim::planner SOURCE_DIR)
-  get_target_property(_wbc_dir runsim::wbc SOURCE_DIR)
   get_target_property(_qp_dir runsim::qp SOURCE_DIR)
   file(GLOB _planner_src ${_planner_dir}/src/*.cpp)
   add_executable(control_no_alloc_test tests/control_no_alloc_test.cpp ${RUNSIM_CONTROL_SOURCES} ${_planner_src}

@@ -354,14 +354,15 @@ def test_model_errors_are_unknown_to_the_controller():
     loop.run(500)
     assert loop.status == _core.mujoco.LoopStatus.COMPLETED
     data = loop.log_channels()
-    # the controller's CoM is the nominal model's in the simulated state, not the simulated robot's
-    dn = mujoco.MjData(nominal)
-    dn.qpos[:], dn.qvel[:] = data["qpos"][499], data["qvel"][499]
-    mujoco.mj_forward(nominal, dn)
-    np.testing.assert_allclose(data["com_pos"][499], dn.subtree_com[0], atol=1e-12)
+    # the log's CoM is the simulated robot's (MuJoCo's subtree_com of the perturbed model), which the
+    # nominal model the controller believes in puts elsewhere
     ds = mujoco.MjData(m)
-    ds.qpos[:] = data["qpos"][499]
+    ds.qpos[:], ds.qvel[:] = data["qpos"][499], data["qvel"][499]
     mujoco.mj_forward(m, ds)
+    np.testing.assert_allclose(data["com_pos"][499], ds.subtree_com[0], atol=1e-12)
+    dn = mujoco.MjData(nominal)
+    dn.qpos[:] = data["qpos"][499]
+    mujoco.mj_forward(nominal, dn)
     assert np.linalg.norm(ds.subtree_com[0] - dn.subtree_com[0]) > 1e-3
 
 
@@ -378,14 +379,18 @@ def test_actuation_delay_applies_the_command_of_k_minus_n():
 
 
 def test_sensing_noise_is_seeded():
-    def com(seed, sd):
+    # the noise reaches the planner (its reference moves), not the log's CoM (the simulated robot's)
+    def run(seed, sd):
         cfg = from_dict(mujoco_run.MujocoRunConfig, {"duration_s": 0.1, "perturb": {"com_noise_m": sd, "seed": seed}})
         out = mujoco_run.simulate(cfg, record_frames=False)
-        assert out.log.attrs["perturb_applied"] is not None or sd == 0.0
-        return np.array(out.log.data["com_pos"][: out.log.rows])
+        assert (out.log.attrs["perturb_applied"] is not None) == (sd > 0.0)
+        return {k: np.array(v[: out.log.rows]) for k, v in out.log.data.items()}
 
-    a, b, c, clean = com(1, 0.002), com(1, 0.002), com(2, 0.002), com(1, 0.0)
-    np.testing.assert_array_equal(a, b)
-    assert not np.array_equal(a, c)
-    # the first tick's noise is all there is (same state): white, about the stated size
-    assert 0.0 < np.abs(a[0] - clean[0]).max() < 5 * 0.002
+    a, b, c, clean = run(1, 0.002), run(1, 0.002), run(2, 0.002), run(1, 0.0)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    assert not np.array_equal(a["torques"], c["torques"])
+    np.testing.assert_array_equal(a["com_pos"][0], clean["com_pos"][0])  # the same true start
+    # tick 0: the planner started from the noisy CoM, about the noise's size away from the clean start
+    d0 = np.abs(a["ref_com_pos"][0] - clean["ref_com_pos"][0]).max()
+    assert 0.0 < d0 < 5 * 0.002

@@ -25,7 +25,7 @@ void ControllerSettings::validate() const {
 
 RunningController::RunningController(const wbc::WbcModel& model, const planner::PlannerParams& planner,
                                      const wbc::WbcSettings& wbc, const ControllerSettings& settings)
-    : model_(model), settings_(settings), dt_(planner.dt_s), t_stance_(planner.stance_time_s),
+    : settings_(settings), dt_(planner.dt_s), t_stance_(planner.stance_time_s),
       t_flight_(planner.flight_time_s), wbc_(model, wbc) {
   settings_.validate();
   if (std::abs(wbc.dt - planner.dt_s) > 1e-12)
@@ -48,6 +48,16 @@ RunningController::RunningController(const wbc::WbcModel& model, const planner::
 RunningController::~RunningController() = default;
 
 void RunningController::reset() {
+  if (!std::isnan(switched_at_s_)) {  // back to the first planner (kept since the switch)
+    planner_.swap(next_planner_);
+    switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
+  }
+  for (int f = 0; f < 2; ++f) {
+    sw_[f] = ContactSwitch(settings_.contact, dt_);
+    ref_pos_[f].setZero();
+    ref_vel_[f].setZero();
+    ref_acc_[f].setZero();
+  }
   k_ = 0;
   acc_fb_.setZero();
   planned_prev_ = {true, true};

@@ -71,11 +71,9 @@ TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
   const int n_ticks = 3000;
   int lifts = 0, landings = 0;
   std::array<bool, 2> stance_prev{true, true};
+  Eigen::internal::set_is_malloc_allowed(false);  // from the very first step (start, reset, first solve)
+  g_counting = true;
   for (int k = 0; k < n_ticks; ++k) {
-    if (k == 5) {  // after set-up and the first ticks (the warm start's first solve)
-      Eigen::internal::set_is_malloc_allowed(false);
-      g_counting = true;
-    }
     ctrl.step(meas);
     const planner::PlannerOutput& plan = ctrl.plan();
     meas.com_pos = plan.com_pos;

@@ -10,6 +10,7 @@
 #include "runsim/control/contact_switch.hpp"
 #include "runsim/control/running_controller.hpp"
 #include "runsim/control/swing_reference.hpp"
+#include "wbc_test_problem.hpp"
 
 namespace runsim::control {
 namespace {
@@ -290,6 +291,78 @@ TEST(Rebase, ReplansOneQuinticToTheTarget) {
       EXPECT_EQ(r.a, Vec2::Zero());
     }
   }
+}
+
+// ---- RunningController ----------------------------------------------------------------------
+
+/// A synthetic robot (Kangaroo's sizes, random well-conditioned dynamics) tracking the planner
+/// ideally: n ticks, returns every tick's torques.
+Eigen::MatrixXd ideal_run(RunningController& ctrl, int n) {
+  const wbc::test::TickData tick = wbc::test::random_tick(7);
+  Measurement meas(22, 2);
+  meas.M = tick.M;
+  meas.h = tick.h;
+  meas.qvel = tick.qdot;
+  meas.J_feet = tick.J_feet;
+  meas.dJqd_feet = tick.dJqd_feet;
+  meas.foot_pos = tick.foot_pos;
+  meas.foot_rot = tick.foot_rot;
+  meas.J_torso = tick.J_torso;
+  meas.dJqd_torso = tick.dJqd_torso;
+  meas.torso_rot = tick.torso_rot;
+  meas.J_link = tick.J_link;
+  meas.dJqd_link = tick.dJqd_link;
+  meas.com_pos = Vec3(0.0, 0.0, 0.72);
+  Eigen::MatrixXd tau(n, 12);
+  for (int k = 0; k < n; ++k) {
+    ctrl.step(meas);
+    tau.row(k) = ctrl.command().tau.transpose();
+    meas.com_pos = ctrl.plan().com_pos;
+    meas.com_vel = ctrl.plan().com_vel;
+    meas.sole_contact = ctrl.plan().foot_contact;
+  }
+  return tau;
+}
+
+planner::PlannerParams chapter7_params() {
+  planner::PlannerParams p;
+  p.footstep_mode = planner::FootstepMode::kOptimal;
+  p.stance_time_s = 0.31;
+  p.flight_time_s = 0.19;
+  p.z_td_des_m = 0.76;
+  return p;
+}
+
+TEST(RunningController, ResetRepeatsTheRunAndUndoesThePlannerSwitch) {
+  ControllerSettings cs;
+  cs.planner_switch.enabled = true;
+  cs.planner_switch.after_s = 0.6;
+  RunningController ctrl(wbc::test::kangaroo_like_model(), chapter7_params(), wbc::WbcSettings(), cs);
+  const Eigen::MatrixXd a = ideal_run(ctrl, 1500);
+  ASSERT_FALSE(std::isnan(ctrl.planner_switch_time())) << "the first run switched planners";
+  EXPECT_FALSE(ctrl.planner().params().cop_adaptation);
+  ctrl.reset();
+  EXPECT_TRUE(std::isnan(ctrl.planner_switch_time()));
+  EXPECT_TRUE(ctrl.planner().params().cop_adaptation) << "the first planner again";
+  EXPECT_EQ(ctrl.contact_switch(0).stats().count, 0);
+  const Eigen::MatrixXd b = ideal_run(ctrl, 1500);
+  // the same run again: to the QP's tolerance, not bit for bit, because the planner's footstep QP
+  // keeps its warm start across a reset (a different start of the same strictly convex QP) and
+  // 1500 ticks of ideal tracking feed its round-off back (observed 2e-8 N m)
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-6) << "a reset controller repeats its run";
+  EXPECT_FALSE(std::isnan(ctrl.planner_switch_time())) << "and switches again";
+}
+
+TEST(RunningController, LiftOffAtThePlannedTakeOffAndSwingWeightFromTheSwitch) {
+  RunningController ctrl(wbc::test::kangaroo_like_model(), chapter7_params(), wbc::WbcSettings(), ControllerSettings());
+  ideal_run(ctrl, 1);
+  // tick 0: the planner starts at the left touch-down with the right foot lifting (planned swing
+  // T_s + T_f), the left foot stays in stance
+  EXPECT_TRUE(ctrl.contact_switch(0).stance());
+  EXPECT_FALSE(ctrl.contact_switch(1).stance());
+  EXPECT_NEAR(ctrl.contact_switch(1).swing_time(), 0.31 + 0.19, 1e-12);
+  EXPECT_EQ(ctrl.wbc().foot_mode(wbc::Foot::kRight), wbc::FootMode::kSwing);
+  EXPECT_EQ(ctrl.wbc().foot_mode(wbc::Foot::kLeft), wbc::FootMode::kStance);
 }
 
 }  // namespace

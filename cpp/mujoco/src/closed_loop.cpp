@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace runsim::mujoco {
 
@@ -20,13 +21,29 @@ const char* to_string(LoopStatus s) {
 }
 
 namespace {
+constexpr double kPi = 3.14159265358979323846;
+
 planner::PlannerParams with_foot_height(planner::PlannerParams p, double h) {
   p.foot_height_m = h;
   return p;
 }
-}  // namespace
 
-namespace {
+/// Checks that need nothing built yet (so that a bad argument never reaches an allocation).
+const mjModel* checked(const mjModel* m, const mjData* d, const LoopSettings& loop, int capacity, double dt) {
+  if (!m || !d) throw std::invalid_argument("ClosedLoop: null mjModel or mjData");
+  if (capacity < 0) throw std::invalid_argument("ClosedLoop: capacity must be >= 0");
+  if (loop.substeps < 1) throw std::invalid_argument("LoopSettings.substeps: must be >= 1");
+  if (std::abs(m->opt.timestep * loop.substeps - dt) > 1e-12)
+    throw std::invalid_argument("ClosedLoop: model timestep x substeps must equal the control period");
+  const PushSettings& p = loop.push;
+  if (!(p.duration_s > 0.0)) throw std::invalid_argument("PushSettings.duration_s: must be > 0");
+  if (p.stance_foot != 0 && p.stance_foot != 1) throw std::invalid_argument("PushSettings.stance_foot: 0 or 1");
+  const PerturbSettings& q = loop.perturb;
+  if (!(q.com_noise_m >= 0.0) || !(q.com_vel_noise_mps >= 0.0) || q.actuation_delay_ticks < 0)
+    throw std::invalid_argument("PerturbSettings: noise and delay must be >= 0");
+  return m;
+}
+
 mjData* nominal_data(const mjModel* m_nom, const mjModel* m, const mjData* d) {
   if (!m_nom) return nullptr;
   if (m_nom->nq != m->nq || m_nom->nv != m->nv || m_nom->nu != m->nu)
@@ -42,7 +59,7 @@ mjData* nominal_data(const mjModel* m_nom, const mjModel* m, const mjData* d) {
 ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams planner, const wbc::WbcSettings& wbc,
                        const control::ControllerSettings& controller, const LoopSettings& loop, int capacity,
                        const mjModel* m_nominal)
-    : m_(m), d_(d), plant_(m, d), m_nom_(m_nominal), d_nom_(nominal_data(m_nominal, m, d)),
+    : m_(checked(m, d, loop, capacity, planner.dt_s)), d_(d), plant_(m, d), m_nom_(m_nominal), d_nom_(nominal_data(m_nominal, m, d)),
       nominal_(m_nominal ? std::make_unique<KangarooPlant>(m_nominal, d_nom_.get()) : nullptr),
       view_(nominal_ ? nominal_.get() : &plant_), rng_(loop.perturb.seed), settings_(loop),
       foot_height_(view_->foot_height()),
@@ -52,22 +69,28 @@ ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams plann
       log_(capacity, planner.n_preview, m->nq, m->nv, m->nu),
       qpos0_(Vec::Zero(m->nq)), qvel0_(Vec::Zero(m->nv)),
       fall_value_(std::numeric_limits<double>::quiet_NaN()), dt_(planner.dt_s) {
-  if (settings_.substeps < 1) throw std::invalid_argument("LoopSettings.substeps: must be >= 1");
-  if (capacity < 0) throw std::invalid_argument("ClosedLoop: capacity must be >= 0");
-  if (std::abs(m->opt.timestep * settings_.substeps - dt_) > 1e-12)
-    throw std::invalid_argument("ClosedLoop: model timestep x substeps must equal the control period");
   const PushSettings& p = settings_.push;
-  if (!(p.duration_s > 0.0)) throw std::invalid_argument("PushSettings.duration_s: must be > 0");
-  if (p.stance_foot != 0 && p.stance_foot != 1) throw std::invalid_argument("PushSettings.stance_foot: 0 or 1");
   push_ticks_ = p.force.norm() > 0.0 ? static_cast<int>(std::lround(p.duration_s / dt_)) : 0;
   const PerturbSettings& q = settings_.perturb;
-  if (!(q.com_noise_m >= 0.0) || !(q.com_vel_noise_mps >= 0.0) || q.actuation_delay_ticks < 0)
-    throw std::invalid_argument("PerturbSettings: noise and delay must be >= 0");
   delay_buf_ = RowMat::Zero(q.actuation_delay_ticks + 1, m->nu);
   tau_apply_ = Vec::Zero(m->nu);
 }
 
 ClosedLoop::~ClosedLoop() = default;
+
+double ClosedLoop::gaussian() {
+  if (have_spare_) {
+    have_spare_ = false;
+    return spare_normal_;
+  }
+  constexpr double kScale = 1.0 / 9007199254740992.0;  // 2^-53
+  const double u1 = (static_cast<double>(rng_() >> 11) + 1.0) * kScale;  // (0, 1]
+  const double u2 = static_cast<double>(rng_() >> 11) * kScale;          // [0, 1)
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  spare_normal_ = r * std::sin(2.0 * kPi * u2);
+  have_spare_ = true;
+  return r * std::cos(2.0 * kPi * u2);
+}
 
 LoopStatus ClosedLoop::run(int n) {
   if (status_ != LoopStatus::kRunning) return status_;
@@ -94,13 +117,20 @@ LoopStatus ClosedLoop::run(int n) {
       mj_step1(m_nom_, d_nom_.get());
       nominal_->gather(meas_);
       plant_.read_contacts(meas_);  // the contacts are the simulated robot's
+      mj_subtreeVel(m_, d_);        // the simulated robot's own CoM state, for the log
+      for (int j = 0; j < 3; ++j) {
+        true_com_[j] = d_->subtree_com[j];
+        true_com_vel_[j] = d_->subtree_linvel[j];
+      }
     } else {
       plant_.gather(meas_);
+      true_com_ = meas_.com_pos;
+      true_com_vel_ = meas_.com_vel;
     }
     const PerturbSettings& q = settings_.perturb;
     if (q.com_noise_m > 0.0 || q.com_vel_noise_mps > 0.0) {
-      for (int j = 0; j < 3; ++j) meas_.com_pos[j] += q.com_noise_m * n01_(rng_);
-      for (int j = 0; j < 3; ++j) meas_.com_vel[j] += q.com_vel_noise_mps * n01_(rng_);
+      for (int j = 0; j < 3; ++j) meas_.com_pos[j] += q.com_noise_m * gaussian();
+      for (int j = 0; j < 3; ++j) meas_.com_vel[j] += q.com_vel_noise_mps * gaussian();
     }
     const Clock::time_point c2 = Clock::now();
     const control::Command& cmd = ctrl_->step(meas_);
@@ -149,8 +179,8 @@ void ClosedLoop::write_log(int k, const Vec3& push_now, const double* qpos0, con
   const int n = p.n;
   L.t(k, 0) = k * dt_;
   L.status(k, 0) = static_cast<double>(p.status);
-  L.com_pos.row(k) = meas_.com_pos.transpose();
-  L.com_vel.row(k) = meas_.com_vel.transpose();
+  L.com_pos.row(k) = true_com_.transpose();
+  L.com_vel.row(k) = true_com_vel_.transpose();
   L.ref_com_pos.row(k) = p.com_pos.transpose();
   L.ref_com_vel.row(k) = p.com_vel.transpose();
   L.ref_com_acc.row(k) = p.com_acc.transpose();
@@ -202,7 +232,7 @@ LoopStatus ClosedLoop::fall_test() {
     fall_value_ = d_->qpos[2];
     return LoopStatus::kFellHeight;
   }
-  const double tilt = std::acos(std::clamp(meas_.torso_rot(2, 2), -1.0, 1.0)) * 180.0 / M_PI;
+  const double tilt = std::acos(std::clamp(meas_.torso_rot(2, 2), -1.0, 1.0)) * 180.0 / kPi;
   if (tilt > f.fall_tilt_deg) {
     fall_value_ = tilt;
     return LoopStatus::kFellTilt;

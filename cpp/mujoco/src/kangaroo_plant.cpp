@@ -1,6 +1,7 @@
 #include "runsim/mujoco/kangaroo_plant.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 
 namespace runsim::mujoco {
@@ -109,8 +110,15 @@ void KangarooPlant::gather(control::Measurement& out) {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) out.foot_rot(3 * k + i, j) = R[3 * i + j];
   }
-  // MuJoCo's own rows of the two connects: the first 6 rows of the dense efc_J
-  std::copy(d->efc_J, d->efc_J + 6 * nv, out.J_link.data());
+  // MuJoCo's own rows of the two connects: the first 6 rows of the dense efc_J (equalities come
+  // first); if they are not there (an equality disabled), the Jacobian is NaN and the WBC reports
+  // invalid input instead of using contact rows
+  bool rows_ok = d->nefc >= 6;
+  for (int r = 0; rows_ok && r < 6; ++r) rows_ok = d->efc_type[r] == mjCNSTR_EQUALITY;
+  if (rows_ok)
+    std::copy(d->efc_J, d->efc_J + 6 * nv, out.J_link.data());
+  else
+    out.J_link.setConstant(std::numeric_limits<double>::quiet_NaN());
   Jd_link_ -= jdb_;
   out.dJqd_feet.noalias() = Jd_feet_ * out.qvel;
   out.dJqd_link.noalias() = Jd_link_ * out.qvel;

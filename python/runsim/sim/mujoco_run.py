@@ -68,7 +68,7 @@ class RobotPlannerConfig(PlannerConfig):
     chidot_to_n_des_mps: tuple[float, ...] = spec((0.2, 0.0), length=2, min=-5.0, max=5.0,
                                                   doc="Table A.3: [0.2, 0] m/s")
     footstep_mode: str = spec("optimal", choices=("analytic", "optimal"), doc="ch. 7: optimal footsteps")
-    min_replan_stance_s: float = spec(0.01, min=0.0, doc="no re-planning in the last part of a stance (planner guard)")
+    min_replan_stance_s: float = spec(0.0, min=0.0, doc="no re-planning in the last part of a stance (planner guard; 0: re-plan every tick, thesis 3.3.1)")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -272,6 +272,9 @@ def initial_state(cfg: MujocoRunConfig, *, perturbed: bool = False) -> tuple[Any
 
     m = robot.load_model(cfg.sim.model, timestep_s=cfg.sim.control_dt_s / cfg.sim.substeps,
                          torque_limits=cfg.wbc.torque_limits)
+    # a non-finite state stays non-finite (the loop's fall test reports it) instead of MuJoCo's
+    # silent reset to qpos0
+    m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
     q0 = robot.standing_qpos(m, leg_length_m=cfg.leg_length_m)
     if perturbed:
         apply_model_perturbation(m, cfg.perturb)
@@ -313,12 +316,11 @@ def check_mujoco_version() -> None:
 
     from runsim import _core
 
-    built = int(_core.mujoco.MUJOCO_VERSION_HEADER)
-    major, minor, patch = (int(x) for x in mujoco.__version__.split(".")[:3])
-    running = major * 1000000 + minor * 1000 + patch
-    if built != running:
-        raise RuntimeError(f"runsim was built against mujoco {built // 1000000}.{built // 1000 % 1000}.{built % 1000} but "
-                           f"mujoco {mujoco.__version__} is installed: reinstall runsim (pip install --force-reinstall .)")
+    h = int(_core.mujoco.MUJOCO_VERSION_HEADER)
+    built = f"{h // 1000000}.{h // 1000 % 1000}.{h % 1000}"
+    if not mujoco.__version__.startswith(built):
+        raise RuntimeError(f"runsim was built against mujoco {built} but mujoco {mujoco.__version__} is installed: "
+                           "reinstall runsim (pip install --force-reinstall .)")
 
 
 def _run_attrs(cfg: MujocoRunConfig, loop: Any) -> dict[str, Any]:

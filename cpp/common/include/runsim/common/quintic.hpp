@@ -14,7 +14,8 @@ class Quintic {
  public:
   Quintic() = default;
 
-  /// The quintic through the given boundary values over a duration T > 0.
+  /// The quintic through the given boundary values over a duration T > 0 (the caller checks T;
+  /// T <= 0 gives non-finite coefficients).
   static Quintic through(double p0, double v0, double a0, double p1, double v1, double a1, double T) {
     Quintic q;
     const double T2 = T * T, T3 = T2 * T, T4 = T3 * T, T5 = T4 * T;

@@ -65,13 +65,17 @@ class RunningController {
   /// One control tick at t = tick() dt from the measured state; returns the command.
   const Command& step(const Measurement& meas);
 
-  /// Start again from tick 0 at the next step() (same settings).
+  /// Start again from tick 0 at the next step() (same settings): the first planner again (a
+  /// planner switch is undone), contact switches and touch-down statistics cleared, the WBC's
+  /// previous torques and warm start forgotten.
   void reset();
 
   // ---- state of the last step (overwritten by the next) ----
   int tick() const { return k_; }                 ///< ticks done
   double dt() const { return dt_; }
   const Command& command() const { return cmd_; }
+  /// The current planner's output (after a planner switch this is the new planner's: take the
+  /// reference again after each step rather than keeping it across ticks).
   const planner::PlannerOutput& plan() const { return planner_->output(); }
   const planner::RunningPlanner& planner() const { return *planner_; }
   const wbc::WholeBodyController& wbc() const { return wbc_; }
@@ -92,7 +96,6 @@ class RunningController {
   void start(const Measurement& meas);
   planner::PlannerInput planner_input(const Measurement& meas) const;
 
-  wbc::WbcModel model_;
   ControllerSettings settings_;
   double dt_;
   double t_stance_, t_flight_;

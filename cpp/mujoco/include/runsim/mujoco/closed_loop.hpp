@@ -12,7 +12,12 @@
 ///   (substeps - 1) x mj_step
 ///   log row k, fall test       (FallSettings; the run stops at the first fallen tick)
 ///
-/// run(n) does not allocate, throw or print; it may be called repeatedly (in chunks, so that a
+/// The log's com_pos/com_vel are the simulated robot's CoM state (MuJoCo's subtree_com of the
+/// simulated model); with model errors or sensing noise the controller sees another one.
+///
+/// run(n) does not allocate, throw or print (MuJoCo's own warnings aside: they print and write
+/// MUJOCO_LOG.TXT, and a MuJoCo error ends the process as it does in any MuJoCo C program);
+/// it may be called repeatedly (in chunks, so that a
 /// caller can poll for interrupts between them) and releases nothing it does not own: the
 /// mjModel/mjData belong to the caller (Python's MjModel/MjData).
 #pragma once
@@ -109,6 +114,9 @@ class ClosedLoop {
 
  private:
   void write_log(int k, const Vec3& push_now, const double* qpos0, const double* qvel0);
+  /// A standard normal draw: Box-Muller on mt19937_64's output (the same stream on every standard
+  /// library, unlike std::normal_distribution).
+  double gaussian();
   LoopStatus fall_test();
 
   struct DataDeleter {
@@ -121,8 +129,9 @@ class ClosedLoop {
   std::unique_ptr<mjData, DataDeleter> d_nom_;  ///< its data, put in the simulated state each tick
   std::unique_ptr<KangarooPlant> nominal_;      ///< gathers the controller's view from it
   KangarooPlant* view_;                         ///< the plant the controller's dynamics come from
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> n01_{0.0, 1.0};
+  std::mt19937_64 rng_;                         ///< noise source (a standardised engine)
+  double spare_normal_ = 0.0;                   ///< Box-Muller's second value
+  bool have_spare_ = false;
   RowMat delay_buf_;                            ///< (delay + 1) x n_act ring of torque commands
   Vec tau_apply_;
   LoopSettings settings_;
@@ -138,6 +147,7 @@ class ClosedLoop {
   double fall_value_;
   double dt_;
   Timing timing_;
+  Vec3 true_com_ = Vec3::Zero(), true_com_vel_ = Vec3::Zero();  ///< the simulated robot's (logged)
 };
 
 }  // namespace runsim::mujoco
