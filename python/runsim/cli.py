@@ -5,7 +5,7 @@
     runsim mujoco stand|push|swing|run [--config F|NAME] [--video] ... (whole-body runs in MuJoCo)
     runsim config list | show NAME                                     (the built-in configs)
     runsim sweep SWEEP.toml [--out DIR] [--workers N | --scheduler ADDR]  (grid/random designs on dask)
-    runsim bench qp|planner [--quick] [--out DIR]
+    runsim bench qp|planner|closed_loop [--quick] [--out DIR]
     runsim plot LOG|RUN_DIR [--out DIR]
 
 Every job writes one run folder (default: a fresh runs/<date>-<name>; an existing non-empty
@@ -209,7 +209,8 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_config)
 
     p = sub.add_parser("bench", help="benchmarks (results go to BENCHMARKS.md by hand)")
-    p.add_argument("what", choices=("qp", "planner"))
+    p.add_argument("what", choices=("qp", "planner", "closed_loop"),
+                   help="benchmarks/python/bench_<what>.py of the source checkout")
     p.add_argument("--quick", action="store_true")
     p.add_argument("--out", type=Path)
     p.set_defaults(func=_cmd_bench)
