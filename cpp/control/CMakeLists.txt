@@ -17,17 +17,11 @@ if(RUNSIM_BUILD_TESTS)
   target_link_libraries(control_test PRIVATE runsim::control GTest::gtest_main)
   gtest_discover_tests(control_test)
 
-  # no-allocation proof: every source on the controller's path recompiled with Eigen's malloc
-  # guard and assertions on, plus a counting malloc interposer (as the WBC's own test)
-  get_target_property(_planner_dir runsim::planner SOURCE_DIR)
-  get_target_property(_qp_dir runsim::qp SOURCE_DIR)
-  file(GLOB _planner_src ${_planner_dir}/src/*.cpp)
-  add_executable(control_no_alloc_test tests/control_no_alloc_test.cpp ${RUNSIM_CONTROL_SOURCES} ${_planner_src}
-                 ${_wbc_dir}/src/whole_body_controller.cpp ${_qp_dir}/src/qp_solver.cpp)
-  target_include_directories(control_no_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
-    ${_planner_dir}/include ${_wbc_dir}/include ${_qp_dir}/include ${_wbc_dir}/tests)
-  target_link_libraries(control_no_alloc_test PRIVATE runsim::common GTest::gtest_main)
-  target_compile_definitions(control_no_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-  target_compile_options(control_no_alloc_test PRIVATE -UNDEBUG)
+  # no-allocation proof: every source on the controller's path compiled with Eigen's malloc
+  # guard and assertions on (the planner's, WBC's and QP's no-alloc libraries, and the
+  # controller's own sources here), plus a counting malloc interposer (as the WBC's own test)
+  add_executable(control_no_alloc_test tests/control_no_alloc_test.cpp ${RUNSIM_CONTROL_SOURCES})
+  target_include_directories(control_no_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${_wbc_dir}/tests)
+  target_link_libraries(control_no_alloc_test PRIVATE runsim_planner_noalloc runsim_wbc_noalloc GTest::gtest_main)
   gtest_discover_tests(control_no_alloc_test)
 endif()

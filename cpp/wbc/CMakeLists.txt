@@ -16,11 +16,12 @@ if(RUNSIM_BUILD_TESTS)
   # with eigen_assert enabled (no NDEBUG), so that a heap allocation inside Eigen aborts the
   # test while set_is_malloc_allowed(false) is in force. A counting operator new catches
   # allocations outside Eigen (std::vector, strings) as well.
-  add_executable(wbc_no_alloc_test tests/whole_body_controller_no_alloc_test.cpp
-                 src/whole_body_controller.cpp)
-  target_include_directories(wbc_no_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(wbc_no_alloc_test PRIVATE runsim::qp runsim::common GTest::gtest GTest::gtest_main)
-  target_compile_definitions(wbc_no_alloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-  target_compile_options(wbc_no_alloc_test PRIVATE -UNDEBUG)
+  # The source is compiled once so (runsim_wbc_noalloc, on runsim_qp_noalloc), for this test and
+  # the controller's.
+  add_library(runsim_wbc_noalloc STATIC src/whole_body_controller.cpp)
+  target_include_directories(runsim_wbc_noalloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(runsim_wbc_noalloc PUBLIC runsim_qp_noalloc)
+  add_executable(wbc_no_alloc_test tests/whole_body_controller_no_alloc_test.cpp)
+  target_link_libraries(wbc_no_alloc_test PRIVATE runsim_wbc_noalloc GTest::gtest GTest::gtest_main)
   gtest_discover_tests(wbc_no_alloc_test)
 endif()
