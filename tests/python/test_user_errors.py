@@ -14,7 +14,11 @@ pytest.importorskip("runsim._core")
 
 from runsim.cli import main  # noqa: E402
 
-REPO_PYTHON = Path(__file__).resolve().parents[2] / "python"
+# the runsim the tests import (the installed package in CI, the source tree in a development
+# loop): the child processes must run the same one, whose extension is built
+import runsim  # noqa: E402
+
+REPO_PYTHON = Path(runsim.__file__).resolve().parents[1]
 
 
 def _runsim(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
