@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "params_binding.hpp"
 #include "runsim/control/running_controller.hpp"
 #ifdef RUNSIM_EXPOSE_MUJOCO
 #include "runsim/mujoco/closed_loop.hpp"
@@ -96,24 +97,25 @@ void expose_control(py::module_& parent) {
       .value("BLEND", SwingXy::kBlend, "restart at the measured foot state, blend back into the planner's")
       .value("REBASE", SwingXy::kRebase, "a quintic re-planned each tick from its own state to the target");
 
-  py::class_<ContactSettings>(m, "ContactSettings", "Contact switch between planned and measured contacts")
-      .def(py::init<>())
+  py::class_<ContactSettings> contact_cls(m, "ContactSettings", "Contact switch between planned and measured contacts");
+  contact_cls.def(py::init<>())
       .def_readwrite("early_touchdown", &ContactSettings::early_touchdown)
       .def_readwrite("early_fraction", &ContactSettings::early_fraction)
-      .def_readwrite("late_timeout_s", &ContactSettings::late_timeout_s)
-      .def("validate", &ContactSettings::validate);
-  py::class_<SwingSettings>(m, "SwingSettings", "Swing-foot reference on top of the planner's spline")
-      .def(py::init<>())
+      .def_readwrite("late_timeout_s", &ContactSettings::late_timeout_s);
+  bind_field_table(contact_cls);
+  py::class_<SwingSettings> swing_cls(m, "SwingSettings", "Swing-foot reference on top of the planner's spline");
+  swing_cls.def(py::init<>())
       .def_readwrite("landing_velocity_mps", &SwingSettings::landing_velocity_mps)
       .def_readwrite("late_descent_mps", &SwingSettings::late_descent_mps)
       .def_readwrite("swing_xy", &SwingSettings::swing_xy)
-      .def_readwrite("swing_xy_lead_s", &SwingSettings::swing_xy_lead_s)
-      .def("validate", &SwingSettings::validate);
-  py::class_<PlannerSwitchSettings>(m, "PlannerSwitchSettings", "One planner switch at a left touch-down")
-      .def(py::init<>())
+      .def_readwrite("swing_xy_lead_s", &SwingSettings::swing_xy_lead_s);
+  bind_field_table(swing_cls);
+  py::class_<PlannerSwitchSettings> switch_cls(m, "PlannerSwitchSettings", "One planner switch at a left touch-down");
+  switch_cls.def(py::init<>())
       .def_readwrite("enabled", &PlannerSwitchSettings::enabled)
       .def_readwrite("after_s", &PlannerSwitchSettings::after_s)
       .def_readwrite("cop_adaptation", &PlannerSwitchSettings::cop_adaptation);
+  bind_field_table(switch_cls);
   py::class_<ControllerSettings>(m, "ControllerSettings", "Settings of the controller's own glue")
       .def(py::init<>())
       .def_readwrite("contact", &ControllerSettings::contact)

@@ -6,18 +6,25 @@ import math
 
 import pytest
 
+from runsim._core import control as C
 from runsim._core import planner as P
 from runsim._core import wbc as W
 from runsim.config.base import ConfigError, from_dict, load_config
 from runsim.config.cxx import config_key
 from runsim.config.planner import PlannerConfig, PointMassConfig, make_planner_params
 from runsim.config.wbc import StandConfig, WbcConfig, to_settings
-from runsim.sim.mujoco_run import MujocoRunConfig
+from runsim.sim.mujoco_run import ContactConfig, MujocoRunConfig, PlannerSwitchConfig, controller_settings
 
 #: (C++ struct, config section, Python-only keys of the section)
+_CONTACT_KEYS = {f["key"] for f in C.ContactSettings.fields()}
+_SWING_KEYS = {f["key"] for f in C.SwingSettings.fields()}
 SECTIONS = [
     (P.PlannerParams, PlannerConfig, {"step_frequency_hz", "stance_fraction"}),
     (W.WbcSettings, WbcConfig, {"torque_limits"}),
+    # the run's [contact] table holds the contact switch's and the swing reference's fields
+    (C.ContactSettings, ContactConfig, _SWING_KEYS),
+    (C.SwingSettings, ContactConfig, _CONTACT_KEYS),
+    (C.PlannerSwitchSettings, PlannerSwitchConfig, set()),
 ]
 
 
@@ -25,7 +32,8 @@ def _meta(cfg_cls, key):
     return {f.name: f for f in dataclasses.fields(cfg_cls)}[key]
 
 
-@pytest.mark.parametrize(("cxx", "section", "python_only"), SECTIONS, ids=["planner", "wbc"])
+@pytest.mark.parametrize(("cxx", "section", "python_only"), SECTIONS,
+                         ids=["planner", "wbc", "contact", "swing", "planner_switch"])
 def test_every_cxx_field_has_a_config_key_with_its_default_and_range(cxx, section, python_only):
     table = cxx.fields()
     keys = {f.name for f in dataclasses.fields(section)}
@@ -121,3 +129,19 @@ def test_field_table_ranges_are_enforced_by_cxx_validate():
             with pytest.raises(ValueError, match=rf"^{cxx.__name__}\.{f['name']}: must be"):
                 s.validate()
             assert math.isfinite(bad)
+
+
+def test_controller_settings_of_the_default_run_are_the_cxx_defaults():
+    # the run config's controller settings equal default-constructed C++ structs, field by field
+    s = controller_settings(MujocoRunConfig())
+    for part, cxx in (("contact", C.ContactSettings), ("swing", C.SwingSettings),
+                      ("planner_switch", C.PlannerSwitchSettings)):
+        default = cxx()
+        for f in cxx.fields():
+            assert getattr(getattr(s, part), f["name"]) == getattr(default, f["name"]), (part, f["name"])
+    # and a value set in the config arrives in C++
+    cfg = from_dict(MujocoRunConfig, {"contact": {"swing_xy": "rebase", "late_timeout_s": 0.02},
+                                      "planner_switch": {"enabled": True, "after_s": 2.5}})
+    s = controller_settings(cfg)
+    assert s.swing.swing_xy == C.SwingXy.REBASE and s.contact.late_timeout_s == 0.02
+    assert s.planner_switch.enabled and s.planner_switch.after_s == 2.5

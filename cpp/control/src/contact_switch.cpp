@@ -6,13 +6,22 @@
 
 namespace runsim::control {
 
-void ContactSettings::validate() const {
-  auto bad = [](const char* name, const std::string& why) {
-    throw std::invalid_argument(std::string("ContactSettings.") + name + ": " + why);
-  };
-  if (!(early_fraction >= 0.0 && early_fraction <= 1.0)) bad("early_fraction", "must be in [0, 1]");
-  if (!(late_timeout_s >= 0.0 && late_timeout_s <= 0.5)) bad("late_timeout_s", "must be in [0, 0.5] s");
+const std::vector<FieldInfo<ContactSettings>>& ContactSettings::fields() {
+  static const std::vector<FieldInfo<ContactSettings>> table = [] {
+    FieldTable<ContactSettings> t;
+    RUNSIM_FIELD(t, early_touchdown, "", "switch a swing foot to stance at its first sole/floor contact (ours)");
+    RUNSIM_FIELD(t, early_fraction, "",
+                 "contacts count only after this fraction of the planned swing (the descending half; ours)")
+        .range(0.0, 1.0);
+    RUNSIM_FIELD(t, late_timeout_s, "s",
+                 "a foot still in the air this long after the planned touch-down is switched to stance (ours)")
+        .range(0.0, 0.5);
+    return t.take();
+  }();
+  return table;
 }
+
+void ContactSettings::validate() const { validate_fields(*this, fields(), "ContactSettings"); }
 
 void ContactSwitch::lift(double t, double swing_time) {
   stance_ = false;

@@ -16,11 +16,23 @@ Measurement::Measurement(int nv_, int n_links_)
       J_feet(RowMat::Zero(12, nv_)), dJqd_feet(Vec::Zero(12)), J_torso(RowMat::Zero(3, nv_)),
       J_link(RowMat::Zero(3 * n_links_, nv_)), dJqd_link(Vec::Zero(3 * n_links_)) {}
 
+const std::vector<FieldInfo<PlannerSwitchSettings>>& PlannerSwitchSettings::fields() {
+  static const std::vector<FieldInfo<PlannerSwitchSettings>> table = [] {
+    FieldTable<PlannerSwitchSettings> t;
+    RUNSIM_FIELD(t, enabled, "", "replace the planner once, at a left touch-down (thesis 7.2 switches controllers there)");
+    RUNSIM_FIELD(t, after_s, "s", "switch at the first left touch-down (planner clock) at or after this time").min(0.0);
+    RUNSIM_FIELD(t, cop_adaptation, "", "cop_adaptation of the planner after the switch");
+    return t.take();
+  }();
+  return table;
+}
+
+void PlannerSwitchSettings::validate() const { validate_fields(*this, fields(), "PlannerSwitchSettings"); }
+
 void ControllerSettings::validate() const {
   contact.validate();
   swing.validate();
-  if (!(planner_switch.after_s >= 0.0))
-    throw std::invalid_argument("ControllerSettings.planner_switch.after_s: must be >= 0 s");
+  planner_switch.validate();
 }
 
 RunningController::RunningController(const wbc::WbcModel& model, const planner::PlannerParams& planner,

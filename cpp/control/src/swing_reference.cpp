@@ -8,16 +8,29 @@
 
 namespace runsim::control {
 
-void SwingSettings::validate() const {
-  auto bad = [](const char* name, const std::string& why) {
-    throw std::invalid_argument(std::string("SwingSettings.") + name + ": " + why);
-  };
-  if (!(landing_velocity_mps >= 0.0 && landing_velocity_mps <= 2.0)) bad("landing_velocity_mps", "must be in [0, 2] m/s");
-  if (!(late_descent_mps >= 0.0 && late_descent_mps <= 5.0)) bad("late_descent_mps", "must be in [0, 5] m/s");
-  if (!(swing_xy_lead_s >= 0.0 && swing_xy_lead_s <= 0.3)) bad("swing_xy_lead_s", "must be in [0, 0.3] s");
-  const int m = static_cast<int>(swing_xy);
-  if (m < 0 || m > 2) bad("swing_xy", "unknown mode");
+const std::vector<FieldInfo<SwingSettings>>& SwingSettings::fields() {
+  static const std::vector<FieldInfo<SwingSettings>> table = [] {
+    FieldTable<SwingSettings> t;
+    RUNSIM_FIELD(t, landing_velocity_mps, "m/s",
+                 "downward foot speed at the planned touch-down: the descending half of the swing's z reference "
+                 "ends at the floor with this speed (0: the planner's quintic, which ends at rest and creeps in; ours)")
+        .range(0.0, 2.0);
+    RUNSIM_FIELD(t, late_descent_mps, "m/s", "a late foot keeps descending at least this fast (ours)").range(0.0, 5.0);
+    RUNSIM_FIELD(t, swing_xy, "",
+                 "horizontal swing reference (cpp/control/swing_reference.hpp): planner = the planner's quintic; "
+                 "blend = from the other foot's planned touch-down the measured foot state, blended back into the "
+                 "planner's by swing_xy_lead_s before the planned touch-down; rebase = a quintic re-planned each "
+                 "tick from its own state to the planner's target (ours)")
+        .choice_names({"planner", "blend", "rebase"});
+    RUNSIM_FIELD(t, swing_xy_lead_s, "s", "blend/rebase: the offset / quintic ends this long before the planned "
+                 "touch-down (ours)")
+        .range(0.0, 0.3);
+    return t.take();
+  }();
+  return table;
 }
+
+void SwingSettings::validate() const { validate_fields(*this, fields(), "SwingSettings"); }
 
 SwingReference::SwingReference(const SwingSettings& s, int foot, double dt_s, double z_land, double z_apex)
     : s_(s), f_(foot), dt_(dt_s), z_land_(z_land), z_apex_(z_apex),

@@ -64,10 +64,17 @@ class ContactSettings:
     Contact switch between planned and measured contacts
     """
     early_touchdown: bool
+    @staticmethod
+    def fields() -> list:
+        """
+        The parameter table: one dict per field (name, key, type, size, unit, default, min, max, gt, lt, choices, doc); the defaults are those of a default-constructed struct.
+        """
     def __init__(self) -> None:
         ...
     def validate(self) -> None:
-        ...
+        """
+        Raise ValueError naming the first bad field.
+        """
     @property
     def early_fraction(self) -> float:
         ...
@@ -85,10 +92,17 @@ class SwingSettings:
     Swing-foot reference on top of the planner's spline
     """
     swing_xy: SwingXy
+    @staticmethod
+    def fields() -> list:
+        """
+        The parameter table: one dict per field (name, key, type, size, unit, default, min, max, gt, lt, choices, doc); the defaults are those of a default-constructed struct.
+        """
     def __init__(self) -> None:
         ...
     def validate(self) -> None:
-        ...
+        """
+        Raise ValueError naming the first bad field.
+        """
     @property
     def landing_velocity_mps(self) -> float:
         ...
@@ -113,8 +127,17 @@ class PlannerSwitchSettings:
     """
     cop_adaptation: bool
     enabled: bool
+    @staticmethod
+    def fields() -> list:
+        """
+        The parameter table: one dict per field (name, key, type, size, unit, default, min, max, gt, lt, choices, doc); the defaults are those of a default-constructed struct.
+        """
     def __init__(self) -> None:
         ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad field.
+        """
     @property
     def after_s(self) -> float:
         ...

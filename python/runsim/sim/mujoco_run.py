@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from runsim.config.base import spec
+from runsim.config.cxx import cxx_section
 from runsim.config.planner import PlannerConfig, make_planner_params
 from runsim.config.wbc import SimConfig, WbcConfig
 from runsim.sim.perturb import PerturbConfig
@@ -71,27 +72,20 @@ class RobotPlannerConfig(PlannerConfig):
     min_replan_stance_s: float = spec(0.0, min=0.0, doc="no re-planning in the last part of a stance (planner guard; 0: re-plan every tick, thesis 3.3.1)")
 
 
-@dataclasses.dataclass(frozen=True)
-class ContactConfig:
-    """Contact switching between the planner's phases and MuJoCo's contacts (module docstring)."""
+def _control_core() -> Any:
+    from runsim._core import control
 
-    early_touchdown: bool = spec(True, doc="switch a swing foot to stance at its first sole/floor contact")
-    early_fraction: float = spec(0.5, min=0.0, max=1.0,
-                                 doc="contacts count only after this fraction of the planned swing (descending half)")
-    late_descent_mps: float = spec(0.3, min=0.0, max=5.0, doc="a late foot keeps descending at this speed")
-    late_timeout_s: float = spec(0.05, min=0.0, max=0.5, doc="a foot still in the air this long after the planned touch-down is switched to stance")
-    landing_velocity_mps: float = spec(0.8, min=0.0, max=2.0,
-                                       doc="downward foot speed at the planned touch-down: the descending half of the "
-                                           "swing's z reference becomes a quintic ending at the floor with this speed "
-                                           "(0: the planner's quintic, which ends at rest and creeps in)")
-    swing_xy: str = spec("blend", choices=("planner", "blend", "rebase"),
-                         doc="horizontal swing reference (cpp/control/swing_reference.hpp): planner = the "
-                             "planner's quintic; blend = at the other foot's planned touch-down the reference "
-                             "restarts at the measured foot position and velocity and blends back (quintic offset) "
-                             "into the planner's by swing_xy_lead_s before the planned touch-down; rebase = from "
-                             "that tick a quintic re-planned each tick from its own state to the planner's target")
-    swing_xy_lead_s: float = spec(0.0, min=0.0, max=0.3,
-                                  doc="blend/rebase: the offset / quintic ends this long before the planned touch-down")
+    return control
+
+
+#: Contact switching and the swing-foot reference between the planner's phases and MuJoCo's
+#: contacts (module docstring): one key per field of the C++ ``control::ContactSettings`` and
+#: ``control::SwingSettings`` (names, defaults, ranges and docs from their field tables).
+ContactConfig = cxx_section(
+    "ContactConfig", [*_control_core().ContactSettings.fields(), *_control_core().SwingSettings.fields()],
+    module=__name__,
+    doc="Contact switch and swing-foot reference (runsim._core.control.ContactSettings and SwingSettings), "
+        "built from their C++ field tables (runsim.config.cxx).")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -128,19 +122,17 @@ class PushConfig:
         return f
 
 
-@dataclasses.dataclass(frozen=True)
-class PlannerSwitchConfig:
-    """Replace the planner once, at a left touch-down, by one with another ``cop_adaptation``
-    (a locomotion transition as in thesis 7.2, which switches controllers at the beginning of the
-    left stance). Used to run without CoP adaptation: from a standstill with the CoM between the
-    feet the planner needs the CoP in the left foot's box to start (with the CoP fixed at the
-    foot's centre the robot falls sideways at ~1.3 s), so it starts with CoP adaptation and
-    switches once running. The new planner is reset at that tick from the measured state (the
-    swing foot's spline restarts from its measured position); the phase timing is unchanged."""
-
-    enabled: bool = spec(False)
-    after_s: float = spec(1.0, min=0.0, doc="switch at the first left touch-down (planner clock) at or after this time")
-    cop_adaptation: bool = spec(False, doc="cop_adaptation of the planner after the switch")
+#: Replace the planner once, at a left touch-down, by one with another ``cop_adaptation`` (a
+#: locomotion transition as in thesis 7.2, which switches controllers at the beginning of the left
+#: stance). Used to run without CoP adaptation: from a standstill with the CoM between the feet the
+#: planner needs the CoP in the left foot's box to start (with the CoP fixed at the foot's centre
+#: the robot falls sideways at ~1.3 s), so it starts with CoP adaptation and switches once running.
+#: The new planner is reset at that tick from the measured state; the phase timing is unchanged.
+#: One key per field of the C++ ``control::PlannerSwitchSettings``.
+PlannerSwitchConfig = cxx_section(
+    "PlannerSwitchConfig", _control_core().PlannerSwitchSettings.fields(), module=__name__,
+    doc="One planner switch at a left touch-down (runsim._core.control.PlannerSwitchSettings), built from its "
+        "C++ field table.")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -217,23 +209,22 @@ class RunOutcome:
     extra: dict[str, Any] = dataclasses.field(default_factory=dict)
 
 
+def _fill(params: Any, section: Any) -> Any:
+    """Set every member of a C++ settings struct from the section's key of the same field."""
+    for f in type(params).fields():
+        value = getattr(section, f["key"])
+        if isinstance(value, str):  # an enum, by the lower-case name of its member
+            value = type(getattr(params, f["name"])).__members__[value.upper()]
+        setattr(params, f["name"], value)
+    return params
+
+
 def controller_settings(cfg: MujocoRunConfig) -> Any:
     """``runsim._core.control.ControllerSettings`` of a run config (contact switch, swing, planner switch)."""
-    from runsim._core import control
-
-    s = control.ControllerSettings()
-    c = cfg.contact
-    s.contact.early_touchdown = c.early_touchdown
-    s.contact.early_fraction = c.early_fraction
-    s.contact.late_timeout_s = c.late_timeout_s
-    s.swing.landing_velocity_mps = c.landing_velocity_mps
-    s.swing.late_descent_mps = c.late_descent_mps
-    s.swing.swing_xy = control.SwingXy.__members__[c.swing_xy.upper()]
-    s.swing.swing_xy_lead_s = c.swing_xy_lead_s
-    ps = cfg.planner_switch
-    s.planner_switch.enabled = ps.enabled
-    s.planner_switch.after_s = ps.after_s
-    s.planner_switch.cop_adaptation = ps.cop_adaptation
+    s = _control_core().ControllerSettings()
+    _fill(s.contact, cfg.contact)
+    _fill(s.swing, cfg.contact)
+    _fill(s.planner_switch, cfg.planner_switch)
     s.validate()
     return s
 

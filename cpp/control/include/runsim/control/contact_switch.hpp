@@ -12,6 +12,9 @@
 #pragma once
 
 #include <limits>
+#include <vector>
+
+#include "runsim/common/field_info.hpp"
 
 namespace runsim::control {
 
@@ -20,6 +23,8 @@ struct ContactSettings {
   bool early_touchdown = true;   ///< switch a swing foot to stance at its first sole/floor contact
   double early_fraction = 0.5;   ///< contacts count only after this fraction of the planned swing
   double late_timeout_s = 0.05;  ///< a foot in the air this long after the planned touch-down lands anyway
+  /// The field table (units, ranges, docs; runsim/common/field_info.hpp): the config's source.
+  static const std::vector<FieldInfo<ContactSettings>>& fields();
   /// Throws std::invalid_argument naming the offending field.
   void validate() const;
 };

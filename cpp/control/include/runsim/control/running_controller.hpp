@@ -39,6 +39,10 @@ struct PlannerSwitchSettings {
   bool enabled = false;
   double after_s = 1.0;          ///< at the first left touch-down (planner clock) at or after this time
   bool cop_adaptation = false;   ///< cop_adaptation of the planner after the switch
+  /// The field table (units, ranges, docs; runsim/common/field_info.hpp): the config's source.
+  static const std::vector<FieldInfo<PlannerSwitchSettings>>& fields();
+  /// Throws std::invalid_argument naming the offending field.
+  void validate() const;
 };
 
 /// Settings of the controller's own glue between planner and WBC.

@@ -12,6 +12,9 @@
 ///    max(late_descent_mps, landing_velocity_mps), x, y held.
 #pragma once
 
+#include <vector>
+
+#include "runsim/common/field_info.hpp"
 #include "runsim/common/fwd.hpp"
 #include "runsim/control/contact_switch.hpp"
 #include "runsim/control/measurement.hpp"
@@ -25,6 +28,8 @@ struct SwingSettings {
   double late_descent_mps = 0.3;      ///< a late foot keeps descending at least this fast
   SwingXy swing_xy = SwingXy::kBlend; ///< horizontal swing reference
   double swing_xy_lead_s = 0.0;       ///< blend/rebase end this long before the planned touch-down
+  /// The field table (units, ranges, docs; runsim/common/field_info.hpp): the config's source.
+  static const std::vector<FieldInfo<SwingSettings>>& fields();
   /// Throws std::invalid_argument naming the offending field.
   void validate() const;
 };
