@@ -22,6 +22,7 @@ if(RUNSIM_BUILD_TESTS)
   # controller's own sources here), plus a counting malloc interposer (as the WBC's own test)
   add_executable(control_no_alloc_test tests/control_no_alloc_test.cpp ${RUNSIM_CONTROL_SOURCES})
   target_include_directories(control_no_alloc_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${_wbc_dir}/tests)
-  target_link_libraries(control_no_alloc_test PRIVATE runsim_planner_noalloc runsim_wbc_noalloc GTest::gtest_main)
+  target_link_libraries(control_no_alloc_test PRIVATE runsim_planner_noalloc runsim_wbc_noalloc runsim_testing
+                                                      GTest::gtest_main)
   gtest_discover_tests(control_no_alloc_test)
 endif()

@@ -37,7 +37,7 @@ set(RUNSIM_MUJOCO_DIR ${RUNSIM_MUJOCO_DIR} PARENT_SCOPE)
 
 if(RUNSIM_BUILD_TESTS)
   add_executable(mujoco_loop_test tests/closed_loop_test.cpp)
-  target_link_libraries(mujoco_loop_test PRIVATE runsim::mujoco GTest::gtest_main)
+  target_link_libraries(mujoco_loop_test PRIVATE runsim::mujoco runsim_testing GTest::gtest_main)
   target_compile_definitions(mujoco_loop_test PRIVATE
     RUNSIM_MODEL_XML="${PROJECT_SOURCE_DIR}/python/runsim/models/kangaroo.xml")
   set_target_properties(mujoco_loop_test PROPERTIES BUILD_RPATH ${RUNSIM_MUJOCO_DIR})

@@ -11,29 +11,12 @@
 #include <cstdlib>
 
 #include "runsim/control/running_controller.hpp"
-#include "wbc_test_problem.hpp"
+#include "synthetic_measurement.hpp"
 
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
+#include "runsim/testing/counting_malloc.hpp"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocs{0};
-}  // namespace
-
-extern "C" void* malloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t a, std::size_t b) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
-  return __libc_calloc(a, b);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
-  return __libc_realloc(p, n);
-}
+using runsim::testing::g_allocs;
+using runsim::testing::g_counting;
 
 namespace runsim::control {
 namespace {
@@ -53,21 +36,7 @@ TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
   cs.planner_switch.enabled = true;
   cs.planner_switch.after_s = 1.0;
   RunningController ctrl(model, pp, ws, cs);
-  const wbc::test::TickData tick = wbc::test::random_tick(7);
-  Measurement meas(model.nv, model.n_links);
-  meas.M = tick.M;
-  meas.h = tick.h;
-  meas.qvel = tick.qdot;
-  meas.J_feet = tick.J_feet;
-  meas.dJqd_feet = tick.dJqd_feet;
-  meas.foot_pos = tick.foot_pos;
-  meas.foot_rot = tick.foot_rot;
-  meas.J_torso = tick.J_torso;
-  meas.dJqd_torso = tick.dJqd_torso;
-  meas.torso_rot = tick.torso_rot;
-  meas.J_link = tick.J_link;
-  meas.dJqd_link = tick.dJqd_link;
-  meas.com_pos = Vec3(0.0, 0.0, 0.72);
+  Measurement meas = test::synthetic_measurement();
   const int n_ticks = 3000;
   int lifts = 0, landings = 0;
   std::array<bool, 2> stance_prev{true, true};

@@ -10,7 +10,7 @@
 #include "runsim/control/contact_switch.hpp"
 #include "runsim/control/running_controller.hpp"
 #include "runsim/control/swing_reference.hpp"
-#include "wbc_test_problem.hpp"
+#include "synthetic_measurement.hpp"
 
 namespace runsim::control {
 namespace {
@@ -298,21 +298,7 @@ TEST(Rebase, ReplansOneQuinticToTheTarget) {
 /// A synthetic robot (Kangaroo's sizes, random well-conditioned dynamics) tracking the planner
 /// ideally: n ticks, returns every tick's torques.
 Eigen::MatrixXd ideal_run(RunningController& ctrl, int n) {
-  const wbc::test::TickData tick = wbc::test::random_tick(7);
-  Measurement meas(22, 2);
-  meas.M = tick.M;
-  meas.h = tick.h;
-  meas.qvel = tick.qdot;
-  meas.J_feet = tick.J_feet;
-  meas.dJqd_feet = tick.dJqd_feet;
-  meas.foot_pos = tick.foot_pos;
-  meas.foot_rot = tick.foot_rot;
-  meas.J_torso = tick.J_torso;
-  meas.dJqd_torso = tick.dJqd_torso;
-  meas.torso_rot = tick.torso_rot;
-  meas.J_link = tick.J_link;
-  meas.dJqd_link = tick.dJqd_link;
-  meas.com_pos = Vec3(0.0, 0.0, 0.72);
+  Measurement meas = test::synthetic_measurement();
   Eigen::MatrixXd tau(n, 12);
   for (int k = 0; k < n; ++k) {
     ctrl.step(meas);

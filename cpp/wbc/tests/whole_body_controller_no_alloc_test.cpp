@@ -14,27 +14,10 @@
 #include "runsim/wbc/whole_body_controller.hpp"
 #include "wbc_test_problem.hpp"
 
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
+#include "runsim/testing/counting_malloc.hpp"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocs{0};
-}  // namespace
-
-extern "C" void* malloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t a, std::size_t b) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
-  return __libc_calloc(a, b);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1);
-  return __libc_realloc(p, n);
-}
+using runsim::testing::g_allocs;
+using runsim::testing::g_counting;
 
 namespace runsim::wbc {
 namespace {
