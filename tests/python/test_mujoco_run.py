@@ -264,6 +264,14 @@ def test_contact_flags_match_a_scan_of_the_contacts():
     assert {(True, True), (True, False), (False, False)} <= seen, seen
 
 
+def _gathered(g, d):
+    """(Measurement field, the Python gatherer's array) of every dynamics input of the controller."""
+    return (("M", g.M), ("h", g.h), ("qvel", d.qvel), ("J_feet", g.J_feet), ("dJqd_feet", g.dJqd_feet),
+            ("foot_pos", g.foot_pos), ("foot_rot", g.foot_rot), ("J_torso", g.J_torso), ("dJqd_torso", g.dJqd_torso),
+            ("torso_rot", g.torso_rot), ("J_link", g.J_link), ("dJqd_link", g.dJqd_link), ("com_pos", g.com),
+            ("com_vel", g.com_vel))
+
+
 def test_cpp_gather_matches_the_python_gatherer():
     # the two gatherers (C++ KangarooPlant through MuJoCo's C API, runsim.sim.robot.DynamicsGatherer
     # through the Python bindings) read the same MuJoCo quantities: equal to round-off, mid-run
@@ -277,10 +285,7 @@ def test_cpp_gather_matches_the_python_gatherer():
         plant.gather(meas)
         g.gather()
         g.update_com_velocity()
-        for name, ref in (("M", g.M), ("h", g.h), ("qvel", d.qvel), ("J_feet", g.J_feet), ("dJqd_feet", g.dJqd_feet),
-                          ("foot_pos", g.foot_pos), ("foot_rot", g.foot_rot), ("J_torso", g.J_torso),
-                          ("dJqd_torso", g.dJqd_torso), ("torso_rot", g.torso_rot), ("J_link", g.J_link),
-                          ("dJqd_link", g.dJqd_link), ("com_pos", g.com), ("com_vel", g.com_vel)):
+        for name, ref in _gathered(g, d):
             np.testing.assert_allclose(getattr(meas, name), ref, rtol=1e-12, atol=1e-12, err_msg=name)
 
 
@@ -309,10 +314,7 @@ def test_controller_step_from_python_equals_the_cpp_loop():
         mujoco.mj_forward(m, d)
         g.gather()
         g.update_com_velocity()
-        for name, src in (("M", g.M), ("h", g.h), ("qvel", d.qvel), ("J_feet", g.J_feet), ("dJqd_feet", g.dJqd_feet),
-                          ("foot_pos", g.foot_pos), ("foot_rot", g.foot_rot), ("J_torso", g.J_torso),
-                          ("dJqd_torso", g.dJqd_torso), ("torso_rot", g.torso_rot), ("J_link", g.J_link),
-                          ("dJqd_link", g.dJqd_link), ("com_pos", g.com), ("com_vel", g.com_vel)):
+        for name, src in _gathered(g, d):
             getattr(meas, name)[...] = src
         meas.sole_contact = _floor_contacts(m, d, soles)[0]
         ctrl.step(meas)

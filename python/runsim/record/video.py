@@ -310,6 +310,19 @@ def finish_render(proc: subprocess.Popen) -> int:
             continue
 
 
+def collect_render(proc: subprocess.Popen, mp4: Path, files: dict) -> None:
+    """Wait for a :func:`start_render` process (:func:`finish_render`) and file its MP4 under
+    ``files["video"]`` when it is complete; a failed render is a ConfigError naming the file (a
+    render stopped by a signal leaves the partial MP4 unfiled)."""
+    code = finish_render(proc)
+    if code == 0:
+        files["video"] = str(mp4)
+    elif code < 128:
+        from runsim.config.base import ConfigError
+
+        raise ConfigError(f"--video: rendering {mp4} failed (exit {code}; the message above says why)")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m runsim.record.video LOG MP4``: the rendering process of :func:`start_render`."""
     p = argparse.ArgumentParser(prog="runsim-video", description="Render a runsim log.npz to an MP4.")

@@ -584,13 +584,7 @@ def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dic
         files["plots"] = [str(p) for p in plot_run(run_dir / "log.npz", run_dir / "plots", title=cfg.name)]
     finally:
         if proc is not None:
-            code = vid.finish_render(proc)
-            if code == 0:
-                files["video"] = str(mp4)
-            elif code < 128:
-                from runsim.config.base import ConfigError
-
-                raise ConfigError(f"--video: rendering {mp4} failed (exit {code}; the message above says why)")
+            vid.collect_render(proc, mp4, files)
     return {"results": results, **files}
 
 

@@ -475,13 +475,7 @@ def _write(res: RunResult, out_dir: Path, video: bool) -> dict[str, Any]:
         if proc is not None:
             from runsim.record import video as vid
 
-            code = vid.finish_render(proc)
-            if code == 0:
-                files["video"] = str(mp4)
-            elif code < 128:
-                from runsim.config.base import ConfigError
-
-                raise ConfigError(f"--video: rendering {mp4} failed (exit {code}; the message above says why)")
+            vid.collect_render(proc, mp4, files)
     return files
 
 
