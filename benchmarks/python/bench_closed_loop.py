@@ -21,20 +21,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics as st
+import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the scripts' shared helpers (also under `runsim bench`)
+from machine import cpu_name  # noqa: E402
 
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
+
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -90,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         return f"{st.median(v):.2f} (min {min(v):.2f}, max {max(v):.2f})"
 
     md = [
-        f"Machine: {_cpu()}, {os.cpu_count()} cores; load average {load0[0]:.2f} before, {load1[0]:.2f} after; "
+        f"Machine: {cpu_name()}, {os.cpu_count()} cores; load average {load0[0]:.2f} before, {load1[0]:.2f} after; "
         f"{args.reps} interleaved repetitions of {args.seconds:g} s ({n} ticks) each.",
         "",
         "| what | per tick, us: median (min, max) | ratio to bare mj_step: median (min, max) |",

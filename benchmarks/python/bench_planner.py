@@ -10,24 +10,19 @@ tick re-plans from a realistic state (stance and flight, take-offs, the footstep
 from __future__ import annotations
 
 import json
-import platform
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the scripts' shared helpers (also under `runsim bench`)
+from machine import cpu_name  # noqa: E402
+
 __all__ = ["planner"]
 
 
-def _cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def _stats(ns: np.ndarray) -> dict[str, float]:
@@ -70,7 +65,7 @@ def _time_mode(mode: str, ticks: int) -> dict[str, Any]:
 def planner(out: str | Path, quick: bool = False) -> dict[str, Any]:
     """Time update() of the analytic and the optimal planner (n = 5) along a 6 s point-mass run."""
     ticks = 1000 if quick else 6000
-    results: dict[str, Any] = {"machine": _cpu_name(), "ticks_per_mode": ticks, "n_preview": 5,
+    results: dict[str, Any] = {"machine": cpu_name(), "ticks_per_mode": ticks, "n_preview": 5,
                                "command": "runsim bench planner" + (" --quick" if quick else "")}
     for mode in ("analytic", "optimal"):
         results[mode] = _time_mode(mode, ticks)
