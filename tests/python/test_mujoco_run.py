@@ -299,7 +299,6 @@ def test_controller_step_from_python_equals_the_cpp_loop():
     m, d = mujoco_run.initial_state(cfg)
     dt = cfg.sim.control_dt_s
     params = mujoco_run.make_planner_params(cfg.planner, dt)
-    params.min_replan_stance_s = cfg.planner.min_replan_stance_s
     params.foot_height_m = out.foot_height_m
     from runsim.config.wbc import to_settings
 

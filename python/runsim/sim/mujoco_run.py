@@ -49,7 +49,7 @@ from runsim.sim.perturb import PerturbConfig
 from runsim.record.interrupt import INTERRUPTED, poll
 
 __all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "MujocoRunConfig",
-           "controller_settings", "loop_settings", "initial_state", "build_loop", "check_mujoco_version", "CHUNK_TICKS",
+           "controller_settings", "loop_settings", "initial_state", "build_loop", "CHUNK_TICKS",
            "simulate", "run_channels", "RunOutcome", "plot_run", "run_main", "view"]
 
 
@@ -284,7 +284,6 @@ def build_loop(cfg: MujocoRunConfig, capacity: int | None = None) -> tuple[Any, 
     from runsim._core import mujoco as cmj
     from runsim.config.wbc import to_settings
 
-    check_mujoco_version()
     nominal = None
     if cfg.perturb.model_changed():
         m, d = initial_state(cfg, perturbed=True)
@@ -292,26 +291,11 @@ def build_loop(cfg: MujocoRunConfig, capacity: int | None = None) -> tuple[Any, 
     else:
         m, d = initial_state(cfg)
     dt = cfg.sim.control_dt_s
-    params = make_planner_params(cfg.planner, dt)
-    params.z_floor_m = cfg.planner.z_floor_m
-    params.min_replan_stance_s = cfg.planner.min_replan_stance_s
+    params = make_planner_params(cfg.planner, dt)  # every planner key, z_floor_m and min_replan_stance_s too
     n = int(round(cfg.duration_s / dt)) if capacity is None else capacity
     loop = cmj.ClosedLoop(m, d, params, to_settings(cfg.wbc, dt), controller_settings(cfg), loop_settings(cfg), n,
                           nominal)
     return loop, m, d
-
-
-def check_mujoco_version() -> None:
-    """The extension was compiled against the mujoco wheel it runs with: one clear error otherwise."""
-    import mujoco
-
-    from runsim import _core
-
-    h = int(_core.mujoco.MUJOCO_VERSION_HEADER)
-    built = f"{h // 1000000}.{h // 1000 % 1000}.{h % 1000}"
-    if not mujoco.__version__.startswith(built):
-        raise RuntimeError(f"runsim was built against mujoco {built} but mujoco {mujoco.__version__} is installed: "
-                           "reinstall runsim (pip install --force-reinstall .)")
 
 
 def _run_attrs(cfg: MujocoRunConfig, loop: Any) -> dict[str, Any]:
