@@ -3,7 +3,8 @@ set(RUNSIM_PLANNER_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/phase.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/horizon.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/running_planner.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/footstep_qp.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/footstep_qp.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/walking_planner.cpp)
 
 add_library(runsim_planner STATIC ${RUNSIM_PLANNER_SOURCES})
 add_library(runsim::planner ALIAS runsim_planner)
@@ -11,7 +12,7 @@ target_include_directories(runsim_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(runsim_planner PUBLIC runsim::common runsim::qp)
 
 if(RUNSIM_BUILD_TESTS)
-  foreach(t phase_test horizon_test running_planner_test footstep_qp_test)
+  foreach(t phase_test horizon_test running_planner_test footstep_qp_test walking_planner_test)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/${t}.cpp)
       add_executable(planner_${t} tests/${t}.cpp)
       target_link_libraries(planner_${t} PRIVATE runsim::planner GTest::gtest_main)

@@ -9,6 +9,7 @@
 #include <new>
 
 #include "runsim/planner/running_planner.hpp"
+#include "runsim/planner/walking_planner.hpp"
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -98,6 +99,50 @@ TEST(PlannerNoAlloc, FootstepQpUpdateDoesNotAllocate) {
   hop.footstep_mode = FootstepMode::kOptimal;
   hop.gait = Gait::kHopping;
   run_closed_loop(hop, 800);
+}
+
+TEST(PlannerNoAlloc, WalkingPlannerDoesNotAllocate) {
+  // DCM walking planner: start from standing, walk, speed change, stop, stand, hand-over reset,
+  // bad input; ideal tracking (the reference at t + dt is the next measured state)
+  WalkingParams params;
+  params.n_preview_steps = kMaxWalkSteps - 1;
+  WalkingPlanner p(params);  // set-up may allocate
+  PlannerInput in;
+  in.com_pos = Vec3(0.0, 0.0, 0.72);
+  in.foot_pos[0] = Vec3(0.0, 0.125, 0.0);
+  in.foot_pos[1] = Vec3(0.0, -0.125, 0.0);
+  long allocs = 0;
+  int ok = 0, ticks = 0;
+  {
+    NoAllocScope guard;
+    ok += p.reset(0.0, in) == PlannerStatus::kOk;
+    for (int k = 1; k <= 9000; ++k, ++ticks) {
+      if (k == 2500) p.set_velocity(Vec3(0.3, 0.05, 0.0));
+      if (k == 4000) p.request_stop();
+      const WalkingOutput& o = p.output();
+      in.com_pos = o.com_pos;
+      in.com_vel = o.com_vel;
+      in.foot_pos = o.foot_pos;
+      ok += p.update(k * params.dt_s, in) == PlannerStatus::kOk;
+      Vec2 a, b, c;
+      p.sample_plan(0.3, a, b, c);
+    }
+    in.foot_pos[1].z() = 0.05;
+    in.com_vel = Vec3(0.5, 0.0, -0.2);
+    ok += p.reset_single_support(10.0, in, Foot::kLeft, Vec3(0.5, 0.0, 0.1)) == PlannerStatus::kOk;
+    for (int k = 1; k <= 1000; ++k, ++ticks) {
+      const WalkingOutput& o = p.output();
+      in.com_pos = o.com_pos;
+      in.com_vel = o.com_vel;
+      in.foot_pos = o.foot_pos;
+      ok += p.update(10.0 + k * params.dt_s, in) == PlannerStatus::kOk;
+    }
+    in.com_pos.x() = NAN;
+    p.update(12.0, in);
+    allocs = g_allocs.load();
+  }
+  EXPECT_EQ(allocs, 0) << "heap allocations inside the walking planner";
+  EXPECT_EQ(ok, ticks + 2);
 }
 
 TEST(PlannerNoAlloc, GuardIsActive) {
