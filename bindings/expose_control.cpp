@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "params_binding.hpp"
 #include "runsim/control/running_controller.hpp"
@@ -116,11 +117,44 @@ void expose_control(py::module_& parent) {
       .def_readwrite("after_s", &PlannerSwitchSettings::after_s)
       .def_readwrite("cop_adaptation", &PlannerSwitchSettings::cop_adaptation);
   bind_field_table(switch_cls);
+  py::enum_<control::GaitKind>(m, "GaitKind", "The gaits behind the controller step")
+      .value("RUNNING", control::GaitKind::kRunning, "the running planner, single-stance footsteps")
+      .value("HOPPING", control::GaitKind::kHopping, "the running planner with double-stance footsteps (alone only)")
+      .value("WALKING", control::GaitKind::kWalking, "the DCM walking planner")
+      .value("STANDING", control::GaitKind::kStanding, "walking brought to a stop, both feet down");
+  py::class_<control::GaitSegment>(m, "GaitSegment", "From t_s on: this gait at this commanded speed")
+      .def(py::init([](double t_s, control::GaitKind gait, const Vec3& v_ref) {
+             return control::GaitSegment{t_s, gait, v_ref};
+           }),
+           py::arg("t_s"), py::arg("gait"), py::arg("v_ref"))
+      .def_readwrite("t_s", &control::GaitSegment::t_s)
+      .def_readwrite("gait", &control::GaitSegment::gait)
+      .def_readwrite("v_ref", &control::GaitSegment::v_ref);
+  py::class_<control::GaitSchedule>(m, "GaitSchedule",
+                                    "Gaits and commanded speeds over time (cpp/control/gait_schedule.hpp)")
+      .def(py::init<>())
+      .def_readwrite("acc_mps2", &control::GaitSchedule::acc_mps2)
+      .def_property_readonly("n", [](const control::GaitSchedule& g) { return g.n; })
+      .def(
+          "add",
+          [](control::GaitSchedule& g, const control::GaitSegment& s) {
+            if (!g.add(s))
+              throw std::invalid_argument("GaitSchedule: at most " + std::to_string(control::kMaxGaitSegments) +
+                                          " segments");
+          },
+          py::arg("segment"))
+      .def("segments",
+           [](const control::GaitSchedule& g) {
+             return std::vector<control::GaitSegment>(g.segments.begin(), g.segments.begin() + g.n);
+           })
+      .def("active", &control::GaitSchedule::active, py::arg("t"))
+      .def("validate", &control::GaitSchedule::validate);
   py::class_<ControllerSettings>(m, "ControllerSettings", "Settings of the controller's own glue")
       .def(py::init<>())
       .def_readwrite("contact", &ControllerSettings::contact)
       .def_readwrite("swing", &ControllerSettings::swing)
       .def_readwrite("planner_switch", &ControllerSettings::planner_switch)
+      .def_readwrite("schedule", &ControllerSettings::schedule)
       .def("validate", &ControllerSettings::validate);
 
   py::class_<Measurement>(m, "Measurement",
@@ -175,6 +209,9 @@ void expose_control(py::module_& parent) {
       .def("touchdown_stats", [](const RunningController& c, int f) { return stats_dict(c.contact_switch(f).stats()); },
            py::arg("foot"))
       .def_property_readonly("planner_switch_time", &RunningController::planner_switch_time)
+      .def_property_readonly("gait", &RunningController::gait, "the active gait")
+      .def_property_readonly("gait_switch_time", &RunningController::gait_switch_time,
+                             "time of the last gait hand-over (NaN: none)")
       .def_property_readonly("planner_ns", &RunningController::planner_ns, "accumulated planner time, ns")
       .def_property_readonly("wbc_ns", &RunningController::wbc_ns, "accumulated WBC time (references + QP), ns");
 

@@ -2,6 +2,7 @@
 # Knows no simulator: its input is a Measurement, its output a Command.
 set(RUNSIM_CONTROL_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/contact_switch.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gait_schedule.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/swing_reference.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/running_controller.cpp)
 set(RUNSIM_CONTROL_SOURCES ${RUNSIM_CONTROL_SOURCES} PARENT_SCOPE)

@@ -1,5 +1,6 @@
 #include "runsim/control/running_controller.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -33,18 +34,26 @@ void ControllerSettings::validate() const {
   contact.validate();
   swing.validate();
   planner_switch.validate();
+  schedule.validate();
+  if (schedule.needs_walking())
+    throw std::invalid_argument("ControllerSettings.schedule: walking/standing need the walking planner");
 }
 
 RunningController::RunningController(const wbc::WbcModel& model, const planner::PlannerParams& planner,
                                      const wbc::WbcSettings& wbc, const ControllerSettings& settings)
     : settings_(settings), dt_(planner.dt_s), t_stance_(planner.stance_time_s),
-      t_flight_(planner.flight_time_s), wbc_(model, wbc) {
+      t_flight_(planner.flight_time_s), mass_(planner.mass_kg), gravity_(planner.gravity), wbc_(model, wbc) {
   settings_.validate();
   if (std::abs(wbc.dt - planner.dt_s) > 1e-12)
     throw std::invalid_argument("RunningController: WbcSettings.dt must equal PlannerParams.dt_s");
-  planner_ = std::make_unique<planner::RunningPlanner>(planner);
+  planner::PlannerParams p1 = planner;
+  if (!settings_.schedule.empty())  // the schedule's first gait decides single or double stance
+    p1.gait = settings_.schedule.first_gait() == GaitKind::kHopping ? planner::Gait::kHopping
+                                                                     : planner::Gait::kRunning;
+  hopping_ = p1.gait == planner::Gait::kHopping;
+  planner_ = std::make_unique<planner::RunningPlanner>(p1);
   if (settings_.planner_switch.enabled) {
-    planner::PlannerParams p2 = planner;
+    planner::PlannerParams p2 = p1;
     p2.cop_adaptation = settings_.planner_switch.cop_adaptation;
     next_planner_ = std::make_unique<planner::RunningPlanner>(p2);
   }
@@ -72,8 +81,44 @@ void RunningController::reset() {
   }
   k_ = 0;
   acc_fb_.setZero();
+  v_cmd_.setZero();
+  ref_ = GaitReference();
+  gait_switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
   planned_prev_ = {true, true};
   wbc_.reset();
+}
+
+void RunningController::command_speed(double t) {
+  const GaitSchedule& g = settings_.schedule;
+  if (g.empty()) return;
+  const GaitSegment& s = g.segments[static_cast<std::size_t>(std::max(0, g.active(t)))];
+  asked_ = s.gait;
+  const Vec3 target(s.v_ref.x(), s.v_ref.y(), 0.0);
+  if (g.acc_mps2 <= 0.0) {
+    v_cmd_ = target;
+    return;
+  }
+  const Vec3 d = target - v_cmd_;
+  const double step = g.acc_mps2 * dt_, nd = d.norm();
+  v_cmd_ += nd > step ? (d * (step / nd)).eval() : d;
+}
+
+void RunningController::reference_from_running(const planner::PlannerOutput& o) {
+  ref_.gait = hopping_ ? GaitKind::kHopping : GaitKind::kRunning;
+  ref_.v_cmd = planner_->params().v_ref;
+  ref_.com_pos = o.com_pos;
+  ref_.com_vel = o.com_vel;
+  ref_.com_acc = o.com_acc;
+  ref_.leg_force = o.leg_force;
+  ref_.foot_pos = o.foot_pos;
+  ref_.foot_vel = o.foot_vel;
+  ref_.foot_acc = o.foot_acc;
+  ref_.foot_contact = o.foot_contact;
+  ref_.cop = o.cop;
+  ref_.support = o.subphase == planner::Subphase::kStance;
+  ref_.stance_foot = static_cast<int>(o.stance_foot);
+  ref_.phase_count = o.phase_count;
+  ref_.phase_time_s = o.phase_time_s;
 }
 
 planner::PlannerInput RunningController::planner_input(const Measurement& meas) const {
@@ -106,6 +151,8 @@ const Command& RunningController::step(const Measurement& meas) {
   const Clock::time_point t0 = Clock::now();
   const double t = k_ * dt_;
   planner::PlannerStatus pst;
+  command_speed(t);
+  if (!settings_.schedule.empty()) planner_->set_velocity(v_cmd_);
   if (k_ == 0) {
     start(meas);
     pst = planner_->reset(0.0, planner_input(meas), planner::Foot::kLeft);
@@ -119,11 +166,13 @@ const Command& RunningController::step(const Measurement& meas) {
         o.phase_time_s < t_flight_ + 0.5 * dt_) {
       // the old planner's left touch-down tick: the new planner starts here
       planner_.swap(next_planner_);  // the old one is kept (no deallocation in the loop)
+      if (!settings_.schedule.empty()) planner_->set_velocity(v_cmd_);
       pst = planner_->reset(t, planner_input(meas), planner::Foot::kLeft);
       switched_at_s_ = t;
     }
   }
   const planner::PlannerOutput& plan = planner_->output();
+  reference_from_running(plan);
   const Clock::time_point t1 = Clock::now();
   acc_fb_ = plan.com_acc;  // the reference acceleration is fed back at the next tick (thesis ch. 7)
   wbc_.set_com_acceleration(acc_fb_);
@@ -132,7 +181,9 @@ const Command& RunningController::step(const Measurement& meas) {
     const bool planned = plan.foot_contact[fi];
     ContactSwitch& sw = sw_[fi];
     if (sw.stance() && planned_prev_[fi] && !planned) {  // planned take-off
-      sw.lift(t, k_ == 0 ? t_stance_ + t_flight_ : t_stance_ + 2.0 * t_flight_);
+      // the planned swing: hopping, both feet land at the next touch-down; running, at the
+      // touch-down of the phase after next (the first swing, from the reset, one flight less)
+      sw.lift(t, hopping_ ? t_flight_ : (k_ == 0 ? t_stance_ + t_flight_ : t_stance_ + 2.0 * t_flight_));
       wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kSwing);
     }
     planned_prev_[fi] = planned;

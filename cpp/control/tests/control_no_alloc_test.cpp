@@ -1,6 +1,6 @@
 /// \file control_no_alloc_test.cpp
 /// Real-time contract: RunningController::step() performs no heap allocation, over every phase
-/// of running (stance, flight, lift-off, touch-down, the planner switch).
+/// of running (stance, flight, lift-off, touch-down, the planner switch, a ramped speed schedule).
 ///
 /// Two guards, as in the WBC's test: this target compiles the planner, QP, WBC and controller
 /// sources with EIGEN_RUNTIME_NO_MALLOC and eigen_assert on, and a counting interposer of
@@ -35,6 +35,10 @@ TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
   ControllerSettings cs;
   cs.planner_switch.enabled = true;
   cs.planner_switch.after_s = 1.0;
+  // a speed schedule: the command ramps every tick and the planner re-bases its grid
+  cs.schedule.acc_mps2 = 1.0;
+  cs.schedule.add({0.0, GaitKind::kRunning, Vec3(0.5, 0.0, 0.0)});
+  cs.schedule.add({1.5, GaitKind::kRunning, Vec3(0.8, 0.1, 0.0)});
   RunningController ctrl(model, pp, ws, cs);
   Measurement meas = test::synthetic_measurement();
   const int n_ticks = 3000;

@@ -2,7 +2,10 @@
 /// (landing profile, blend, rebase) and the running controller on a synthetic robot.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include <Eigen/Dense>
 
@@ -349,6 +352,100 @@ TEST(RunningController, LiftOffAtThePlannedTakeOffAndSwingWeightFromTheSwitch) {
   EXPECT_NEAR(ctrl.contact_switch(1).swing_time(), 0.31 + 0.19, 1e-12);
   EXPECT_EQ(ctrl.wbc().foot_mode(wbc::Foot::kRight), wbc::FootMode::kSwing);
   EXPECT_EQ(ctrl.wbc().foot_mode(wbc::Foot::kLeft), wbc::FootMode::kStance);
+}
+
+TEST(GaitSchedule, ValidateNamesTheProblem) {
+  auto expect_throw = [](const GaitSchedule& g, const std::string& what) {
+    try {
+      g.validate();
+      ADD_FAILURE() << "no exception for " << what;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  GaitSchedule g;
+  g.validate();  // empty: fine
+  g.add({0.5, GaitKind::kRunning, Vec3(0.5, 0, 0)});
+  expect_throw(g, "t_s = 0");
+  g = GaitSchedule();
+  g.add({0.0, GaitKind::kWalking, Vec3(0.4, 0, 0)});
+  g.add({0.0, GaitKind::kRunning, Vec3(1.0, 0, 0)});
+  expect_throw(g, "increase");
+  g = GaitSchedule();
+  g.add({0.0, GaitKind::kHopping, Vec3(0.3, 0, 0)});
+  g.add({2.0, GaitKind::kRunning, Vec3(0.3, 0, 0)});
+  expect_throw(g, "hopping cannot be mixed");
+  g = GaitSchedule();
+  g.add({0.0, GaitKind::kWalking, Vec3(0.4, 0, 0)});
+  g.add({2.0, GaitKind::kStanding, Vec3::Zero()});
+  g.add({3.0, GaitKind::kWalking, Vec3(0.4, 0, 0)});
+  expect_throw(g, "standing ends the schedule");
+  g = GaitSchedule();
+  g.add({0.0, GaitKind::kRunning, Vec3(NAN, 0, 0)});
+  expect_throw(g, "v_ref must be finite");
+  g = GaitSchedule();
+  g.acc_mps2 = -1.0;
+  expect_throw(g, "acc_mps2");
+  g = GaitSchedule();
+  for (int i = 0; i < kMaxGaitSegments; ++i) EXPECT_TRUE(g.add({0.1 * i, GaitKind::kRunning, Vec3::Zero()}));
+  EXPECT_FALSE(g.add({9.0, GaitKind::kRunning, Vec3::Zero()})) << "fixed capacity";
+  EXPECT_EQ(g.active(0.05), 0);
+  EXPECT_EQ(g.active(0.1), 1);
+  EXPECT_EQ(g.active(10.0), kMaxGaitSegments - 1);
+}
+
+TEST(RunningController, ScheduleRampsTheCommandedSpeedAtItsRateLimit) {
+  // from a standstill the commanded speed starts at zero and rises by acc dt per tick to the
+  // segment's speed; a later segment's speed is approached the same way
+  ControllerSettings cs;
+  cs.schedule.acc_mps2 = 0.8;
+  cs.schedule.add({0.0, GaitKind::kRunning, Vec3(0.5, 0.0, 0.0)});
+  cs.schedule.add({1.0, GaitKind::kRunning, Vec3(0.3, 0.2, 0.0)});
+  RunningController ctrl(wbc::test::kangaroo_like_model(), chapter7_params(), wbc::WbcSettings(), cs);
+  Measurement meas = test::synthetic_measurement();
+  const double dt = ctrl.dt();
+  Vec3 prev = Vec3::Zero();
+  for (int k = 0; k < 1600; ++k) {
+    ctrl.step(meas);
+    meas.com_pos = ctrl.plan().com_pos;
+    meas.com_vel = ctrl.plan().com_vel;
+    meas.sole_contact = ctrl.plan().foot_contact;
+    const Vec3 v = ctrl.reference().v_cmd;
+    const double t = k * dt;
+    const Vec3 target = t < 1.0 - 1e-9 ? Vec3(0.5, 0.0, 0.0) : Vec3(0.3, 0.2, 0.0);
+    const double dist_prev = (target - prev).norm();
+    // each tick moves straight towards the target by min(acc dt, remaining distance)
+    EXPECT_NEAR((target - v).norm(), std::max(0.0, dist_prev - 0.8 * dt), 1e-12) << "tick " << k;
+    EXPECT_DOUBLE_EQ(ctrl.planner().params().v_ref.x(), v.x()) << "the planner runs at the command";
+    EXPECT_EQ(ctrl.gait(), GaitKind::kRunning);
+    prev = v;
+  }
+  EXPECT_NEAR((prev - Vec3(0.3, 0.2, 0.0)).norm(), 0.0, 1e-12) << "reached by t = 1.6 s";
+}
+
+TEST(RunningController, HoppingStartsInDoubleStanceAndBothFeetSwingOneFlight) {
+  ControllerSettings cs;
+  cs.schedule.add({0.0, GaitKind::kHopping, Vec3(0.3, 0.0, 0.0)});
+  RunningController ctrl(wbc::test::kangaroo_like_model(), chapter7_params(), wbc::WbcSettings(), cs);
+  EXPECT_EQ(ctrl.planner().params().gait, planner::Gait::kHopping) << "the schedule's first gait decides";
+  Measurement meas = test::synthetic_measurement();
+  bool lifted = false;
+  for (int k = 0; k < 400 && !lifted; ++k) {
+    ctrl.step(meas);
+    meas.com_pos = ctrl.plan().com_pos;
+    meas.com_vel = ctrl.plan().com_vel;
+    meas.sole_contact = ctrl.plan().foot_contact;
+    EXPECT_EQ(ctrl.gait(), GaitKind::kHopping);
+    EXPECT_EQ(ctrl.contact_switch(0).stance(), ctrl.contact_switch(1).stance()) << "the feet move together";
+    if (!ctrl.contact_switch(0).stance()) {
+      lifted = true;
+      // both lift at the planned take-off (end of the first stance) and land one flight later
+      EXPECT_NEAR(ctrl.contact_switch(0).swing_time(), 0.19, 1e-12);
+      EXPECT_NEAR(ctrl.contact_switch(1).swing_time(), 0.19, 1e-12);
+      EXPECT_NEAR(ctrl.contact_switch(0).lift_off_time(), 0.31 - 0.001, 0.0015);
+    }
+  }
+  EXPECT_TRUE(lifted);
 }
 
 }  // namespace

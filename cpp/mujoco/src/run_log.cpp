@@ -40,6 +40,8 @@ RunLog::RunLog(int capacity, int n, int nq, int nv, int n_act) : capacity_(capac
   add("base_pos", base_pos, 3);
   add("wbc_foot_ref", wbc_foot_ref, 6);
   add("push_force", push_force, 3);
+  add("gait", gait, 1);
+  add("v_cmd", v_cmd, 3);
 }
 
 void RunLog::add(const char* name, RowMat& buf, int width) {

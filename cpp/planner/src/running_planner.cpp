@@ -202,10 +202,21 @@ PlannerStatus RunningPlanner::reset(double t0, const PlannerInput& state, Foot s
     feet_[o].z_lo = state.foot_pos[o].z();
   }
   grid_origin_ = stance_pos_.head<2>();
+  grid_j0_ = 0;
   started_ = true;
   have_plan_ = false;
   t_last_ = t0;
   return update(t0, state);
+}
+
+bool RunningPlanner::set_velocity(const Vec3& v_ref) {
+  if (!v_ref.allFinite()) return false;
+  if (v_ref.head<2>() == params_.v_ref.head<2>()) return true;
+  // re-base the grid at phase 1's desired footstep under the old speed (see the header)
+  grid_origin_ += static_cast<double>(phase_count_ - grid_j0_) * params_.v_ref.head<2>() * t_period_;
+  grid_j0_ = phase_count_;
+  params_.v_ref.head<2>() = v_ref.head<2>();
+  return true;
 }
 
 void RunningPlanner::shift_phase() {
@@ -247,7 +258,7 @@ void RunningPlanner::desired_footsteps() {
     // fixed grid from the initial stance foot (errata "Desired footsteps")
     for (int i = 0; i < n_; ++i) {
       const int j = phase_count_ + i;
-      Vec2 d = grid_origin_ + static_cast<double>(j) * step;
+      Vec2 d = grid_origin_ + static_cast<double>(j - grid_j0_) * step;
       if (!hop) {
         const Foot fj = (j % 2 == 0) ? grid_foot0_ : other(grid_foot0_);
         d += lateral_offset(fj) - lateral_offset(grid_foot0_);

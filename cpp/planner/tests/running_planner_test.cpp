@@ -243,6 +243,44 @@ TEST(RunningPlanner, PhaseBookkeepingAndGridFootsteps) {
   EXPECT_EQ(shifts, static_cast<int>(std::floor((t + params.flight_time_s) / Tp)));
 }
 
+TEST(RunningPlanner, SetVelocityRebasesTheGridWithoutAJump) {
+  // a speed change keeps the desired footstep of the current phase and continues the grid from
+  // it with the new step v_new T_p; the fixed grid of the reset foot would jump by
+  // (v_new - v_old) T_p per completed phase
+  PlannerParams params;
+  RunningPlanner p(params);
+  p.reset(0.0, initial_state(), Foot::kLeft);
+  const double Tp = params.stance_time_s + params.flight_time_s;
+  const double v0 = params.v_ref.x(), v1 = 1.1;
+  auto run_until_phase = [&](int phases, double& t) {
+    while (p.output().phase_count < phases) {
+      t += params.dt_s;
+      ASSERT_EQ(p.update(t, feed_back(p.output())), PlannerStatus::kOk);
+    }
+  };
+  double t = 0.0;
+  run_until_phase(3, t);
+  const double x_now = p.output().footstep_desired(0, 0);
+  EXPECT_NEAR(x_now, 3 * v0 * Tp, 1e-12);
+  EXPECT_FALSE(p.set_velocity(Vec3(NAN, 0.0, 0.0))) << "non-finite speeds are refused";
+  EXPECT_DOUBLE_EQ(p.params().v_ref.x(), v0);
+  ASSERT_TRUE(p.set_velocity(Vec3(v1, 0.0, 0.0)));
+  EXPECT_DOUBLE_EQ(p.params().v_ref.x(), v1);
+  t += params.dt_s;
+  ASSERT_EQ(p.update(t, feed_back(p.output())), PlannerStatus::kOk);
+  const PlannerOutput& o = p.output();
+  ASSERT_EQ(o.phase_count, 3);
+  for (int i = 0; i < o.n; ++i) {
+    EXPECT_NEAR(o.footstep_desired(0, i), x_now + i * v1 * Tp, 1e-12) << "footstep " << i;
+    // the lateral pattern is the reset foot's parity, unchanged
+    const double y = ((3 + i) % 2 == 0) ? 0.1 : 0.1 - params.step_width_nominal_m;
+    EXPECT_NEAR(o.footstep_desired(1, i), y, 1e-12);
+  }
+  // and two phases on the grid still has the new spacing from the re-based origin
+  run_until_phase(5, t);
+  EXPECT_NEAR(p.output().footstep_desired(0, 0), x_now + 2 * v1 * Tp, 1e-12);
+}
+
 TEST(RunningPlanner, SwingFootLandsOnTargetAtRest) {
   PlannerParams params;
   params.footstep_mode = FootstepMode::kAnalytic;  // targets = desired footsteps

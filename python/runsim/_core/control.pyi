@@ -8,7 +8,7 @@ import numpy.typing
 import runsim._core.planner
 import runsim._core.wbc
 import typing
-__all__: list[str] = ['ContactSettings', 'ControllerSettings', 'Measurement', 'PlannerSwitchSettings', 'RunningController', 'SwingSettings', 'SwingXy']
+__all__: list[str] = ['ContactSettings', 'ControllerSettings', 'GaitKind', 'GaitSchedule', 'GaitSegment', 'Measurement', 'PlannerSwitchSettings', 'RunningController', 'SwingSettings', 'SwingXy']
 class SwingXy:
     """
     Horizontal swing reference
@@ -144,12 +144,108 @@ class PlannerSwitchSettings:
     @after_s.setter
     def after_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class GaitKind:
+    """
+    The gaits behind the controller step
+    
+    Members:
+    
+      RUNNING : the running planner, single-stance footsteps
+    
+      HOPPING : the running planner with double-stance footsteps (alone only)
+    
+      WALKING : the DCM walking planner
+    
+      STANDING : walking brought to a stop, both feet down
+    """
+    HOPPING: typing.ClassVar[GaitKind]
+    RUNNING: typing.ClassVar[GaitKind]
+    STANDING: typing.ClassVar[GaitKind]
+    WALKING: typing.ClassVar[GaitKind]
+    __members__: typing.ClassVar[dict[str, GaitKind]]
+    @typing.overload
+    def __eq__(self, other: GaitKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: GaitKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class GaitSegment:
+    """
+    From t_s on: this gait at this commanded speed
+    """
+    gait: GaitKind
+    def __init__(self, t_s: typing.SupportsFloat | typing.SupportsIndex, gait: GaitKind, v_ref: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def t_s(self) -> float:
+        ...
+    @t_s.setter
+    def t_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def v_ref(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @v_ref.setter
+    def v_ref(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+class GaitSchedule:
+    """
+    Gaits and commanded speeds over time (cpp/control/gait_schedule.hpp)
+    """
+    def __init__(self) -> None:
+        ...
+    def active(self, t: typing.SupportsFloat | typing.SupportsIndex) -> int:
+        ...
+    def add(self, segment: GaitSegment) -> None:
+        ...
+    def segments(self) -> list[GaitSegment]:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def acc_mps2(self) -> float:
+        ...
+    @acc_mps2.setter
+    def acc_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def n(self) -> int:
+        ...
 class ControllerSettings:
     """
     Settings of the controller's own glue
     """
     contact: ContactSettings
     planner_switch: PlannerSwitchSettings
+    schedule: GaitSchedule
     swing: SwingSettings
     def __init__(self) -> None:
         ...
@@ -238,6 +334,16 @@ class RunningController:
     @property
     def dt(self) -> float:
         ...
+    @property
+    def gait(self) -> GaitKind:
+        """
+        the active gait
+        """
+    @property
+    def gait_switch_time(self) -> float:
+        """
+        time of the last gait hand-over (NaN: none)
+        """
     @property
     def plan(self) -> runsim._core.planner.PlannerOutput:
         ...

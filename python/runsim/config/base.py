@@ -233,7 +233,7 @@ def to_dict(obj: Any) -> dict[str, Any]:
         if dataclasses.is_dataclass(value):
             out[fld.name] = to_dict(value)
         elif isinstance(value, tuple):
-            out[fld.name] = list(value)
+            out[fld.name] = [to_dict(v) if dataclasses.is_dataclass(v) else v for v in value]
         else:
             out[fld.name] = value
     return out

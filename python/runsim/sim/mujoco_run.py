@@ -135,6 +135,52 @@ PlannerSwitchConfig = cxx_section(
         "C++ field table.")
 
 
+GAITS = ("running", "hopping", "walking", "standing")
+
+
+@dataclasses.dataclass(frozen=True)
+class GaitSegmentConfig:
+    """One segment of the gait schedule: from ``t_s`` on, this gait at this commanded speed."""
+
+    t_s: float = spec(0.0, min=0.0, doc="start of the segment, s (a change of gait waits for the next hand-over "
+                                        "point: a left stance)")
+    gait: str = spec("running", choices=GAITS, doc="running, hopping (alone only), walking, or standing (the end)")
+    v_mps: tuple[float, ...] = spec((0.0, 0.0, 0.0), length=3, min=-5.0, max=5.0,
+                                   doc="commanded CoM velocity from t_s on (z ignored), m/s")
+
+
+@dataclasses.dataclass(frozen=True)
+class ScheduleConfig:
+    """Gaits and commanded speeds over time (runsim._core.control.GaitSchedule; docs/gaits.md).
+    Empty (no segments): the planner's own v_ref_mps from a standstill, the planner's gait throughout.
+    With segments the commanded speed starts at zero (standing) and follows the segments' speeds,
+    rate-limited by ``acc_mps2``."""
+
+    acc_mps2: float = spec(0.5, min=0.0, max=20.0, doc="rate limit of the commanded speed, m/s^2 (0: steps)")
+    segments: tuple[GaitSegmentConfig, ...] = spec(())
+
+    def validate(self, prefix: str = "") -> None:
+        from runsim.config.base import ConfigError
+
+        where = f"{prefix}." if prefix else ""
+        try:
+            gait_schedule(self).validate()
+        except ValueError as exc:
+            raise ConfigError(f"{where}segments: {str(exc).removeprefix('GaitSchedule: ')}") from None
+
+
+def gait_schedule(cfg: ScheduleConfig) -> Any:
+    """``runsim._core.control.GaitSchedule`` of a schedule config."""
+    c = _control_core()
+    g = c.GaitSchedule()
+    g.acc_mps2 = cfg.acc_mps2
+    kinds = {"running": c.GaitKind.RUNNING, "hopping": c.GaitKind.HOPPING, "walking": c.GaitKind.WALKING,
+             "standing": c.GaitKind.STANDING}
+    for seg in cfg.segments:
+        g.add(c.GaitSegment(seg.t_s, kinds[seg.gait], np.asarray(seg.v_mps, dtype=float)))
+    return g
+
+
 @dataclasses.dataclass(frozen=True)
 class MujocoRunConfig:
     """``runsim mujoco run``: run from a standstill at planner.v_ref_mps (Tables A.3-A.5)."""
@@ -151,6 +197,7 @@ class MujocoRunConfig:
     fall: FallConfig = spec(FallConfig())
     push: PushConfig = spec(PushConfig())
     planner_switch: PlannerSwitchConfig = spec(PlannerSwitchConfig())
+    schedule: ScheduleConfig = spec(ScheduleConfig())
     # model errors unknown to the controller, sensing noise, actuation delay (runsim.sim.perturb): the model
     # edit is apply_model_perturbation on the simulated MjModel; noise and delay are applied by the closed loop
     perturb: PerturbConfig = spec(PerturbConfig())
@@ -188,6 +235,8 @@ def run_channels(n: int) -> dict[str, list[str]]:
         "base_pos": xyz,
         "wbc_foot_ref": feet,
         "push_force": xyz,
+        "gait": ["gait"],
+        "v_cmd": xyz,
     })
     return ch
 
@@ -225,6 +274,7 @@ def controller_settings(cfg: MujocoRunConfig) -> Any:
     _fill(s.contact, cfg.contact)
     _fill(s.swing, cfg.contact)
     _fill(s.planner_switch, cfg.planner_switch)
+    s.schedule = gait_schedule(cfg.schedule)
     s.validate()
     return s
 

@@ -27,6 +27,7 @@
 #include <memory>
 
 #include "runsim/control/contact_switch.hpp"
+#include "runsim/control/gait_schedule.hpp"
 #include "runsim/control/measurement.hpp"
 #include "runsim/control/swing_reference.hpp"
 #include "runsim/planner/running_planner.hpp"
@@ -50,8 +51,28 @@ struct ControllerSettings {
   ContactSettings contact;
   SwingSettings swing;
   PlannerSwitchSettings planner_switch;
+  /// Gaits and commanded speeds over time (empty: the planner's gait and v_ref throughout).
+  GaitSchedule schedule;
   /// Throws std::invalid_argument naming the offending field.
   void validate() const;
+};
+
+/// The references of the active gait at t + dt, in one gait-agnostic form (what the WBC is sent,
+/// and what the log records whichever planner made it).
+struct GaitReference {
+  GaitKind gait = GaitKind::kRunning;      ///< the active gait
+  Vec3 v_cmd = Vec3::Zero();               ///< commanded CoM velocity given to the planner this tick
+  Vec3 com_pos = Vec3::Zero(), com_vel = Vec3::Zero(), com_acc = Vec3::Zero();
+  Vec3 leg_force = Vec3::Zero();           ///< m (com_acc + [0, 0, g]), N
+  std::array<Vec3, 2> foot_pos{Vec3::Zero(), Vec3::Zero()};  ///< the planner's foot references
+  std::array<Vec3, 2> foot_vel{Vec3::Zero(), Vec3::Zero()};
+  std::array<Vec3, 2> foot_acc{Vec3::Zero(), Vec3::Zero()};
+  std::array<bool, 2> foot_contact{true, true};  ///< planned contact of each foot at t + dt
+  Vec2 cop = Vec2::Zero();                 ///< running: force focus point; walking: commanded CMP
+  bool support = true;                     ///< running: stance subphase; walking: a foot planned down
+  int stance_foot = 0;                     ///< running: phase 1's foot; walking: single-support foot
+  int phase_count = 0;                     ///< running phases / walking steps since the gait started
+  double phase_time_s = 0.0;               ///< time in the current phase / step, s
 };
 
 class RunningController {
@@ -82,6 +103,11 @@ class RunningController {
   /// reference again after each step rather than keeping it across ticks).
   const planner::PlannerOutput& plan() const { return planner_->output(); }
   const planner::RunningPlanner& planner() const { return *planner_; }
+  /// The references of the active gait at t + dt (valid after the first step()).
+  const GaitReference& reference() const { return ref_; }
+  GaitKind gait() const { return ref_.gait; }
+  /// Time of the last gait hand-over (NaN: none yet).
+  double gait_switch_time() const { return gait_switched_at_s_; }
   const wbc::WholeBodyController& wbc() const { return wbc_; }
   const ContactSwitch& contact_switch(int foot) const { return sw_[static_cast<std::size_t>(foot)]; }
   /// Swing-foot position reference sent to the WBC (stale while the foot is in stance).
@@ -99,10 +125,16 @@ class RunningController {
  private:
   void start(const Measurement& meas);
   planner::PlannerInput planner_input(const Measurement& meas) const;
+  /// The commanded speed of this tick from the schedule (rate-limited), and the gait asked for.
+  void command_speed(double t);
+  /// Copy the running planner's output into ref_.
+  void reference_from_running(const planner::PlannerOutput& o);
 
   ControllerSettings settings_;
   double dt_;
   double t_stance_, t_flight_;
+  double mass_, gravity_;
+  bool hopping_ = false;      ///< the running planner hops (double-stance footsteps)
   std::unique_ptr<planner::RunningPlanner> planner_, next_planner_;
   wbc::WholeBodyController wbc_;
   std::array<ContactSwitch, 2> sw_;
@@ -111,6 +143,10 @@ class RunningController {
   std::array<Vec3, 2> ref_pos_{Vec3::Zero(), Vec3::Zero()}, ref_vel_{Vec3::Zero(), Vec3::Zero()},
       ref_acc_{Vec3::Zero(), Vec3::Zero()};
   Vec3 acc_fb_ = Vec3::Zero();
+  GaitReference ref_;
+  Vec3 v_cmd_ = Vec3::Zero();   ///< the rate-limited commanded speed
+  GaitKind asked_ = GaitKind::kRunning;  ///< the gait of the active schedule segment
+  double gait_switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
   int k_ = 0;
   double switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
   long long planner_ns_ = 0, wbc_ns_ = 0;

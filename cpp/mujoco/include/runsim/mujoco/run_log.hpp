@@ -30,7 +30,7 @@ class RunLog {
       ref_foot_vel, ref_foot_acc, foot_contact, subphase, stance_foot, phase_count, phase_time, cop,
       footstep_target, footstep_desired, touch_down, take_off, qpos, qvel, torques, contact_forces,
       mujoco_contact_fz, foot_pos, foot_contact_actual, wbc_stance, contact_scale, wbc_status, qp_iterations,
-      torso_tilt, base_pos, wbc_foot_ref, push_force;
+      torso_tilt, base_pos, wbc_foot_ref, push_force, gait, v_cmd;
 
  private:
   void add(const char* name, RowMat& buf, int width);

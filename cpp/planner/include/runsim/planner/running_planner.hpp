@@ -176,6 +176,14 @@ class RunningPlanner {
   /// On kInvalidInput/kSingular the previous plan is kept and evaluated at t + dt.
   PlannerStatus update(double t, const PlannerInput& state);
 
+  /// A new commanded CoM velocity (params().v_ref) from the next update() on (a speed schedule;
+  /// real-time safe). The desired footsteps already behind the current phase are kept: the grid
+  /// pattern is re-based at phase 1's desired footstep, so that the grid continues from where the
+  /// old speed put it with steps v_ref T_p (a fixed grid with the new step from the reset foot
+  /// would jump by (v_new - v_old) T_p per completed phase). z is ignored. Non-finite values are
+  /// refused (returns false, nothing changed).
+  bool set_velocity(const Vec3& v_ref);
+
   const PlannerOutput& output() const { return out_; }
   const PlannerParams& params() const { return params_; }
 
@@ -244,7 +252,8 @@ class RunningPlanner {
   Vec3 stance_pos_ = Vec3::Zero();  ///< physical position of the last stance foot (hopping: centre)
   std::array<Vec3, 2> stance_feet_{Vec3::Zero(), Vec3::Zero()};  ///< captured feet of the last stance
   Foot grid_foot0_ = Foot::kLeft;   ///< stance foot at reset (grid step 0)
-  Vec2 grid_origin_ = Vec2::Zero(); ///< xy of grid step 0 (running: that foot; hopping: centre)
+  Vec2 grid_origin_ = Vec2::Zero(); ///< xy of grid step grid_j0_ (running: that foot; hopping: centre)
+  int grid_j0_ = 0;                 ///< phase count of the grid's origin (re-based by set_velocity)
 
   // plan (absolute times)
   double plan_t0_ = 0.0;       ///< time of the state the plan starts from
