@@ -35,8 +35,7 @@ void ControllerSettings::validate() const {
   swing.validate();
   planner_switch.validate();
   schedule.validate();
-  if (schedule.needs_walking())
-    throw std::invalid_argument("ControllerSettings.schedule: walking/standing need the walking planner");
+  walking.validate();
 }
 
 RunningController::RunningController(const wbc::WbcModel& model, const planner::PlannerParams& planner,
@@ -51,7 +50,17 @@ RunningController::RunningController(const wbc::WbcModel& model, const planner::
     p1.gait = settings_.schedule.first_gait() == GaitKind::kHopping ? planner::Gait::kHopping
                                                                      : planner::Gait::kRunning;
   hopping_ = p1.gait == planner::Gait::kHopping;
+  initial_gait_ = hopping_ ? GaitKind::kHopping : settings_.schedule.first_gait();
+  active_ = initial_gait_;
   planner_ = std::make_unique<planner::RunningPlanner>(p1);
+  if (settings_.schedule.needs_walking()) {
+    planner::WalkingParams w = settings_.walking;
+    // one rate limit for the command of every gait: the walking planner's ramp is the schedule's
+    if (settings_.schedule.acc_mps2 > 0.0) w.acc_max_mps2 = settings_.schedule.acc_mps2;
+    if (std::abs(w.dt_s - dt_) > 1e-12)
+      throw std::invalid_argument("RunningController: WalkingParams.dt_s must equal PlannerParams.dt_s");
+    walker_ = std::make_unique<planner::WalkingPlanner>(w);
+  }
   if (settings_.planner_switch.enabled) {
     planner::PlannerParams p2 = p1;
     p2.cop_adaptation = settings_.planner_switch.cop_adaptation;
@@ -80,6 +89,9 @@ void RunningController::reset() {
     ref_acc_[f].setZero();
   }
   k_ = 0;
+  seg_ = -1;
+  fresh_reset_ = false;
+  active_ = initial_gait_;
   acc_fb_.setZero();
   v_cmd_.setZero();
   ref_ = GaitReference();
@@ -91,7 +103,10 @@ void RunningController::reset() {
 void RunningController::command_speed(double t) {
   const GaitSchedule& g = settings_.schedule;
   if (g.empty()) return;
-  const GaitSegment& s = g.segments[static_cast<std::size_t>(std::max(0, g.active(t)))];
+  const int a = std::max(0, g.active(t));
+  seg_changed_ = a != seg_;
+  seg_ = a;
+  const GaitSegment& s = g.segments[static_cast<std::size_t>(a)];
   asked_ = s.gait;
   const Vec3 target(s.v_ref.x(), s.v_ref.y(), 0.0);
   if (g.acc_mps2 <= 0.0) {
@@ -146,44 +161,135 @@ void RunningController::start(const Measurement& meas) {
   acc_fb_.setZero();
 }
 
+bool RunningController::running_left_touchdown() const {
+  const planner::PlannerOutput& o = planner_->output();
+  return o.subphase == planner::Subphase::kStance && o.stance_foot == planner::Foot::kLeft &&
+         o.phase_time_s < t_flight_ + 0.5 * dt_;
+}
+
+planner::PlannerStatus RunningController::plan_tick(double t, const Measurement& meas) {
+  const planner::PlannerInput in = planner_input(meas);
+  planner::PlannerStatus pst;
+  if (k_ == 0) {
+    start(meas);
+    active_ = initial_gait_;
+    if (active_ == GaitKind::kWalking) {
+      walker_->set_velocity(target_speed(t));
+      return walker_->reset(0.0, in);
+    }
+    fresh_reset_ = true;
+    if (!settings_.schedule.empty()) planner_->set_velocity(v_cmd_);
+    return planner_->reset(0.0, in, planner::Foot::kLeft);
+  }
+  const bool walking = active_ == GaitKind::kWalking || active_ == GaitKind::kStanding;
+  if (walking) {
+    if (seg_changed_ && active_ == GaitKind::kWalking && asked_ == GaitKind::kWalking)
+      walker_->set_velocity(target_speed(t));
+    if (asked_ == GaitKind::kStanding && active_ == GaitKind::kWalking) {
+      walker_->request_stop();
+      active_ = GaitKind::kStanding;
+    }
+    pst = walker_->update(t, in);
+    const planner::WalkingOutput& w = walker_->output();
+    if (asked_ == GaitKind::kRunning && w.phase == planner::WalkPhase::kSingleSupport &&
+        w.stance_foot == planner::Foot::kLeft && w.phase_time_s < 0.5 * dt_) {
+      // walk -> run (thesis 7.2, Fig. 7.10): the first tick of a left single support, the right
+      // foot lifting: the running planner starts at a left touch-down from the measured state
+      v_cmd_ = Vec3(w.v_cmd.x(), w.v_cmd.y(), 0.0);
+      planner_->set_velocity(v_cmd_);
+      pst = planner_->reset(t, in, planner::Foot::kLeft);
+      fresh_reset_ = true;
+      active_ = GaitKind::kRunning;
+      gait_switched_at_s_ = t;
+    }
+    return pst;
+  }
+  if (!settings_.schedule.empty()) planner_->set_velocity(v_cmd_);
+  pst = planner_->update(t, in);
+  const PlannerSwitchSettings& ps = settings_.planner_switch;
+  if (next_planner_ && std::isnan(switched_at_s_) && t >= ps.after_s - 1e-9 && running_left_touchdown()) {
+    // the old planner's left touch-down tick: the new planner starts here
+    planner_.swap(next_planner_);  // the old one is kept (no deallocation in the loop)
+    if (!settings_.schedule.empty()) planner_->set_velocity(v_cmd_);
+    pst = planner_->reset(t, in, planner::Foot::kLeft);
+    switched_at_s_ = t;
+  }
+  if (walker_ && (asked_ == GaitKind::kWalking || asked_ == GaitKind::kStanding) && running_left_touchdown()) {
+    // run -> walk: at a left touch-down, single support on the left foot with the right foot in
+    // the air; the walking planner's command ramp starts at the measured CoM velocity
+    const int r = 1;
+    Vec3 v_swing;
+    v_swing.noalias() = meas.J_feet.middleRows(6 * r, 3) * meas.qvel;
+    walker_->set_velocity(target_speed(t));
+    pst = walker_->reset_single_support(t, in, planner::Foot::kLeft, v_swing);
+    if (asked_ == GaitKind::kStanding) walker_->request_stop();
+    active_ = asked_;
+    gait_switched_at_s_ = t;
+    ContactSwitch& sw = sw_[r];
+    if (!sw.stance()) {  // the swing now ends with the walking plan's single support
+      sw.lift(sw.lift_off_time(), t - sw.lift_off_time() + walker_->params().single_support_s);
+      swing_[r].landed();
+    }
+  }
+  return pst;
+}
+
+Vec3 RunningController::target_speed(double t) const {
+  const GaitSchedule& g = settings_.schedule;
+  if (g.empty()) return planner_->params().v_ref;
+  const Vec3& v = g.segments[static_cast<std::size_t>(std::max(0, g.active(t)))].v_ref;
+  return Vec3(v.x(), v.y(), 0.0);
+}
+
+void RunningController::reference_from_walking(const planner::WalkingOutput& o) {
+  ref_.gait = active_;
+  ref_.v_cmd = Vec3(o.v_cmd.x(), o.v_cmd.y(), 0.0);
+  ref_.com_pos = o.com_pos;
+  ref_.com_vel = o.com_vel;
+  ref_.com_acc = o.com_acc;
+  ref_.leg_force = o.leg_force;
+  ref_.foot_pos = o.foot_pos;
+  ref_.foot_vel = o.foot_vel;
+  ref_.foot_acc = o.foot_acc;
+  ref_.foot_contact = o.foot_contact;
+  ref_.cop = o.cmp;
+  ref_.support = o.foot_contact[0] || o.foot_contact[1];
+  ref_.stance_foot = static_cast<int>(o.stance_foot);
+  ref_.phase_count = o.step_count;
+  ref_.phase_time_s = o.phase_time_s;
+}
+
+double RunningController::swing_time() {
+  if (active_ == GaitKind::kWalking || active_ == GaitKind::kStanding) return walker_->params().single_support_s;
+  if (hopping_) return t_flight_;  // both feet land at the next touch-down
+  // running: at the touch-down of the phase after next; the first swing after a reset (start,
+  // walk -> run) one flight less
+  const bool fresh = fresh_reset_;
+  fresh_reset_ = false;
+  return fresh ? t_stance_ + t_flight_ : t_stance_ + 2.0 * t_flight_;
+}
+
 const Command& RunningController::step(const Measurement& meas) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point t0 = Clock::now();
   const double t = k_ * dt_;
-  planner::PlannerStatus pst;
   command_speed(t);
-  if (!settings_.schedule.empty()) planner_->set_velocity(v_cmd_);
-  if (k_ == 0) {
-    start(meas);
-    pst = planner_->reset(0.0, planner_input(meas), planner::Foot::kLeft);
+  const planner::PlannerStatus pst = plan_tick(t, meas);
+  const bool walking = active_ == GaitKind::kWalking || active_ == GaitKind::kStanding;
+  if (walking) {
+    reference_from_walking(walker_->output());
   } else {
-    pst = planner_->update(t, planner_input(meas));
+    reference_from_running(planner_->output());
   }
-  const PlannerSwitchSettings& ps = settings_.planner_switch;
-  if (next_planner_ && std::isnan(switched_at_s_) && t >= ps.after_s - 1e-9) {
-    const planner::PlannerOutput& o = planner_->output();
-    if (o.subphase == planner::Subphase::kStance && o.stance_foot == planner::Foot::kLeft &&
-        o.phase_time_s < t_flight_ + 0.5 * dt_) {
-      // the old planner's left touch-down tick: the new planner starts here
-      planner_.swap(next_planner_);  // the old one is kept (no deallocation in the loop)
-      if (!settings_.schedule.empty()) planner_->set_velocity(v_cmd_);
-      pst = planner_->reset(t, planner_input(meas), planner::Foot::kLeft);
-      switched_at_s_ = t;
-    }
-  }
-  const planner::PlannerOutput& plan = planner_->output();
-  reference_from_running(plan);
   const Clock::time_point t1 = Clock::now();
-  acc_fb_ = plan.com_acc;  // the reference acceleration is fed back at the next tick (thesis ch. 7)
+  acc_fb_ = ref_.com_acc;  // the reference acceleration is fed back at the next tick (thesis ch. 7)
   wbc_.set_com_acceleration(acc_fb_);
   for (int f = 0; f < 2; ++f) {
     const std::size_t fi = static_cast<std::size_t>(f);
-    const bool planned = plan.foot_contact[fi];
+    const bool planned = ref_.foot_contact[fi];
     ContactSwitch& sw = sw_[fi];
     if (sw.stance() && planned_prev_[fi] && !planned) {  // planned take-off
-      // the planned swing: hopping, both feet land at the next touch-down; running, at the
-      // touch-down of the phase after next (the first swing, from the reset, one flight less)
-      sw.lift(t, hopping_ ? t_flight_ : (k_ == 0 ? t_stance_ + t_flight_ : t_stance_ + 2.0 * t_flight_));
+      sw.lift(t, swing_time());
       wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kSwing);
     }
     planned_prev_[fi] = planned;
@@ -193,10 +299,21 @@ const Command& RunningController::step(const Measurement& meas) {
       wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kStance);
       continue;
     }
-    ref_pos_[fi] = plan.foot_pos[fi];
-    ref_vel_[fi] = plan.foot_vel[fi];
-    ref_acc_[fi] = plan.foot_acc[fi];
-    swing_[fi].update(t, sw, plan, meas, ref_pos_[fi], ref_vel_[fi], ref_acc_[fi]);
+    ref_pos_[fi] = ref_.foot_pos[fi];
+    ref_vel_[fi] = ref_.foot_vel[fi];
+    ref_acc_[fi] = ref_.foot_acc[fi];
+    if (walking) {
+      // the walking planner's flat swing lands at rest; a late foot keeps descending, x, y held
+      const double late = t - sw.planned_touchdown_time();
+      if (late > 0.0) {
+        const double v = std::max(settings_.swing.late_descent_mps, 0.05);
+        ref_pos_[fi].z() -= v * late;
+        ref_vel_[fi] = Vec3(0.0, 0.0, -v);
+        ref_acc_[fi].setZero();
+      }
+    } else {
+      swing_[fi].update(t, sw, planner_->output(), meas, ref_pos_[fi], ref_vel_[fi], ref_acc_[fi]);
+    }
     wbc_.set_foot_reference(kFeet[f], ref_pos_[fi], ref_vel_[fi], ref_acc_[fi], Mat3::Identity(), sw.progress(t));
   }
   cmd_.wbc_status = wbc_.update(meas.M, meas.h, meas.qvel, meas.J_feet, meas.dJqd_feet, meas.foot_pos,

@@ -69,5 +69,38 @@ TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
   for (int i = 0; i < ctrl.command().tau.size(); ++i) EXPECT_TRUE(std::isfinite(ctrl.command().tau[i]));
 }
 
+TEST(RunningControllerNoAlloc, GaitHandOversDoNotAllocate) {
+  // walk from standing, run, walk again, stop: every hand-over and both planners under the guard
+  const wbc::WbcModel model = wbc::test::kangaroo_like_model();
+  planner::PlannerParams pp;
+  pp.stance_time_s = 0.31;
+  pp.flight_time_s = 0.19;
+  pp.z_td_des_m = 0.76;
+  ControllerSettings cs;
+  cs.schedule.acc_mps2 = 0.5;
+  cs.schedule.add({0.0, GaitKind::kWalking, Vec3(0.4, 0.0, 0.0)});
+  cs.schedule.add({2.5, GaitKind::kRunning, Vec3(0.6, 0.0, 0.0)});
+  cs.schedule.add({5.0, GaitKind::kWalking, Vec3(0.3, 0.0, 0.0)});
+  cs.schedule.add({7.0, GaitKind::kStanding, Vec3::Zero()});
+  RunningController ctrl(model, pp, wbc::WbcSettings(), cs);
+  Measurement meas = test::synthetic_measurement();
+  std::array<bool, 4> seen{};
+  Eigen::internal::set_is_malloc_allowed(false);
+  g_counting = true;
+  for (int k = 0; k < 9500; ++k) {
+    ctrl.step(meas);
+    const GaitReference& r = ctrl.reference();
+    meas.com_pos = r.com_pos;
+    meas.com_vel = r.com_vel;
+    meas.sole_contact = r.foot_contact;
+    for (int f = 0; f < 2; ++f) meas.foot_pos.row(f) = r.foot_pos[static_cast<std::size_t>(f)].transpose();
+    seen[static_cast<std::size_t>(ctrl.gait())] = true;
+  }
+  g_counting = false;
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(g_allocs.load(), 0);
+  EXPECT_TRUE(seen[0] && seen[2] && seen[3]) << "running, walking and standing were all run";
+}
+
 }  // namespace
 }  // namespace runsim::control

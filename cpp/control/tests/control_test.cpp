@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -446,6 +447,80 @@ TEST(RunningController, HoppingStartsInDoubleStanceAndBothFeetSwingOneFlight) {
     }
   }
   EXPECT_TRUE(lifted);
+}
+
+/// Ideal tracking of whatever gait is active (the reference at t + dt is the next measured state)
+/// for n ticks; records the CoM reference, the gait and the walking planner's standing flag.
+struct GaitRun {
+  std::vector<Vec3> pos, vel;
+  std::vector<GaitKind> gait;
+  bool standing = false;
+};
+GaitRun ideal_gait_run(RunningController& ctrl, int n) {
+  Measurement meas = test::synthetic_measurement();
+  GaitRun r;
+  for (int k = 0; k < n; ++k) {
+    ctrl.step(meas);
+    const GaitReference& ref = ctrl.reference();
+    EXPECT_EQ(ctrl.command().planner_status, planner::PlannerStatus::kOk) << "tick " << k;
+    meas.com_pos = ref.com_pos;
+    meas.com_vel = ref.com_vel;
+    meas.sole_contact = ref.foot_contact;
+    for (int f = 0; f < 2; ++f) meas.foot_pos.row(f) = ref.foot_pos[static_cast<std::size_t>(f)].transpose();
+    r.pos.push_back(ref.com_pos);
+    r.vel.push_back(ref.com_vel);
+    r.gait.push_back(ctrl.gait());
+    if (ctrl.walking_planner()) r.standing = ctrl.walking_planner()->output().standing;
+  }
+  return r;
+}
+
+/// The CoM reference is continuous at every change of gait: the position moves by its velocity
+/// over the tick within 1 mm, the velocity jumps by less than 0.05 m/s (issue: every gait).
+void expect_continuous_at_switches(const GaitRun& r, double dt, int expected_switches) {
+  int switches = 0;
+  for (std::size_t k = 1; k < r.gait.size(); ++k) {
+    if (r.gait[k] == r.gait[k - 1]) continue;
+    ++switches;
+    const Vec3 dp = r.pos[k] - r.pos[k - 1] - 0.5 * dt * (r.vel[k] + r.vel[k - 1]);
+    EXPECT_LT(dp.norm(), 1e-3) << "position jump at tick " << k;
+    EXPECT_LT((r.vel[k] - r.vel[k - 1]).norm(), 0.05) << "velocity jump at tick " << k;
+  }
+  EXPECT_EQ(switches, expected_switches);
+}
+
+TEST(RunningController, WalkToRunHandsOverAtALeftSingleSupportContinuously) {
+  ControllerSettings cs;
+  cs.schedule.acc_mps2 = 0.5;
+  cs.schedule.add({0.0, GaitKind::kWalking, Vec3(0.4, 0.0, 0.0)});
+  cs.schedule.add({4.0, GaitKind::kRunning, Vec3(1.0, 0.0, 0.0)});
+  RunningController ctrl(wbc::test::kangaroo_like_model(), chapter7_params(), wbc::WbcSettings(), cs);
+  ASSERT_NE(ctrl.walking_planner(), nullptr);
+  const GaitRun r = ideal_gait_run(ctrl, 7000);
+  EXPECT_EQ(r.gait.front(), GaitKind::kWalking);
+  EXPECT_EQ(r.gait.back(), GaitKind::kRunning);
+  const double ts = ctrl.gait_switch_time();
+  EXPECT_GE(ts, 4.0) << "the hand-over waits for the segment";
+  EXPECT_LT(ts, 4.0 + 0.4 + 0.1 + 0.4 + 0.1) << "and takes the next left single support";
+  expect_continuous_at_switches(r, ctrl.dt(), 1);
+  // the running planner took over at the walking speed and ramps on to 1.0 m/s
+  EXPECT_NEAR(ctrl.reference().v_cmd.x(), 1.0, 1e-12);
+  EXPECT_GT(r.vel.back().x(), 0.7);
+}
+
+TEST(RunningController, RunToWalkToStandEndsStandingContinuously) {
+  ControllerSettings cs;
+  cs.schedule.acc_mps2 = 0.5;
+  cs.schedule.add({0.0, GaitKind::kRunning, Vec3(0.8, 0.0, 0.0)});
+  cs.schedule.add({3.0, GaitKind::kWalking, Vec3(0.3, 0.0, 0.0)});
+  cs.schedule.add({6.0, GaitKind::kStanding, Vec3::Zero()});
+  RunningController ctrl(wbc::test::kangaroo_like_model(), chapter7_params(), wbc::WbcSettings(), cs);
+  const GaitRun r = ideal_gait_run(ctrl, 10000);
+  EXPECT_EQ(r.gait.back(), GaitKind::kStanding);
+  expect_continuous_at_switches(r, ctrl.dt(), 2);
+  EXPECT_TRUE(r.standing) << "the walking planner came to a stand";
+  EXPECT_LT(r.vel.back().head<2>().norm(), 0.01);
+  EXPECT_TRUE(ctrl.contact_switch(0).stance() && ctrl.contact_switch(1).stance()) << "both feet down";
 }
 
 }  // namespace

@@ -28,6 +28,15 @@ planner::PlannerParams with_foot_height(planner::PlannerParams p, double h) {
   return p;
 }
 
+/// The walking planner stands on the same floor with the same foot point as the running one.
+control::ControllerSettings with_walking_feet(control::ControllerSettings c, const planner::PlannerParams& p,
+                                              double h) {
+  c.walking.foot_height_m = h;
+  c.walking.z_floor_m = p.z_floor_m;
+  c.walking.mass_kg = p.mass_kg;
+  return c;
+}
+
 /// Checks that need nothing built yet (so that a bad argument never reaches an allocation).
 const mjModel* checked(const mjModel* m, const mjData* d, const LoopSettings& loop, int capacity, double dt) {
   if (!m || !d) throw std::invalid_argument("ClosedLoop: null mjModel or mjData");
@@ -64,7 +73,7 @@ ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams plann
       view_(nominal_ ? nominal_.get() : &plant_), rng_(loop.perturb.seed), settings_(loop),
       foot_height_(view_->foot_height()),
       ctrl_(std::make_unique<control::RunningController>(view_->wbc_model(), with_foot_height(planner, foot_height_),
-                                                         wbc, controller)),
+                                                         wbc, with_walking_feet(controller, planner, foot_height_))),
       meas_(m->nv, plant_.n_links()),
       log_(capacity, planner.n_preview, m->nq, m->nv, m->nu),
       qpos0_(Vec::Zero(m->nq)), qvel0_(Vec::Zero(m->nv)),
@@ -204,13 +213,26 @@ void ClosedLoop::write_log(int k, const Vec3& push_now, const double* qpos0, con
   L.cop.row(k) = r.cop.transpose();
   L.gait(k, 0) = static_cast<double>(r.gait);
   L.v_cmd.row(k) = r.v_cmd.transpose();
-  for (int a = 0; a < 2; ++a) {
-    L.footstep_target.block(k, a * n, 1, n) = p.footstep_target.row(a).head(n);
-    L.footstep_desired.block(k, a * n, 1, n) = p.footstep_desired.row(a).head(n);
-  }
-  for (int a = 0; a < 6; ++a) {
-    L.touch_down.block(k, a * n, 1, n) = p.touch_down.row(a).head(n);
-    L.take_off.block(k, a * n, 1, n) = p.take_off.row(a).head(n);
+  const bool walking = r.gait == control::GaitKind::kWalking || r.gait == control::GaitKind::kStanding;
+  if (!walking) {
+    for (int a = 0; a < 2; ++a) {
+      L.footstep_target.block(k, a * n, 1, n) = p.footstep_target.row(a).head(n);
+      L.footstep_desired.block(k, a * n, 1, n) = p.footstep_desired.row(a).head(n);
+    }
+    for (int a = 0; a < 6; ++a) {
+      L.touch_down.block(k, a * n, 1, n) = p.touch_down.row(a).head(n);
+      L.take_off.block(k, a * n, 1, n) = p.take_off.row(a).head(n);
+    }
+  } else {
+    // walking: the walking plan's footsteps (the stance foot first) as targets, nothing else
+    // of the running plan's (NaN)
+    const planner::WalkingOutput& wo = c.walking_planner()->output();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    L.footstep_desired.row(k).setConstant(nan);
+    L.touch_down.row(k).setConstant(nan);
+    L.take_off.row(k).setConstant(nan);
+    for (int a = 0; a < 2; ++a)
+      for (int i = 0; i < n; ++i) L.footstep_target(k, a * n + i) = i < wo.n_steps ? wo.footsteps(a, i) : nan;
   }
   for (int i = 0; i < m_->nq; ++i) L.qpos(k, i) = qpos0[i];
   for (int i = 0; i < m_->nv; ++i) L.qvel(k, i) = qvel0[i];

@@ -14,6 +14,14 @@
 /// planner is fed the *reference* CoM acceleration of the previous tick as the measured one
 /// (thesis ch. 7: accelerometers are noisy; zero at t = 0, Table A.4).
 ///
+/// Gaits (gait_schedule.hpp): the schedule's first gait starts at tick 0 (walking: from standing,
+/// both feet down). Hand-overs keep the data flow one way and reset the new planner from the
+/// measured state: walk -> run at the first tick of a left single support (the right foot
+/// lifting; thesis 7.2, Fig. 7.10), run -> walk at a left touch-down (single support on the left,
+/// the right foot's swing re-timed to the walking plan), walk -> stand at once (the walking
+/// planner's stop). Each tick the references of the active planner go to the WBC through one
+/// GaitReference.
+///
 /// An optional planner switch (PlannerSwitchSettings) replaces the planner once, at the first
 /// left touch-down at or after `after_s`, by one with another cop_adaptation; the new planner is
 /// reset from the measured state (thesis 7.2 switches controllers at the start of a left stance).
@@ -31,6 +39,7 @@
 #include "runsim/control/measurement.hpp"
 #include "runsim/control/swing_reference.hpp"
 #include "runsim/planner/running_planner.hpp"
+#include "runsim/planner/walking_planner.hpp"
 #include "runsim/wbc/whole_body_controller.hpp"
 
 namespace runsim::control {
@@ -53,6 +62,9 @@ struct ControllerSettings {
   PlannerSwitchSettings planner_switch;
   /// Gaits and commanded speeds over time (empty: the planner's gait and v_ref throughout).
   GaitSchedule schedule;
+  /// The DCM walking planner's parameters (used when the schedule walks; dt_s must be the
+  /// running planner's; its command ramp, acc_max_mps2, ramps the walking speed).
+  planner::WalkingParams walking;
   /// Throws std::invalid_argument naming the offending field.
   void validate() const;
 };
@@ -103,9 +115,11 @@ class RunningController {
   /// reference again after each step rather than keeping it across ticks).
   const planner::PlannerOutput& plan() const { return planner_->output(); }
   const planner::RunningPlanner& planner() const { return *planner_; }
+  /// The walking planner (nullptr when the schedule does not walk).
+  const planner::WalkingPlanner* walking_planner() const { return walker_.get(); }
   /// The references of the active gait at t + dt (valid after the first step()).
   const GaitReference& reference() const { return ref_; }
-  GaitKind gait() const { return ref_.gait; }
+  GaitKind gait() const { return active_; }
   /// Time of the last gait hand-over (NaN: none yet).
   double gait_switch_time() const { return gait_switched_at_s_; }
   const wbc::WholeBodyController& wbc() const { return wbc_; }
@@ -129,6 +143,16 @@ class RunningController {
   void command_speed(double t);
   /// Copy the running planner's output into ref_.
   void reference_from_running(const planner::PlannerOutput& o);
+  void reference_from_walking(const planner::WalkingOutput& o);
+  /// Run the active planner for this tick, with the gait hand-overs (walk -> run at the first
+  /// tick of a left single support, run -> walk at a left touch-down, walk -> stand at once).
+  planner::PlannerStatus plan_tick(double t, const Measurement& meas);
+  /// The running planner is at the first stance tick of a left touch-down.
+  bool running_left_touchdown() const;
+  /// The schedule's speed of the active segment (the planner's v_ref without a schedule).
+  Vec3 target_speed(double t) const;
+  /// The planned swing time of a foot lifting now in the active gait.
+  double swing_time();
 
   ControllerSettings settings_;
   double dt_;
@@ -136,6 +160,7 @@ class RunningController {
   double mass_, gravity_;
   bool hopping_ = false;      ///< the running planner hops (double-stance footsteps)
   std::unique_ptr<planner::RunningPlanner> planner_, next_planner_;
+  std::unique_ptr<planner::WalkingPlanner> walker_;
   wbc::WholeBodyController wbc_;
   std::array<ContactSwitch, 2> sw_;
   std::array<SwingReference, 2> swing_;
@@ -146,6 +171,11 @@ class RunningController {
   GaitReference ref_;
   Vec3 v_cmd_ = Vec3::Zero();   ///< the rate-limited commanded speed
   GaitKind asked_ = GaitKind::kRunning;  ///< the gait of the active schedule segment
+  GaitKind active_ = GaitKind::kRunning; ///< the gait being run (a change waits for its hand-over)
+  GaitKind initial_gait_ = GaitKind::kRunning;
+  int seg_ = -1;                         ///< the active schedule segment
+  bool seg_changed_ = false;             ///< it changed at this tick
+  bool fresh_reset_ = false;             ///< the running planner was reset; its first swing is shorter
   double gait_switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
   int k_ = 0;
   double switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
