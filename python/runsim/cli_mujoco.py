@@ -7,6 +7,12 @@ Jobs:
     run     run from a standstill at --speed m/s for --duration s (thesis ch. 7; runsim.mujoco_run):
             log.npz, results.json/.md, plots/ (Figs. 7.3-7.6) and, with --video, video/run.mp4;
             --view opens mujoco.viewer where a display exists (RUNSIM_VIEW=1)
+    walk        DCM walking from a standstill at 0.4 m/s (config mujoco_walk; --speed sets it)
+    transition  walk to run: walk to 0.4 m/s, hand over at a left stance, run up to 1.0 m/s
+                (thesis Fig. 7.10; config mujoco_walk_run)
+    stop        run to walk to stop: run at 1.0 m/s, slow down, walk, stand (config mujoco_run_stop)
+            The gait jobs are the run job with a [schedule] (docs/gaits.md); their plots add
+            robot_snapshots.png (a time series of snapshots, Fig. 7.10)
 
 Each run writes its folder (``--out``, default a fresh ``runs/<date>-mujoco-<job>``) with
 ``config.resolved.toml``, ``meta.json``, ``log.npz`` (with its schema: ``runsim plot`` draws
@@ -24,7 +30,9 @@ from runsim.record.interrupt import INTERRUPTED
 
 __all__ = ["main", "JOBS"]
 
-JOBS = ("stand", "push", "swing", "run")
+#: The gait jobs: the run job with a built-in config whose [schedule] walks, hands over or stops.
+GAIT_JOBS = {"walk": "mujoco_walk", "transition": "mujoco_walk_run", "stop": "mujoco_run_stop"}
+JOBS = ("stand", "push", "swing", "run", *GAIT_JOBS)
 
 
 def main(args: argparse.Namespace) -> int:
@@ -38,7 +46,7 @@ def main(args: argparse.Namespace) -> int:
         raise ConfigError(f"mujoco job {args.job!r}: unknown (known: {', '.join(JOBS)})")
     # before mujoco is imported anywhere: choose the off-screen GL backend
     select_gl_backend()
-    if args.job == "run":
+    if args.job == "run" or args.job in GAIT_JOBS:
         return _run_job(args)
     from runsim.sim import wbc_sim
     from runsim.config.wbc import StandConfig, SwingConfig
@@ -77,16 +85,23 @@ def _run_job(args: argparse.Namespace) -> int:
     from runsim.sim import mujoco_run
     from runsim.record.log import start_run
 
-    data = read_config_data(args.config, list(args.set or ()))
+    config = args.config if args.config is not None else GAIT_JOBS.get(args.job)
+    data = read_config_data(config, list(args.set or ()))
     if args.duration is not None:
         data["duration_s"] = args.duration
     if args.speed is not None:
-        planner = data.setdefault("planner", {})
-        planner["v_ref_mps"] = [float(args.speed), 0.0, 0.0]
+        segments = data.get("schedule", {}).get("segments", [])
+        if args.job == "walk" and len(segments) == 1:
+            segments[0]["v_mps"] = [float(args.speed), 0.0, 0.0]
+        elif segments:
+            raise ConfigError(f"--speed: the {args.job} job's speeds are its config's [schedule] segments")
+        else:
+            planner = data.setdefault("planner", {})
+            planner["v_ref_mps"] = [float(args.speed), 0.0, 0.0]
     cfg = from_dict(mujoco_run.MujocoRunConfig, data)
     preflight(cfg)
     run_dir = start_run(cfg.name, claim_out(args, cfg.name), cfg, 0,
-                        {"job": "mujoco run", "torque_limits": cfg.wbc.torque_limits})
+                        {"job": f"mujoco {args.job}", "torque_limits": cfg.wbc.torque_limits})
     result = mujoco_run.run_main(run_dir, cfg, video=bool(args.video))
     r = result["results"]
     if r["outcome"] == INTERRUPTED:
@@ -95,6 +110,15 @@ def _run_job(args: argparse.Namespace) -> int:
             "mean_speed_x_mps", "mean_td_height_error_mm", "placement_error_max_mm", "max_torque_ratio",
             "max_friction_ratio", "real_time_factor")
     print(json.dumps({k: r.get(k) for k in keys}, indent=2))
+    if cfg.schedule.segments:
+        g = r["gaits"]
+        for seg in g["segments"]:
+            print(f"{seg['gait']:>8}: {seg['t_start_s']:6.2f} - {seg['t_end_s']:6.2f} s, mean speed "
+                  f"{seg['mean_speed_x_mps']:.2f} m/s" if seg["mean_speed_x_mps"] is not None else f"{seg['gait']:>8}")
+        for sw in g["switches"]:
+            print(f"hand-over {sw['from']} -> {sw['to']} at {sw['t_s']:.3f} s: CoM reference jump "
+                  f"{sw['com_ref_position_jump_mm']:.3f} mm, {sw['com_ref_velocity_jump_mps']:.4f} m/s")
+        print(f"standing at the end: {g['standing_at_end']} (speed {g['final_speed_mps']:.4f} m/s)")
     print(f"log, results and plots in {run_dir}" + (f"; video {result['video']}" if "video" in result else ""))
     if os.environ.get("RUNSIM_VIEW") == "1":
         mujoco_run.view(run_dir / "log.npz", cfg)

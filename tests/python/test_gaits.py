@@ -67,3 +67,102 @@ def test_running_speed_schedule_ramps_the_command_in_the_closed_loop():
     com = log["com_pos"][last, 0]
     speed = (com[-1] - com[0]) / (t[last][-1] - t[last][0])
     assert speed == pytest.approx(0.8, abs=0.15)
+
+
+def _gait_run(segments, duration_s, acc=0.5):
+    """A closed-loop run with a gait schedule (the shipped running settings); returns the config,
+    the outcome and the log's rows as a dict."""
+    cfg = _cfg(segments, acc=acc, duration_s=duration_s)
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    log = {k: a[: out.log.rows] for k, a in out.log.data.items()}
+    return cfg, out, log
+
+
+def _expect_continuous_hand_overs(log, dt, expected):
+    """The CoM reference is continuous at every hand-over: the position moves by its velocity over
+    the tick within 1 mm, the velocity jumps by less than 0.05 m/s (issue: every gait)."""
+    from runsim.analysis.robot_metrics import gait_results
+
+    g = gait_results(log, dt)
+    assert [(s["from"], s["to"]) for s in g["switches"]] == expected
+    for s in g["switches"]:
+        assert s["com_ref_position_jump_mm"] < 1.0, s
+        assert s["com_ref_velocity_jump_mps"] < 0.05, s
+    return g
+
+
+@pytest.mark.slow
+def test_walking_from_a_standstill_within_friction_and_torque_limits():
+    """4 s of DCM walking at 0.4 m/s: no fall, alternating single supports, the double-support
+    force distribution (both feet loaded) inside the friction pyramid and the torque limits."""
+    cfg, out, log = _gait_run([{"t_s": 0.0, "gait": "walking", "v_mps": [0.4, 0.0, 0.0]}], 4.0)
+    assert not out.fell, out.reason
+    assert np.all(log["gait"][:, 0] == 2)
+    planned = log["foot_contact"] > 0.5
+    # single supports alternate: each foot lifts at least twice, never both at once
+    lifts = [np.sum(planned[:-1, f] & ~planned[1:, f]) for f in range(2)]
+    assert min(lifts) >= 2, lifts
+    assert not np.any(~planned[:, 0] & ~planned[:, 1])
+    f = log["contact_forces"].reshape(-1, 8, 3)
+    ds = planned[:, 0] & planned[:, 1] & (log["contact_scale"].min(axis=1) > 0.999)
+    assert ds.sum() > 200, "double-support ticks"
+    fz = f[ds, :, 2]
+    ft = np.maximum(np.abs(f[ds, :, 0]), np.abs(f[ds, :, 1]))
+    assert np.all(fz >= -1e-6)
+    assert np.all(ft <= cfg.wbc.mu * fz + 1e-6)
+    # both feet carry load in double support (a shared distribution, not one foot only)
+    per_foot = fz.reshape(-1, 2, 4).sum(axis=2)
+    assert np.median(per_foot.min(axis=1)) > 20.0
+    assert np.all(np.abs(log["torques"]) <= out.tau_max + 1e-6)
+    t = log["t"][:, 0]
+    late = t > 2.0
+    speed = (log["com_pos"][late, 0][-1] - log["com_pos"][late, 0][0]) / (t[late][-1] - t[late][0])
+    assert speed == pytest.approx(0.4, abs=0.06)
+
+
+@pytest.mark.slow
+def test_walk_to_run_hands_over_at_a_left_stance_continuously():
+    cfg, out, log = _gait_run([{"t_s": 0.0, "gait": "walking", "v_mps": [0.4, 0.0, 0.0]},
+                               {"t_s": 2.0, "gait": "running", "v_mps": [0.6, 0.0, 0.0]}], 6.0)
+    assert not out.fell, out.reason
+    g = _expect_continuous_hand_overs(log, cfg.sim.control_dt_s, [("walking", "running")])
+    k = int(np.searchsorted(log["t"][:, 0], g["switches"][0]["t_s"]))
+    # the start of a left stance (running phase 1 on the left foot, right foot lifting)
+    assert log["stance_foot"][k, 0] == 0 and log["foot_contact"][k, 0] == 1 and log["foot_contact"][k, 1] == 0
+    assert 2.0 <= g["switches"][0]["t_s"] < 3.0
+    # running afterwards: flights (no planned contact) and the speed reached
+    run = log["gait"][:, 0] == 0
+    flights = ~(log["foot_contact"][run] > 0.5).any(axis=1)
+    assert flights.sum() > 300
+    assert g["segments"][-1]["mean_speed_x_mps"] == pytest.approx(0.6, abs=0.15)
+
+
+@pytest.mark.slow
+def test_run_to_walk_to_stop_ends_standing():
+    cfg, out, log = _gait_run([{"t_s": 0.0, "gait": "running", "v_mps": [0.5, 0.0, 0.0]},
+                               {"t_s": 2.5, "gait": "walking", "v_mps": [0.4, 0.0, 0.0]},
+                               {"t_s": 4.5, "gait": "standing"}], 8.0)
+    assert not out.fell, out.reason
+    g = _expect_continuous_hand_overs(log, cfg.sim.control_dt_s, [("running", "walking"), ("walking", "standing")])
+    assert g["standing_at_end"], g
+    assert np.all(log["foot_contact_actual"][-500:] > 0.5), "both feet down for the last 0.5 s"
+
+
+def test_gait_job_writes_snapshots_and_refuses_a_speed(tmp_path, capsys):
+    import argparse
+
+    from runsim import cli_mujoco
+    from runsim.record.video import gl_available
+
+    args = argparse.Namespace(job="transition", config=None, out=tmp_path / "t", duration=1.0, speed=0.8,
+                              video=False, set=[])
+    with pytest.raises(ConfigError, match="--speed: the transition job's speeds are its config's"):
+        cli_mujoco.main(args)
+    args = argparse.Namespace(job="walk", config=None, out=tmp_path / "w", duration=1.0, speed=0.3, video=False,
+                              set=[])
+    assert cli_mujoco.main(args) == 0
+    cfg = load_config(mujoco_run.MujocoRunConfig, tmp_path / "w" / "config.resolved.toml")
+    assert cfg.schedule.segments[0].gait == "walking" and cfg.schedule.segments[0].v_mps == (0.3, 0.0, 0.0)
+    assert "walking:" in capsys.readouterr().out
+    if gl_available()[0]:
+        assert (tmp_path / "w" / "plots" / "robot_snapshots.png").stat().st_size > 10_000

@@ -12,6 +12,10 @@ to converge) and adds the robot's own (docs/metrics.md, "MuJoCo running runs"):
   forces, max(|f_x|, |f_y|) / (mu f_z) over loaded corners (<= 1 by the QP's constraints);
 * **mean speed**: mean measured horizontal CoM velocity over the last ``MEAN_SPEED_WINDOW_S``
   of the run (a whole number of strides), and over the last stride;
+* **gaits** (docs/gaits.md): the segments of each gait actually run (from the log's ``gait``
+  channel), each hand-over with the jump of the CoM reference across it (position minus the
+  velocity's travel over the tick, velocity), and whether the run ends standing; the running
+  step metrics above count the running ticks only;
 * **fell** (see docs/metrics.md): the run's stop reason from runsim.mujoco_run; a run stopped by
   SIGINT/SIGTERM (runsim.record.interrupt) has ``"outcome": "interrupted"``.
 """
@@ -26,7 +30,12 @@ import numpy as np
 from runsim.analysis import metrics
 from runsim.record.interrupt import INTERRUPTED
 
-__all__ = ["MEAN_SPEED_WINDOW_S", "ACTUATORS", "robot_steps", "run_results"]
+__all__ = ["MEAN_SPEED_WINDOW_S", "ACTUATORS", "GAIT_NAMES", "robot_steps", "gait_results", "run_results"]
+
+#: runsim._core.control.GaitKind values in the log's ``gait`` channel.
+GAIT_NAMES = ("running", "hopping", "walking", "standing")
+#: Standing at the end of a run: horizontal CoM speed below this, both soles on the floor.
+STANDING_SPEED_MPS = 0.01
 
 #: Window of the reported mean speed: the last 4 s (8 strides at 2 Hz, 5 at 2.5 Hz).
 MEAN_SPEED_WINDOW_S = 4.0
@@ -56,6 +65,39 @@ def robot_steps(data: dict[str, np.ndarray], n: int, z_td_des_m: float) -> list[
     return steps
 
 
+def gait_results(data: dict[str, np.ndarray], dt: float) -> dict[str, Any]:
+    """The gaits of a run (module docstring): segments, hand-overs with their CoM reference jumps,
+    standing at the end."""
+    rows = data["t"].shape[0]
+    if rows == 0 or "gait" not in data:
+        return {"segments": [], "switches": [], "standing_at_end": False}
+    t = data["t"][:, 0]
+    g = np.rint(data["gait"][:, 0]).astype(int)
+    edges = np.flatnonzero(np.diff(g)) + 1
+    starts = np.concatenate(([0], edges))
+    ends = np.concatenate((edges, [rows]))
+    pos, vel, com = data["ref_com_pos"], data["ref_com_vel"], data["com_pos"]
+    segments = []
+    for a, b in zip(starts, ends):
+        span = t[b - 1] - t[a]
+        segments.append({
+            "gait": GAIT_NAMES[g[a]], "t_start_s": float(t[a]), "t_end_s": float(t[b - 1] + dt),
+            # mean measured speed over the segment (CoM travel / time)
+            "mean_speed_x_mps": float((com[b - 1, 0] - com[a, 0]) / span) if span > 0 else None,
+        })
+    switches = []
+    for k in edges:
+        dp = pos[k] - pos[k - 1] - 0.5 * dt * (vel[k] + vel[k - 1])
+        switches.append({"t_s": float(t[k]), "from": GAIT_NAMES[g[k - 1]], "to": GAIT_NAMES[g[k]],
+                         "com_ref_position_jump_mm": float(1e3 * np.linalg.norm(dp)),
+                         "com_ref_velocity_jump_mps": float(np.linalg.norm(vel[k] - vel[k - 1]))})
+    speed_end = float(np.linalg.norm(data["com_vel"][-1, :2]))
+    both_down = bool(np.all(data["foot_contact_actual"][-1] > 0.5))
+    return {"segments": segments, "switches": switches, "final_speed_mps": speed_end,
+            "standing_at_end": bool(g[-1] == GAIT_NAMES.index("standing") and speed_end < STANDING_SPEED_MPS
+                                    and both_down)}
+
+
 def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_time_s: float, mu: float,
                 tau_max: np.ndarray, fell: bool, fell_at_s: float | None, reason: str,
                 wall_s: float, extra: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -65,6 +107,12 @@ def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_tim
     rows = data["t"].shape[0]
     t = data["t"][:, 0]
     v_ref = np.asarray(attrs["v_ref_mps"], dtype=float)[:2]
+    gaits = gait_results(data, dt)
+    if "gait" in data and rows:
+        # the running step metrics count the running (and hopping) ticks only: walking has a foot
+        # down at every tick and no flights to delimit its steps
+        running = data["gait"][:, 0] < 1.5
+        data = {**data, "subphase": np.where(running[:, None], data["subphase"], 0.0)}
     steps = robot_steps(data, n, float(attrs["z_td_des_m"]))
     conv = metrics.convergence(steps, data, v_ref, phase_time_s, fell)
     td_err = np.array([s["td_height_error_m"] for s in steps if s["td_height_error_m"] is not None])
@@ -112,6 +160,7 @@ def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_tim
         "min_base_height_m": float(np.min(data["base_pos"][:, 2])) if rows else None,
         "wall_s": float(wall_s),
         "real_time_factor": float(rows * dt / wall_s) if wall_s > 0 else None,
+        "gaits": gaits,
         "step_records": steps,
     }
     out.update(extra or {})

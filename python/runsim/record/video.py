@@ -40,7 +40,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-__all__ = ["VideoSettings", "select_gl_backend", "gl_available", "frame_ticks", "render_log", "render_mp4",
+__all__ = ["VideoSettings", "select_gl_backend", "gl_available", "frame_ticks", "render_log", "render_snapshots", "render_mp4",
            "start_render", "finish_render", "main"]
 
 #: The camera's point of interest follows the CoM's x averaged over this window, s.
@@ -223,6 +223,8 @@ def render_log(log_path: str | Path, mp4_path: str | Path, settings: VideoSettin
                 if tr["footsteps"] is not None:
                     first = int(round(tr["stance_foot"][k]))
                     for j, (x, y) in enumerate(tr["footsteps"][k]):
+                        if not (np.isfinite(x) and np.isfinite(y)):
+                            continue  # walking plans fewer footsteps than the preview (NaN)
                         rgba = _LEFT_RGBA if (first + j) % 2 == 0 else _RIGHT_RGBA
                         ov.disc(x, y, 0.045 if j == 0 else 0.035, rgba if j == 0 else rgba * [1, 1, 1, 0.55])
                 if tr["com_ref"] is not None:
@@ -238,6 +240,56 @@ def render_log(log_path: str | Path, mp4_path: str | Path, settings: VideoSettin
                 break
     return {"path": str(path), "frames": written, "fps": settings.fps, "duration_s": written / settings.fps,
             "interrupted": written < len(ticks)}
+
+
+def render_snapshots(log_path: str | Path, png_path: str | Path, *, count: int = 8, model: str = "kangaroo",
+                     width: int = 360, height: int = 420, title: str = "") -> Path:
+    """A time series of snapshots like the thesis's Fig. 7.10: ``count`` side views at evenly
+    spaced times of the run, each labelled with its time, gait and commanded speed, in one PNG.
+    The camera looks at the robot from the side (azimuth 90 deg) at each snapshot's CoM."""
+    select_gl_backend()
+    import mujoco
+
+    from runsim.plots import pointmass as plots
+    from runsim.record.log import load_log
+    from runsim.sim import robot
+
+    data, schema = load_log(log_path)
+    attrs = schema.get("attrs", {})
+    qpos = data["qpos"]
+    rows = qpos.shape[0]
+    dt = float(attrs["dt_s"])
+    ticks = np.unique(np.rint(np.linspace(0, rows - 1, count)).astype(int))
+    com = data.get("com_pos", qpos[:, 0:3])
+    gait = data["gait"][:, 0] if "gait" in data else np.zeros(rows)
+    names = ("running", "hopping", "walking", "standing")
+    m = robot.load_model(model)
+    m.vis.quality.offsamples = 0
+    m.vis.headlight.ambient[:] = 0.35
+    m.vis.headlight.diffuse[:] = 0.6
+    d = mujoco.MjData(m)
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.distance, cam.elevation, cam.azimuth = 2.8, -8.0, 90.0
+    images = []
+    with mujoco.Renderer(m, height, width) as r:
+        for k in ticks:
+            d.qpos[:] = qpos[k]
+            mujoco.mj_kinematics(m, d)
+            cam.lookat[:] = (com[k, 0], com[k, 1], 0.62)
+            r.update_scene(d, camera=cam)
+            r.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+            r.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+            images.append(r.render().copy())
+    plt = plots._plt()
+    fig, axes = plt.subplots(1, len(images), figsize=(1.6 * len(images), 2.6))
+    for ax, img, k in zip(np.atleast_1d(axes), images, ticks):
+        ax.imshow(img)
+        ax.set_axis_off()
+        v = data["v_cmd"][k, 0] if "v_cmd" in data else float("nan")
+        ax.set_title(f"t = {k * dt:.1f} s\n{names[int(round(gait[k]))]}, v = {v:.2f} m/s", fontsize=7)
+    fig.suptitle(f"{title} snapshots".strip(), fontsize=9)
+    return plots._save(fig, Path(png_path))
 
 
 def render_mp4(m: Any, qpos: np.ndarray, path: str | Path, *, fps: int = 25, width: int = 640,

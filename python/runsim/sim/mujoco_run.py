@@ -616,6 +616,14 @@ def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dic
     files: dict[str, Any] = {}
     try:
         files["plots"] = [str(p) for p in plot_run(run_dir / "log.npz", run_dir / "plots", title=cfg.name)]
+        if cfg.schedule.segments:
+            # a gait schedule: the run as a time series of snapshots (thesis Fig. 7.10)
+            ok, why = vid.gl_available()
+            if ok:
+                files["plots"].append(str(vid.render_snapshots(run_dir / "log.npz", run_dir / "plots" / "robot_snapshots.png",
+                                                               model=cfg.sim.model, title=cfg.name)))
+            else:
+                print(f"robot_snapshots.png skipped: {why}")
     finally:
         if proc is not None:
             vid.collect_render(proc, mp4, files)
