@@ -220,12 +220,16 @@ def test_top_speed_quick_end_to_end(tmp_path):
     assert top["top_speed_mps"] == (runs[k - 1]["speed_mps"] if k else None)
     assert (top["first_failing_speed_mps"] is None) == (k == len(runs))
     for r in runs:
-        assert r["held"] == (not r["fell"]) and (r["fell"] or r["simulated_s"] == pytest.approx(3.0))
-    assert runs[0]["mean_speed_last_2s_mps"] == pytest.approx(0.5, abs=0.1)  # the default speed runs
+        # the ramp to the speed at 1 m/s^2, then the 2 s hold; held = no fall and at speed
+        assert r["fell"] or r["simulated_s"] == pytest.approx(r["speed_mps"] / 1.0 + 2.0)
+        assert r["held"] == ((not r["fell"]) and r["mean_speed_hold_mps"] >= 0.95 * r["speed_mps"])
+    assert runs[0]["mean_speed_hold_mps"] == pytest.approx(0.5, abs=0.1)
     assert "top speed" in (tmp_path / "results.md").read_text()
     reps = json.loads((tmp_path / "results.json").read_text())["runs"]
     (name, rep), = reps.items()
-    assert rep["v_ref_mps"][0] == (top["top_speed_mps"] or 0.5) and (tmp_path / name / "log.npz").is_file()
+    assert (tmp_path / name / "log.npz").is_file()
+    (seg,) = rep["gaits"]["segments"]
+    assert seg["gait"] == "running" and rep["simulated_s"] == pytest.approx((top["top_speed_mps"] or 0.5) + 2.0)
 
 
 def test_monte_carlo_quick_end_to_end(tmp_path):

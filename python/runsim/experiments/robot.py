@@ -67,10 +67,15 @@ __all__ = ["PushSweep", "PUSH_SWEEP", "QUICK_PUSH_SWEEP", "THESIS_PUSH", "THESIS
            "coarse_brackets", "recovered"]
 
 ANGLES_DEG = tuple(range(0, 360, 15))
-TOP_SPEED_MIN_MPS, TOP_SPEED_MAX_MPS, TOP_SPEED_STEP_MPS = 0.5, 2.5, 0.1
-TOP_SPEED_DURATION_S = 10.0
+TOP_SPEED_MIN_MPS, TOP_SPEED_MAX_MPS, TOP_SPEED_STEP_MPS = 0.5, 3.0, 0.25
+#: top speed: the command ramps from a standstill at this rate ([schedule] acc_mps2) ...
+TOP_SPEED_ACC_MPS2 = 0.25
+#: ... then holds the speed this long; held = no fall and a mean measured speed over the hold of
+#: at least TOP_SPEED_HELD_RATIO of the command
+TOP_SPEED_HOLD_S = 10.0
+TOP_SPEED_HELD_RATIO = 0.95
 QUICK_SPEEDS_MPS = (0.5, 1.0, 1.5)
-QUICK_SPEED_DURATION_S = 3.0
+QUICK_SPEED_ACC_MPS2, QUICK_SPEED_HOLD_S = 1.0, 2.0
 #: a trial that runs longer than this many times its simulated time is killed (recorded as timeout)
 TIMEOUT_PER_SIM_S = 30.0
 
@@ -407,12 +412,16 @@ def _plot_polar(path: Path, summary: list[dict[str, Any]], sw: PushSweep) -> Pat
 
 # --- top speed ------------------------------------------------------------------------------------
 def speed_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
-    """One run from a standstill at v_ref = config['speed_mps'] for config['duration_s'], with its diagnosis."""
+    """One run from a standstill: the command ramps at config['acc_mps2'] to config['speed_mps'],
+    then holds it for config['hold_s'] ([schedule]); the outcome with its diagnosis."""
     from runsim.analysis.robot_metrics import ACTUATORS
     from runsim.sim.mujoco_run import simulate
 
-    cfg = _base_config({"planner.v_ref_mps": [float(config["speed_mps"]), 0.0, 0.0], "duration_s": config["duration_s"],
-                        "wbc.torque_limits": config["limits"]})
+    v, acc, hold = float(config["speed_mps"]), float(config["acc_mps2"]), float(config["hold_s"])
+    ramp = v / acc
+    cfg = _base_config({"schedule": {"acc_mps2": acc, "segments": [{"t_s": 0.0, "gait": "running",
+                                                                     "v_mps": [v, 0.0, 0.0]}]},
+                        "duration_s": ramp + hold, "wbc.torque_limits": config["limits"]})
     out = simulate(cfg, record_frames=False)
     rows = out.log.rows
     D = {k: v[:rows] for k, v in out.log.data.items()}
@@ -424,12 +433,14 @@ def speed_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     last = slice(max(0, rows - int(0.5 / dt)), rows)
     sat = {ACTUATORS[j]: float(np.mean(ratio[last, j] > 0.99)) for j in range(12) if np.any(ratio[last, j] > 0.99)}
     t = D["t"][:, 0]
-    win = t > t[-1] - 2.0
+    win = t >= ramp - 1e-9  # the hold
     peak = np.max(ratio, axis=0)
-    return {"speed_mps": float(config["speed_mps"]), "limits": config["limits"], "fell": bool(out.fell),
+    mean_hold = float(np.mean(D["com_vel"][win, 0])) if np.any(win) else float("nan")
+    completed = (not out.fell) and rows * dt >= ramp + hold - 0.5 * dt
+    return {"speed_mps": v, "limits": config["limits"], "fell": bool(out.fell),
             "fell_at_s": out.fell_at_s, "reason": out.reason, "simulated_s": rows * dt,
-            "held": (not out.fell) and rows * dt >= float(config["duration_s"]) - 0.5 * dt,
-            "mean_speed_last_2s_mps": float(np.mean(D["com_vel"][win, 0])),
+            "held": bool(completed and mean_hold >= TOP_SPEED_HELD_RATIO * v),
+            "mean_speed_hold_mps": mean_hold,
             "max_abs_yaw_deg": float(np.degrees(np.max(np.abs(yaw)))),
             "max_abs_yaw_rate_dps": float(np.degrees(np.max(np.abs(yaw_rate)))),
             "yaw_at_end_deg": float(np.degrees(yaw[-1])), "max_torque_ratio": float(ratio.max()),
@@ -443,6 +454,10 @@ speed_trial.preload = PRELOAD_MUJOCO  # type: ignore[attr-defined]
 
 
 def _diagnose(r: dict[str, Any]) -> str:
+    if not r["fell"]:
+        return (f"no fall, but the mean speed over the hold is {r['mean_speed_hold_mps']:.2f} m/s, below "
+                f"{TOP_SPEED_HELD_RATIO:g} of the command; torso yaw up to {r['max_abs_yaw_deg']:.1f} deg; peak torque "
+                f"ratio {r['max_torque_ratio']:.2f} ({r['max_torque_ratio_actuator']})")
     sat = json.loads(r["saturated_last_0.5s"])
     s = ", ".join(f"{k} {100 * v:.0f} %" for k, v in sorted(sat.items(), key=lambda kv: -kv[1]))
     return (f"{r['reason']} at {r['fell_at_s']:.2f} s; torso yaw up to {r['max_abs_yaw_deg']:.1f} deg "
@@ -460,34 +475,43 @@ def _representative(out: Path, name: str, overrides: dict[str, Any]) -> dict[str
 
 
 def top_speed(out: Path | None = None, quick: bool = False) -> int:
-    """ch. 8: highest commanded speed held 10 s from a standstill without falling (thesis: 2.1 m/s)."""
+    """ch. 8: highest commanded speed held 10 s from a standstill without falling (thesis: 2.1 m/s).
+
+    The command ramps from a standstill at TOP_SPEED_ACC_MPS2 (a [schedule]) and is then held for
+    TOP_SPEED_HOLD_S; held = no fall and the mean measured speed over the hold at least
+    TOP_SPEED_HELD_RATIO of the command."""
     from runsim.sweep.store import ResultStore
     from runsim.sweep.trial import Trial, fn_name
 
     out = _out("experiment-top-speed", out, quick)
     if quick:
-        speeds, limits, dur = QUICK_SPEEDS_MPS, ("robot",), QUICK_SPEED_DURATION_S
+        speeds, limits, acc, dur = QUICK_SPEEDS_MPS, ("robot",), QUICK_SPEED_ACC_MPS2, QUICK_SPEED_HOLD_S
     else:
         n = int(round((TOP_SPEED_MAX_MPS - TOP_SPEED_MIN_MPS) / TOP_SPEED_STEP_MPS)) + 1
         speeds = tuple(round(TOP_SPEED_MIN_MPS + i * TOP_SPEED_STEP_MPS, 3) for i in range(n))
-        limits, dur = ("robot", "thesis"), TOP_SPEED_DURATION_S
-    print(f"experiment top-speed: v_ref stepped to {speeds[0]}..{speeds[-1]} m/s at t = 0 from a standstill, {dur:g} s, "
-          f"limits {limits}; folder {out}")
+        limits, acc, dur = ("robot", "thesis"), TOP_SPEED_ACC_MPS2, TOP_SPEED_HOLD_S
+    print(f"experiment top-speed: the command ramps at {acc:g} m/s^2 from a standstill to {speeds[0]}..{speeds[-1]} m/s, "
+          f"then holds {dur:g} s; limits {limits}; folder {out}")
     store = ResultStore(out)
-    trials = [Trial(fn_name(speed_trial), {"speed_mps": v, "limits": lim, "duration_s": dur}, 0) for lim in limits for v in speeds]
+    trials = [Trial(fn_name(speed_trial), {"speed_mps": v, "limits": lim, "acc_mps2": acc, "hold_s": dur}, 0)
+              for lim in limits for v in speeds]
     t0 = time.perf_counter()
     with _engine() as eng:
         workers = eng.n_workers
-        res = eng.run(speed_trial, trials, store, desc="top speed", timeout_s=TIMEOUT_PER_SIM_S * dur)
+        res = eng.run(speed_trial, trials, store, desc="top speed",
+                      timeout_s=TIMEOUT_PER_SIM_S * (dur + speeds[-1] / acc))
     wall = time.perf_counter() - t0
     store.consolidate(order=[t.id for t in trials], name="speed_trials.parquet")
     by = {(t.config["limits"], t.config["speed_mps"]): res.rows[t.id] for t in trials}
-    summary: dict[str, Any] = {"quick": quick, "duration_s": dur, "speeds_mps": list(speeds), "wall_s": wall,
+    summary: dict[str, Any] = {"quick": quick, "hold_s": dur, "acc_mps2": acc, "held_ratio": TOP_SPEED_HELD_RATIO,
+                               "speeds_mps": list(speeds), "wall_s": wall,
                                "workers": workers, "thesis_top_speed_mps": THESIS_TOP_SPEED_MPS, "top": {}}
     lines = ["# Experiment: top speed from a standstill (thesis ch. 8: up to 2.1 m/s, limited by the torso's yaw moment)", "",
-             f"One run per commanded speed, v_ref stepped at t = 0 from a standstill, {dur:g} s; top speed = highest v_ref held "
-             "the whole time without falling with every lower grid speed also held.", "",
-             "| v_ref [m/s] | " + " | ".join(f"{lim} limits: outcome | mean v_x last 2 s | max yaw [deg] | max torque ratio"
+             f"One run per commanded speed: from a standstill the command ramps at {acc:g} m/s^2 ([schedule]) to the speed, "
+             f"then holds it {dur:g} s; held = no fall and a mean measured speed over the hold of at least "
+             f"{TOP_SPEED_HELD_RATIO:g} of the command; top speed = the highest speed held with every lower grid speed "
+             "also held.", "",
+             "| v_ref [m/s] | " + " | ".join(f"{lim} limits: outcome | mean v_x over the hold | max yaw [deg] | max torque ratio"
                                             for lim in limits) + " |",
              "|---|" + "---|---|---|---|" * len(limits)]
     for v in speeds:
@@ -497,8 +521,8 @@ def top_speed(out: Path | None = None, quick: bool = False) -> int:
             if r["status"] != "ok":
                 cells += [f"trial {r['status']}", "-", "-", "-"]
                 continue
-            cells += ["fell at %.2f s" % r["fell_at_s"] if r["fell"] else f"held {dur:g} s",
-                      f"{r['mean_speed_last_2s_mps']:.2f}", f"{r['max_abs_yaw_deg']:.1f}", f"{r['max_torque_ratio']:.2f}"]
+            cells += ["fell at %.2f s" % r["fell_at_s"] if r["fell"] else (f"held {dur:g} s" if r["held"] else "too slow"),
+                      f"{r['mean_speed_hold_mps']:.2f}", f"{r['max_abs_yaw_deg']:.1f}", f"{r['max_torque_ratio']:.2f}"]
         lines.append(f"| {v:.1f} | " + " | ".join(cells) + " |")
     lines.append("")
     for lim in limits:
@@ -518,13 +542,13 @@ def top_speed(out: Path | None = None, quick: bool = False) -> int:
                         + (_diagnose(first_fail) if ok_fail else f"trial {first_fail['status']}: {first_fail['error']}")
                         if first_fail else "; every run of the grid was held"))
     lines += ["", f"{len(trials)} runs in {wall:.0f} s wall on {workers} workers. Table: speed_trials.parquet. "
-              f"Command: `runsim experiment top-speed{' --quick' if quick else ''}`. A ramped v_ref needs a per-tick "
-              "v_ref in the closed loop (not there yet)."]
+              f"Command: `runsim experiment top-speed{' --quick' if quick else ''}`."]
     (out / "sweep.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
     v_top = summary["top"][limits[0]]["top_speed_mps"] or speeds[0]
     name = f"v{v_top:g}-{limits[0]}-limits"
-    reps = {name: _representative(out, name, {"planner.v_ref_mps": [float(v_top), 0.0, 0.0], "duration_s": dur,
-                                              "wbc.torque_limits": limits[0]})}
+    reps = {name: _representative(out, name, {"schedule": {"acc_mps2": acc, "segments": [
+        {"t_s": 0.0, "gait": "running", "v_mps": [float(v_top), 0.0, 0.0]}]}, "duration_s": v_top / acc + dur,
+        "wbc.torque_limits": limits[0]})}
     (out / "results.json").write_text(json.dumps({**summary, "runs": reps}, indent=2, default=float) + "\n")
     lines[-1] += f" The top-speed run as a full run folder: {name}."
     (out / "results.md").write_text("\n".join(lines) + "\n")
