@@ -9,6 +9,8 @@ Each repetition, interleaved so that both see the same machine load:
   * running:  the C++ closed loop (runsim._core.mujoco.ClosedLoop, planner + contact switch + swing
               references + WBC + MuJoCo + the full per-tick log) run from Python in chunks of
               ``CHUNK_TICKS``, N ticks of running from a standstill at 0.5 m/s (configs/mujoco_run.toml);
+  * walking:  the same C++ closed loop walking from a standstill at 0.4 m/s (configs/mujoco_walk.toml:
+              the DCM walking planner behind the same controller step), N ticks;
   * standing: the Python stand loop (runsim.sim.wbc_sim.run_stand: gather in Python, WBC in C++),
               N ticks, for the ratio of the standing job.
 It prints the median and spread of the per-tick cost of each, the ratios running / bare and
@@ -50,6 +52,7 @@ def main(argv: list[str] | None = None) -> int:
 
     cfg_path = Path(mujoco_run.__file__).resolve().parents[1] / "configs" / "mujoco_run.toml"
     cfg = load_config(mujoco_run.MujocoRunConfig, cfg_path, [f"duration_s={args.seconds}"])
+    walk_cfg = load_config(mujoco_run.MujocoRunConfig, cfg_path.with_name("mujoco_walk.toml"), [f"duration_s={args.seconds}"])
     n = int(round(args.seconds / cfg.sim.control_dt_s))
     rows: list[dict[str, float]] = []
     split = {"physics_ns": 0, "gather_ns": 0, "planner_ns": 0, "wbc_ns": 0, "log_ns": 0}
@@ -60,22 +63,29 @@ def main(argv: list[str] | None = None) -> int:
         mujoco.mj_step(m, d, nstep=n)
         bare = (time.perf_counter() - t0) / n
 
-        loop, _, _ = mujoco_run.build_loop(cfg, n)
-        t0 = time.perf_counter()
-        while loop.ticks < n and loop.status == cmj.LoopStatus.RUNNING:
-            loop.run(min(mujoco_run.CHUNK_TICKS, n - loop.ticks))
-        run = (time.perf_counter() - t0) / max(loop.ticks, 1)
-        if loop.ticks < n:
-            raise SystemExit(f"bench_closed_loop: the run stopped at tick {loop.ticks}: {loop.status}")
+        def closed_loop(c: object) -> tuple[float, object]:
+            loop, _, _ = mujoco_run.build_loop(c, n)
+            t0 = time.perf_counter()
+            while loop.ticks < n and loop.status == cmj.LoopStatus.RUNNING:
+                loop.run(min(mujoco_run.CHUNK_TICKS, n - loop.ticks))
+            tick = (time.perf_counter() - t0) / max(loop.ticks, 1)
+            if loop.ticks < n:
+                raise SystemExit(f"bench_closed_loop: the run stopped at tick {loop.ticks}: {loop.status}")
+            return tick, loop
+
+        run, loop = closed_loop(cfg)
         for k, v in loop.timing().items():
             if k in split:
                 split[k] += v
+        walk, _ = closed_loop(walk_cfg)
 
         stand = wbc_sim.run_stand(StandConfig(duration_s=args.seconds, push_duration_s=0.0), contacts=True)
         stand_tick = stand.wall_s / n
-        rows.append({"bare_us": 1e6 * bare, "running_us": 1e6 * run, "standing_us": 1e6 * stand_tick,
-                     "running_ratio": run / bare, "standing_ratio": stand_tick / bare})
+        rows.append({"bare_us": 1e6 * bare, "running_us": 1e6 * run, "walking_us": 1e6 * walk,
+                     "standing_us": 1e6 * stand_tick, "running_ratio": run / bare, "walking_ratio": walk / bare,
+                     "standing_ratio": stand_tick / bare})
         print(f"rep {rep}: bare {1e6 * bare:6.1f} us  running {1e6 * run:6.1f} us ({run / bare:.2f}x)  "
+              f"walking {1e6 * walk:6.1f} us ({walk / bare:.2f}x)  "
               f"standing {1e6 * stand_tick:6.1f} us ({stand_tick / bare:.2f}x)", flush=True)
     load1 = os.getloadavg()
     total = sum(split.values())
@@ -92,6 +102,7 @@ def main(argv: list[str] | None = None) -> int:
         "|---|---|---|",
         f"| bare `mj_step` (same model, standing start) | {s('bare_us')} | 1 |",
         f"| running: C++ closed loop with its full log | {s('running_us')} | {s('running_ratio')} |",
+        f"| walking: the same loop, DCM walking at 0.4 m/s | {s('walking_us')} | {s('walking_ratio')} |",
         f"| standing: Python stand loop (run_stand) | {s('standing_us')} | {s('standing_ratio')} |",
         "",
         "Split of the running tick (the loop's own steady_clock timers, all repetitions): "
