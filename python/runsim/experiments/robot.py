@@ -523,7 +523,7 @@ def top_speed(out: Path | None = None, quick: bool = False) -> int:
                 continue
             cells += ["fell at %.2f s" % r["fell_at_s"] if r["fell"] else (f"held {dur:g} s" if r["held"] else "too slow"),
                       f"{r['mean_speed_hold_mps']:.2f}", f"{r['max_abs_yaw_deg']:.1f}", f"{r['max_torque_ratio']:.2f}"]
-        lines.append(f"| {v:.1f} | " + " | ".join(cells) + " |")
+        lines.append(f"| {v:.2f} | " + " | ".join(cells) + " |")
     lines.append("")
     for lim in limits:
         top, first_fail = None, None
