@@ -19,6 +19,7 @@
 
 #include "params_binding.hpp"
 #include "runsim/planner/running_planner.hpp"
+#include "runsim/planner/walking_planner.hpp"
 
 namespace py = pybind11;
 
@@ -67,19 +68,31 @@ py::array view(const double* data, std::vector<py::ssize_t> shape, std::vector<p
 constexpr py::ssize_t kD = sizeof(double);
 static_assert(sizeof(std::array<Vec3, 2>) == 6 * sizeof(double), "feet are 6 contiguous doubles");
 
-/// Property: a Vec of N doubles, read-only view.
-template <class V>
-auto vec_view(V PlannerOutput::*m) {
+/// Property: a Vec of N doubles, read-only view (O: PlannerOutput or WalkingOutput).
+template <class O, class V>
+auto vec_view(V O::*m) {
   return [m](py::object self) {
-    const PlannerOutput& o = self.cast<const PlannerOutput&>();
+    const O& o = self.cast<const O&>();
     return view((o.*m).data(), {V::RowsAtCompileTime}, {kD}, self);
   };
 }
 /// Property: [left; right] 2 x 3, read-only view.
-auto feet_view(std::array<Vec3, 2> PlannerOutput::*m) {
+template <class O>
+auto feet_view(std::array<Vec3, 2> O::*m) {
   return [m](py::object self) {
-    const PlannerOutput& o = self.cast<const PlannerOutput&>();
+    const O& o = self.cast<const O&>();
     return view((o.*m)[0].data(), {2, 3}, {3 * kD, kD}, self);
+  };
+}
+/// Property: [left, right] bools (2,), read-only view.
+template <class O>
+auto contact_view(std::array<bool, 2> O::*m) {
+  return [m](py::object self) {
+    const O& o = self.cast<const O&>();
+    static_assert(sizeof(bool) == 1, "numpy bool is one byte");
+    py::array a(py::dtype("bool"), {2}, {static_cast<py::ssize_t>(sizeof(bool))}, (o.*m).data(), self);
+    py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+    return a;
   };
 }
 /// Property: the first n columns of a column-major R x kMaxPreview matrix, read-only view.
@@ -94,6 +107,154 @@ auto horizon_view(Eigen::Matrix<double, R, planner::kMaxPreview> PlannerOutput::
 Vec3 to_vec3(const Eigen::Ref<const Vec>& v, const char* name) {
   if (v.size() != 3) throw std::invalid_argument(std::string(name) + ": expected 3 values");
   return Vec3(v);
+}
+}  // namespace
+
+namespace {
+/// The DCM walking planner (walking_planner.hpp), in the planner submodule beside the running one.
+void expose_walking(py::module_& pm) {
+  using planner::WalkingOutput;
+  using planner::WalkingParams;
+  using planner::WalkingPlanner;
+  using planner::WalkPhase;
+  py::enum_<WalkPhase>(pm, "WalkPhase", "Phase of the walking planner")
+      .value("STANDING", WalkPhase::kStanding)
+      .value("DOUBLE_SUPPORT", WalkPhase::kDoubleSupport)
+      .value("SINGLE_SUPPORT", WalkPhase::kSingleSupport);
+  pm.attr("MAX_WALK_STEPS") = planner::kMaxWalkSteps;
+
+#define RW(name) .def_readwrite(#name, &WalkingParams::name, field_doc<WalkingParams>(#name))
+  py::class_<WalkingParams> params_cls(pm, "WalkingParams",
+                                       "DCM walking parameters, SI units. fields() describes every "
+                                       "attribute; validate() or WalkingPlanner(params) raise ValueError "
+                                       "naming a bad field.");
+  params_cls.def(py::init<>())
+      RW(mass_kg)
+      RW(gravity)
+      RW(dt_s)
+      RW(com_height_m)
+      RW(single_support_s)
+      RW(double_support_s)
+      RW(start_double_support_s)
+      RW(final_double_support_s)
+      RW(step_width_m)
+      RW(step_length_max_m)
+      RW(v_ref)
+      RW(acc_max_mps2)
+      RW(swing_apex_height_m)
+      RW(foot_height_m)
+      RW(z_floor_m)
+      RW(n_preview_steps)
+      RW(k_dcm)
+      RW(kp_z)
+      RW(kd_z)
+      RW(foot_length_m)
+      RW(foot_width_m)
+      RW(height_settle_s)
+      RW(step_adjust_max_m)
+      RW(step_adjust_window)
+      RW(step_width_min_m)
+      RW(stand_dcm_tol_m)
+      RW(stand_vel_tol_mps);
+#undef RW
+  params_cls.def("omega", &WalkingParams::omega, "sqrt(gravity / com_height_m), 1/s");
+  bind_field_table(params_cls);
+
+  using O = WalkingOutput;
+  py::class_<WalkingOutput>(pm, "WalkingOutput",
+                            "Walking planner output of one tick. CoM and foot references at t + dt; "
+                            "DCM/CMP values of the control law at t; phase fields at t + dt. Arrays "
+                            "are live read-only numpy views (copy() to keep one).")
+      .def_property_readonly("com_pos", vec_view(&O::com_pos), "measured CoM advanced by com_acc to t + dt (3,), m")
+      .def_property_readonly("com_vel", vec_view(&O::com_vel), "CoM velocity at t + dt (3,), m/s")
+      .def_property_readonly("com_acc", vec_view(&O::com_acc),
+                             "commanded CoM acceleration over [t, t + dt], DCM and height feedback included (3,), m/s^2")
+      .def_property_readonly("leg_force", vec_view(&O::leg_force), "m (com_acc + [0, 0, g]) (3,), N")
+      .def_property_readonly("dcm", vec_view(&O::dcm), "measured DCM [x, y] and CoM height z (3,), m")
+      .def_property_readonly("dcm_ref", vec_view(&O::dcm_ref), "reference DCM [x, y] and CoM height reference z (3,), m")
+      .def_property_readonly("dcm_dot_ref", vec_view(&O::dcm_dot_ref), "reference DCM velocity (2,), m/s")
+      .def_property_readonly("cmp", vec_view(&O::cmp), "commanded (clamped) CMP (2,), m")
+      .def_property_readonly("cmp_ref", vec_view(&O::cmp_ref), "reference CMP (2,), m")
+      .def_readonly("cmp_clamped", &O::cmp_clamped, "the feedback CMP was outside the support polygon")
+      .def_property_readonly("step_adjust", vec_view(&O::step_adjust),
+                             "offset of the swing target from the planned footstep (step adjustment) (2,), m")
+      .def_property_readonly("foot_pos", feet_view(&O::foot_pos), "foot reference positions (2, 3) [left; right], m")
+      .def_property_readonly("foot_vel", feet_view(&O::foot_vel), "foot reference velocities (2, 3), m/s")
+      .def_property_readonly("foot_acc", feet_view(&O::foot_acc), "foot reference accelerations (2, 3), m/s^2")
+      .def_property_readonly("foot_contact", contact_view(&O::foot_contact),
+                             "planned contact [left, right] at t + dt (2,), bool")
+      .def_readonly("phase", &O::phase, "WalkPhase at t + dt")
+      .def_readonly("stance_foot", &O::stance_foot,
+                    "single-support foot at t + dt (double support: the foot that stays)")
+      .def_readonly("step_count", &O::step_count, "touch-downs since reset, at t + dt")
+      .def_readonly("phase_time_s", &O::phase_time_s, "time since the start of the phase at t + dt, s")
+      .def_readonly("tick", &O::tick, "tick of time t: round(t / dt)")
+      .def_property_readonly("v_cmd", vec_view(&O::v_cmd), "ramped command at t (2,), m/s")
+      .def_readonly("omega", &O::omega, "sqrt(g / com_height_m), 1/s")
+      .def_readonly("n_steps", &O::n_steps, "footsteps in `footsteps`")
+      .def_property_readonly(
+          "footsteps",
+          [](py::object self) {
+            const O& o = self.cast<const O&>();
+            return view(o.footsteps.data(), {2, o.n_steps}, {kD, 2 * kD}, self);
+          },
+          "planned footsteps (2, n_steps), current stance foot first, m")
+      .def_readonly("stopping", &O::stopping, "a stop is requested")
+      .def_readonly("status", &O::status, "PlannerStatus of the producing update")
+      .def_readonly("standing", &O::standing, "stopped with both feet down and the DCM settled");
+
+  py::class_<WalkingPlanner>(pm, "WalkingPlanner",
+                             "DCM walking planner. update() never allocates or raises; the GIL is "
+                             "released while it runs.")
+      .def(py::init<const WalkingParams&>(), py::arg("params"), "Validate params (ValueError naming the field).")
+      .def("reset", &WalkingPlanner::reset, py::arg("t0"), py::arg("state"), py::call_guard<py::gil_scoped_release>(),
+           "Standing start: both feet planted at the measured positions; steps (right foot first) when "
+           "the commanded speed is non-zero. Runs one update; returns its PlannerStatus.")
+      .def(
+          "reset_single_support",
+          [](WalkingPlanner& p, double t0, const PlannerInput& state, Foot stance_foot,
+             const Eigen::Ref<const Vec>& swing_foot_vel) {
+            const Vec3 v = to_vec3(swing_foot_vel, "swing_foot_vel");
+            py::gil_scoped_release release;
+            return p.reset_single_support(t0, state, stance_foot, v);
+          },
+          py::arg("t0"), py::arg("state"), py::arg("stance_foot"), py::arg("swing_foot_vel"),
+          "Hand-over from running: stance_foot touched down at t0, the other foot in the air at "
+          "state.foot_pos moving with swing_foot_vel (3,). Runs one update.")
+      .def("update", &WalkingPlanner::update, py::arg("t"), py::arg("state"), py::call_guard<py::gil_scoped_release>(),
+           "One tick at time t from the measured PlannerInput; returns a PlannerStatus.")
+      .def(
+          "update_arrays",
+          [](WalkingPlanner& p, double t, const Eigen::Ref<const Vec>& com_pos, const Eigen::Ref<const Vec>& com_vel,
+             const Eigen::Ref<const RowMat>& foot_pos) {
+            PlannerInput in;
+            in.com_pos = to_vec3(com_pos, "com_pos");
+            in.com_vel = to_vec3(com_vel, "com_vel");
+            in.foot_pos = array_to_feet(foot_pos, "foot_pos");
+            py::gil_scoped_release release;
+            return p.update(t, in);
+          },
+          py::arg("t"), py::arg("com_pos"), py::arg("com_vel"), py::arg("foot_pos"),
+          "update() from numpy arrays: com_pos/vel (3,), foot_pos (2, 3) [left; right].")
+      .def(
+          "set_velocity",
+          [](WalkingPlanner& p, const Eigen::Ref<const Vec>& v) { p.set_velocity(to_vec3(v, "v_ref")); },
+          py::arg("v_ref"), "New target speed (3,) (z ignored), ramped by acc_max_mps2 from the next update.")
+      .def("request_stop", &WalkingPlanner::request_stop,
+           "Ramp to zero, place the last foot beside the stance foot, bring the DCM to the centre and stand.")
+      .def_property_readonly("output", &WalkingPlanner::output, py::return_value_policy::reference_internal,
+                             "WalkingOutput of the last update (overwritten by the next one)")
+      .def_property_readonly("params", &WalkingPlanner::params, py::return_value_policy::copy,
+                             "a copy of the parameters (phase times rounded to whole ticks)")
+      .def(
+          "sample_plan",
+          [](const WalkingPlanner& p, double tau) {
+            Vec2 xi, xid, r;
+            p.sample_plan(tau, xi, xid, r);
+            return py::make_tuple(xi, xid, r);
+          },
+          py::arg("tau"), "DCM reference, its velocity and the reference CMP tau s after the last update.")
+      .def("command_at", &WalkingPlanner::command_at, py::arg("t"), "ramped command at absolute time t (2,), m/s");
 }
 }  // namespace
 
@@ -118,7 +279,8 @@ void expose_planner(py::module_& m) {
       .value("INVALID_INPUT", planner::PlannerStatus::kInvalidInput)
       .value("SINGULAR", planner::PlannerStatus::kSingular)
       .value("QP_FAILED", planner::PlannerStatus::kQpFailed);
-  pm.def("to_string", &planner::to_string, py::arg("status"), "Name of a PlannerStatus.");
+  pm.def("to_string", py::overload_cast<planner::PlannerStatus>(&planner::to_string), py::arg("status"),
+         "Name of a PlannerStatus.");
   pm.attr("MAX_PREVIEW") = planner::kMaxPreview;
   pm.attr("MAX_FOCUS_SAMPLES") = planner::kMaxFocusSamples;
 
@@ -184,17 +346,8 @@ void expose_planner(py::module_& m) {
       .def_property_readonly("foot_vel", feet_view(&PlannerOutput::foot_vel), "foot reference velocities (2, 3), m/s")
       .def_property_readonly("foot_acc", feet_view(&PlannerOutput::foot_acc),
                              "foot reference accelerations (2, 3), m/s^2")
-      .def_property_readonly(
-          "foot_contact",
-          [](py::object self) {
-            const PlannerOutput& o = self.cast<const PlannerOutput&>();
-            static_assert(sizeof(bool) == 1, "numpy bool is one byte");
-            py::array a(py::dtype("bool"), {2}, {static_cast<py::ssize_t>(sizeof(bool))},
-                        o.foot_contact.data(), self);
-            py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-            return a;
-          },
-          "planned contact [left, right] at t + dt (2,), bool")
+      .def_property_readonly("foot_contact", contact_view(&PlannerOutput::foot_contact),
+                             "planned contact [left, right] at t + dt (2,), bool")
       .def_readonly("subphase", &PlannerOutput::subphase, "Subphase of the plan at t + dt (tick clock)")
       .def_readonly("stance_foot", &PlannerOutput::stance_foot, "stance foot of preview phase 1")
       .def_readonly("phase_count", &PlannerOutput::phase_count, "completed phases since reset")
@@ -265,6 +418,8 @@ void expose_planner(py::module_& m) {
       .def_property_readonly(
           "affine_origin", [](const RunningPlanner& p) { return Vec2(p.horizon_inputs().origin); },
           "xy of the horizon's frame (the last stance foot): S_TO - [origin; 0] = G (X - origin) + h (2,), m");
+
+  expose_walking(pm);
 }
 
 }  // namespace runsim::bindings

@@ -12,6 +12,7 @@ from runsim._core import wbc as W
 from runsim.config.base import ConfigError, from_dict, load_config
 from runsim.config.cxx import config_key
 from runsim.config.planner import PlannerConfig, PointMassConfig, make_planner_params
+from runsim.config.walking import WalkingConfig
 from runsim.config.wbc import StandConfig, WbcConfig, to_settings
 from runsim.sim.mujoco_run import ContactConfig, MujocoRunConfig, PlannerSwitchConfig, controller_settings
 
@@ -25,6 +26,7 @@ SECTIONS = [
     (C.ContactSettings, ContactConfig, _SWING_KEYS),
     (C.SwingSettings, ContactConfig, _CONTACT_KEYS),
     (C.PlannerSwitchSettings, PlannerSwitchConfig, set()),
+    (P.WalkingParams, WalkingConfig, set()),
 ]
 
 
@@ -33,7 +35,7 @@ def _meta(cfg_cls, key):
 
 
 @pytest.mark.parametrize(("cxx", "section", "python_only"), SECTIONS,
-                         ids=["planner", "wbc", "contact", "swing", "planner_switch"])
+                         ids=["planner", "wbc", "contact", "swing", "planner_switch", "walking"])
 def test_every_cxx_field_has_a_config_key_with_its_default_and_range(cxx, section, python_only):
     table = cxx.fields()
     keys = {f.name for f in dataclasses.fields(section)}

@@ -71,6 +71,13 @@ const std::vector<FieldInfo<WalkingParams>>& WalkingParams::fields() {
     RUNSIM_FIELD(t, foot_length_m, "m", "foot support rectangle (CMP clamp), x").gt(0.0).max(1.0);
     RUNSIM_FIELD(t, foot_width_m, "m", "foot support rectangle (CMP clamp), y").gt(0.0).max(1.0);
     RUNSIM_FIELD(t, height_settle_s, "s", "CoM height quintic after a reset").gt(0.0).max(10.0);
+    RUNSIM_FIELD(t, step_adjust_max_m, "m",
+                 "step adjustment: largest move of the swing target when the CMP is clamped (0: off)")
+        .range(0.0, 1.0);
+    RUNSIM_FIELD(t, step_adjust_window, "", "share of the single support in which the swing target may move")
+        .range(0.0, 1.0);
+    RUNSIM_FIELD(t, step_width_min_m, "m", "an adjusted footstep stays this far lateral of the stance foot")
+        .range(0.0, 1.0);
     RUNSIM_FIELD(t, stand_dcm_tol_m, "m", "standing once the DCM error is below this ...").gt(0.0);
     RUNSIM_FIELD(t, stand_vel_tol_mps, "m/s", "... and the horizontal CoM speed below this").gt(0.0);
     return t.take();
@@ -226,6 +233,7 @@ void WalkingPlanner::start_swing(int f, std::int64_t k, const Vec3& p, const Vec
   s.z_up = Quintic::through(p.z(), v.z(), 0.0, apex, 0.0, 0.0, s.up_ticks * dt);
   s.z_down = Quintic::through(apex, 0.0, 0.0, z_land, 0.0, 0.0, (n_ss_ - s.up_ticks) * dt);
   s.target = p.head<2>();
+  adjust_.setZero();
   fpos_[f] = p;
   fvel_[f] = Vec3(v.x(), v.y(), v.z());
   facc_[f].setZero();
@@ -370,6 +378,7 @@ void WalkingPlanner::build_plan(std::int64_t k) {
   }
   plan_final_ = jf > 0;
   n_fs_ = N + 1;
+  if (mode_ == Mode::kSingle) fs_[1] += adjust_;  // step adjustment of the swing target
 
   // terminal condition: DCM offset at the start of single support on F_N
   if (!plan_final_) {
@@ -588,6 +597,7 @@ PlannerStatus WalkingPlanner::reset(double t0, const PlannerInput& state) {
   }
   centre_ = 0.5 * (planted_[0].head<2>() + planted_[1].head<2>());
   stance_ = Foot::kLeft;
+  adjust_.setZero();
   enter(Mode::kStanding, k0);
   step_count_ = 0;
   standing_ = false;
@@ -696,6 +706,25 @@ PlannerStatus WalkingPlanner::update(double t, const PlannerInput& state) {
   const Vec2 r = clamp_cmp(r_fb, cl, cr, clamped);
   const Vec2 acc_xy = w * w * (x - r);
 
+  // step adjustment: move the swing target so that the reference absorbs the residual error
+  // e_res = (r_fb - r) / k_dcm; d xi_ref(t) / d F_1 = e^{omega (tau - T_ss)} k (1 - b g) (a step),
+  // e^{omega (tau - T_ss)} k_f / 2 (the last step of a stop: the DS ends at the centre)
+  if (mode_ == Mode::kSingle && clamped && params_.step_adjust_max_m > 0.0 &&
+      k - phase_start_ < static_cast<std::int64_t>(params_.step_adjust_window * n_ss_)) {
+    const double tau = static_cast<double>(k - phase_start_) * dt;
+    const double S = std::exp(w * (tau - T_ss_)) *
+                     ((plan_final_ && n_fs_ == 2) ? 0.5 * kappa_final_ : kappa_ * (1.0 - beta_ * gamma_));
+    const Vec2 nominal = fs_[1] - adjust_;
+    Vec2 adj = adjust_ + (r_fb - r) / (params_.k_dcm * S);
+    const double n = adj.norm();
+    if (n > params_.step_adjust_max_m) adj *= params_.step_adjust_max_m / n;
+    // keep the swing foot lateral of the stance foot
+    const double sw = side(other(stance_));
+    const double dy = (nominal.y() + adj.y() - fs_[0].y()) * sw;
+    if (dy < params_.step_width_min_m) adj.y() += (params_.step_width_min_m - dy) * sw;
+    adjust_ = adj;
+  }
+
   // vertical
   double zr = z_goal_, zdr = 0.0, zddr = 0.0;
   const double tz = tk - t_z0_;
@@ -713,6 +742,7 @@ PlannerStatus WalkingPlanner::update(double t, const PlannerInput& state) {
   o.cmp = r;
   o.cmp_ref = r_ref;
   o.cmp_clamped = clamped;
+  o.step_adjust = mode_ == Mode::kSingle ? adjust_ : Vec2::Zero();
 
   // feet: the swing target is footstep F_1 of this plan
   if (mode_ == Mode::kSingle) {

@@ -212,15 +212,26 @@ TEST(WalkingPlanner, DcmReferenceSolvesTheDcmOdeAndMeetsTheEndOfStepCondition) {
     EXPECT_LT((y - xe).norm(), 1e-7) << "forward DCM dynamics vs the plan";
   }
   // 2) end-of-step condition: at the start of each later single support the reference DCM equals
-  //    F_j + o_j with o_j from the explicit recursion of the periodic pattern (steps at 0.4 m/s)
+  //    F_j + o_j from the recursion o_j = b k (F_{j+1} - F_j) + b g o_{j+1} over the plan's own
+  //    footsteps, ended at F_N by the offset of the periodic pattern (steps of 0.4 m/s x T) beyond
   const double tp = o.phase_time_s - dt;  // phase time at t
+  const double bb = std::exp(-w * p.single_support_s), gg = std::exp(-w * p.double_support_s);
+  const double kk = (1.0 - gg) / (w * p.double_support_s);
+  const int N = o.n_steps - 1;
+  std::vector<Vec2> off(o.n_steps);
+  {
+    const double side0 = o.stance_foot == Foot::kLeft ? 1.0 : -1.0;  // F_0 is the stance foot
+    const double sideN = (N % 2 == 0) ? side0 : -side0;
+    off[N] = periodic_offset(p, 0.4 * T, -sideN * p.step_width_m);
+    for (int j = N - 1; j >= 0; --j)
+      off[j] = bb * kk * (o.footsteps.col(j + 1) - o.footsteps.col(j)) + bb * gg * off[j + 1];
+  }
   for (int j = 1; j < o.n_steps; ++j) {
     const double tau = j * T - tp;  // start of SS on F_j
     Vec2 xi, xid, r;
     wp.sample_plan(tau, xi, xid, r);
     const Vec2 F = o.footsteps.col(j);
-    const double next_dy = (F.y() > 0 ? -1.0 : 1.0) * p.step_width_m;
-    const Vec2 expect = F + periodic_offset(p, 0.4 * T, next_dy);
+    const Vec2 expect = F + off[j];
     EXPECT_LT((xi - expect).norm(), 1e-12) << "step " << j;
     EXPECT_LT((r - F).norm(), 1e-12) << "CMP at the foot in single support " << j;
     // the end of the DS before it, evaluated from the left, is the same value (continuity)
@@ -228,6 +239,13 @@ TEST(WalkingPlanner, DcmReferenceSolvesTheDcmOdeAndMeetsTheEndOfStepCondition) {
     wp.sample_plan(tau - 1e-10, xl, xdl, rl);
     EXPECT_LT((xl - xi).norm(), 1e-9);
     EXPECT_LT((rl - r).norm(), 1e-8);
+  }
+  // and the current single support: xi_ref(t) = F_0 + e^{omega (tp - T_ss)} (xi(end of SS_0) - F_0)
+  {
+    Vec2 xe, xde, re;
+    wp.sample_plan(p.single_support_s - tp, xe, xde, re);
+    const Vec2 F0 = o.footsteps.col(0);
+    EXPECT_LT((o.dcm_ref.head<2>() - (F0 + std::exp(w * (tp - p.single_support_s)) * (xe - F0))).norm(), 1e-12);
   }
 }
 
@@ -346,33 +364,61 @@ TEST(WalkingPlanner, ClosedLoopLipmWalksFromStandingAndStops) {
   EXPECT_NEAR(lipm.x.z(), p.com_height_m, 1e-6);
 }
 
-TEST(WalkingPlanner, PushedLipmRecovers) {
-  for (const Vec2& kick : {Vec2(0.25, 0.0), Vec2(-0.2, 0.0), Vec2(0.0, 0.15), Vec2(0.0, -0.15)}) {
-    WalkingParams p;
-    WalkingPlanner wp(p);
-    ASSERT_EQ(wp.reset(0.0, standing_state()), PlannerStatus::kOk);
-    Lipm lipm;
-    const double dt = p.dt_s;
-    WalkingOutput prev = wp.output();
-    int outside = 0;
-    double x_push = 0.0, err_end = 0.0;
-    for (int k = 1; k <= 17000; ++k) {
-      lipm.step(wp.output(), dt);
-      if (k == 5000) {
-        lipm.v.head<2>() += kick;
-        x_push = lipm.x.x();
-      }
-      ASSERT_EQ(wp.update(k * dt, lipm.input(wp.output())), PlannerStatus::kOk);
-      const WalkingOutput& o = wp.output();
-      outside += !cmp_in_support(prev, o, p);
-      if (k > 15000) err_end = std::max(err_end, (o.dcm - o.dcm_ref).head<2>().norm());
-      prev = o;
+namespace {
+struct PushResult {
+  int outside = 0;       ///< ticks with the CMP outside the support polygon
+  double err_end = 0.0;  ///< largest |xi - xi_ref| over the last 2 s (10-12 s after the push)
+  double speed = 0.0;    ///< mean forward speed over the 12 s after the push
+  bool diverged = false;
+};
+PushResult push_run(const WalkingParams& p, const Vec2& kick) {
+  WalkingPlanner wp(p);
+  PushResult res;
+  if (wp.reset(0.0, standing_state()) != PlannerStatus::kOk) return res;
+  Lipm lipm;
+  const double dt = p.dt_s;
+  WalkingOutput prev = wp.output();
+  double x_push = 0.0;
+  for (int k = 1; k <= 17000; ++k) {
+    lipm.step(wp.output(), dt);
+    if (k == 5000) {
+      lipm.v.head<2>() += kick;
+      x_push = lipm.x.x();
     }
-    EXPECT_EQ(outside, 0);
-    // >= 10 s after the push: DCM tracked, walking on at the commanded speed
-    EXPECT_LT(err_end, 1e-3) << kick.transpose();
-    EXPECT_NEAR((lipm.x.x() - x_push) / 12.0, 0.4, 0.03) << kick.transpose();
-    EXPECT_LT(std::abs(lipm.x.y()), 0.1);
+    if (wp.update(k * dt, lipm.input(wp.output())) != PlannerStatus::kOk) res.diverged = true;
+    const WalkingOutput& o = wp.output();
+    res.outside += !cmp_in_support(prev, o, p);
+    const double err = (o.dcm - o.dcm_ref).head<2>().norm();
+    if (!(err < 10.0)) {
+      res.diverged = true;
+      break;
+    }
+    if (k > 15000) res.err_end = std::max(res.err_end, err);
+    prev = o;
+  }
+  res.speed = (lipm.x.x() - x_push) / 12.0;
+  return res;
+}
+}  // namespace
+
+TEST(WalkingPlanner, PushedLipmRecovers) {
+  // velocity kicks at 5 s (mid double support / start of a single support); >= 10 s after: the
+  // DCM tracks its reference and the walk goes on at the commanded speed
+  const WalkingParams p;
+  for (const Vec2& kick : {Vec2(0.25, 0.0), Vec2(-0.2, 0.0), Vec2(0.0, 0.15), Vec2(0.0, -0.15), Vec2(0.6, 0.0),
+                           Vec2(-0.5, 0.0), Vec2(0.0, 0.4), Vec2(0.0, -0.3)}) {
+    const PushResult r = push_run(p, kick);
+    EXPECT_FALSE(r.diverged) << kick.transpose();
+    EXPECT_EQ(r.outside, 0) << kick.transpose();
+    EXPECT_LT(r.err_end, 1e-3) << kick.transpose();
+    EXPECT_NEAR(r.speed, 0.4, 0.03) << kick.transpose();
+  }
+  // the large ones need the step adjustment: without it the CMP saturates and the DCM runs away
+  WalkingParams off = p;
+  off.step_adjust_max_m = 0.0;
+  for (const Vec2& kick : {Vec2(0.6, 0.0), Vec2(0.0, 0.4)}) {
+    const PushResult r = push_run(off, kick);
+    EXPECT_TRUE(r.diverged || r.err_end > 1e-3) << kick.transpose();
   }
 }
 

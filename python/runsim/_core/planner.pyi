@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['DesiredPattern', 'Foot', 'FootstepMode', 'Gait', 'MAX_FOCUS_SAMPLES', 'MAX_PREVIEW', 'PlannerInput', 'PlannerOutput', 'PlannerParams', 'PlannerStatus', 'RunningPlanner', 'Subphase', 'to_string']
+__all__: list[str] = ['DesiredPattern', 'Foot', 'FootstepMode', 'Gait', 'MAX_FOCUS_SAMPLES', 'MAX_PREVIEW', 'MAX_WALK_STEPS', 'PlannerInput', 'PlannerOutput', 'PlannerParams', 'PlannerStatus', 'RunningPlanner', 'Subphase', 'WalkPhase', 'WalkingOutput', 'WalkingParams', 'WalkingPlanner', 'to_string']
 class Foot:
     """
     Which foot
@@ -751,9 +751,484 @@ class RunningPlanner:
         """
         a copy of the parameters
         """
+class WalkPhase:
+    """
+    Phase of the walking planner
+    
+    Members:
+    
+      STANDING
+    
+      DOUBLE_SUPPORT
+    
+      SINGLE_SUPPORT
+    """
+    DOUBLE_SUPPORT: typing.ClassVar[WalkPhase]
+    SINGLE_SUPPORT: typing.ClassVar[WalkPhase]
+    STANDING: typing.ClassVar[WalkPhase]
+    __members__: typing.ClassVar[dict[str, WalkPhase]]
+    @typing.overload
+    def __eq__(self, other: WalkPhase) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: WalkPhase) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class WalkingParams:
+    """
+    DCM walking parameters, SI units. fields() describes every attribute; validate() or WalkingPlanner(params) raise ValueError naming a bad field.
+    """
+    @staticmethod
+    def fields() -> list:
+        """
+        The parameter table: one dict per field (name, key, type, size, unit, default, min, max, gt, lt, choices, doc); the defaults are those of a default-constructed struct.
+        """
+    def __init__(self) -> None:
+        ...
+    def omega(self) -> float:
+        """
+        sqrt(gravity / com_height_m), 1/s
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad field.
+        """
+    @property
+    def acc_max_mps2(self) -> float:
+        """
+        the command ramps to its target at this rate, m/s^2
+        """
+    @acc_max_mps2.setter
+    def acc_max_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def com_height_m(self) -> float:
+        """
+        constant CoM height above the floor (omega = sqrt(g / z)), m
+        """
+    @com_height_m.setter
+    def com_height_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def double_support_s(self) -> float:
+        """
+        double-support time T_ds (whole ticks), s
+        """
+    @double_support_s.setter
+    def double_support_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dt_s(self) -> float:
+        """
+        sampling time = one tick; references are at t + dt, s
+        """
+    @dt_s.setter
+    def dt_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def final_double_support_s(self) -> float:
+        """
+        final CMP shift to the centre of the feet at a stop (whole ticks), s
+        """
+    @final_double_support_s.setter
+    def final_double_support_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def foot_height_m(self) -> float:
+        """
+        foot reference point above the floor in contact, m
+        """
+    @foot_height_m.setter
+    def foot_height_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def foot_length_m(self) -> float:
+        """
+        foot support rectangle (CMP clamp), x, m
+        """
+    @foot_length_m.setter
+    def foot_length_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def foot_width_m(self) -> float:
+        """
+        foot support rectangle (CMP clamp), y, m
+        """
+    @foot_width_m.setter
+    def foot_width_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gravity(self) -> float:
+        """
+        g (gravity vector [0, 0, -g]), m/s^2
+        """
+    @gravity.setter
+    def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def height_settle_s(self) -> float:
+        """
+        CoM height quintic after a reset, s
+        """
+    @height_settle_s.setter
+    def height_settle_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k_dcm(self) -> float:
+        """
+        DCM gain: r_cmp = r_ref + k_dcm (xi - xi_ref), > 1
+        """
+    @k_dcm.setter
+    def k_dcm(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd_z(self) -> float:
+        """
+        vertical CoM PD, velocity gain, 1/s
+        """
+    @kd_z.setter
+    def kd_z(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kp_z(self) -> float:
+        """
+        vertical CoM PD, position gain, 1/s^2
+        """
+    @kp_z.setter
+    def kp_z(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mass_kg(self) -> float:
+        """
+        robot mass (leg force output), kg
+        """
+    @mass_kg.setter
+    def mass_kg(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def n_preview_steps(self) -> int:
+        """
+        planned footsteps after the current stance foot
+        """
+    @n_preview_steps.setter
+    def n_preview_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def single_support_s(self) -> float:
+        """
+        single-support time T_ss (whole ticks, >= 2), s
+        """
+    @single_support_s.setter
+    def single_support_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stand_dcm_tol_m(self) -> float:
+        """
+        standing once the DCM error is below this ..., m
+        """
+    @stand_dcm_tol_m.setter
+    def stand_dcm_tol_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stand_vel_tol_mps(self) -> float:
+        """
+        ... and the horizontal CoM speed below this, m/s
+        """
+    @stand_vel_tol_mps.setter
+    def stand_vel_tol_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def start_double_support_s(self) -> float:
+        """
+        initial weight shift from standing (whole ticks), s
+        """
+    @start_double_support_s.setter
+    def start_double_support_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_adjust_max_m(self) -> float:
+        """
+        step adjustment: largest move of the swing target when the CMP is clamped (0: off), m
+        """
+    @step_adjust_max_m.setter
+    def step_adjust_max_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_adjust_window(self) -> float:
+        """
+        share of the single support in which the swing target may move
+        """
+    @step_adjust_window.setter
+    def step_adjust_window(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_length_max_m(self) -> float:
+        """
+        largest path displacement per step, m
+        """
+    @step_length_max_m.setter
+    def step_length_max_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_width_m(self) -> float:
+        """
+        nominal lateral distance W between the feet, m
+        """
+    @step_width_m.setter
+    def step_width_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_width_min_m(self) -> float:
+        """
+        an adjusted footstep stays this far lateral of the stance foot, m
+        """
+    @step_width_min_m.setter
+    def step_width_min_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def swing_apex_height_m(self) -> float:
+        """
+        swing apex above max(lift-off, landing height), m
+        """
+    @swing_apex_height_m.setter
+    def swing_apex_height_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def v_ref(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        commanded CoM speed (z ignored), m/s
+        """
+    @v_ref.setter
+    def v_ref(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def z_floor_m(self) -> float:
+        """
+        floor height, m
+        """
+    @z_floor_m.setter
+    def z_floor_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WalkingOutput:
+    """
+    Walking planner output of one tick. CoM and foot references at t + dt; DCM/CMP values of the control law at t; phase fields at t + dt. Arrays are live read-only numpy views (copy() to keep one).
+    """
+    @property
+    def cmp(self) -> numpy.ndarray:
+        """
+        commanded (clamped) CMP (2,), m
+        """
+    @property
+    def cmp_clamped(self) -> bool:
+        """
+        the feedback CMP was outside the support polygon
+        """
+    @property
+    def cmp_ref(self) -> numpy.ndarray:
+        """
+        reference CMP (2,), m
+        """
+    @property
+    def com_acc(self) -> numpy.ndarray:
+        """
+        commanded CoM acceleration over [t, t + dt], DCM and height feedback included (3,), m/s^2
+        """
+    @property
+    def com_pos(self) -> numpy.ndarray:
+        """
+        measured CoM advanced by com_acc to t + dt (3,), m
+        """
+    @property
+    def com_vel(self) -> numpy.ndarray:
+        """
+        CoM velocity at t + dt (3,), m/s
+        """
+    @property
+    def dcm(self) -> numpy.ndarray:
+        """
+        measured DCM [x, y] and CoM height z (3,), m
+        """
+    @property
+    def dcm_dot_ref(self) -> numpy.ndarray:
+        """
+        reference DCM velocity (2,), m/s
+        """
+    @property
+    def dcm_ref(self) -> numpy.ndarray:
+        """
+        reference DCM [x, y] and CoM height reference z (3,), m
+        """
+    @property
+    def foot_acc(self) -> numpy.ndarray:
+        """
+        foot reference accelerations (2, 3), m/s^2
+        """
+    @property
+    def foot_contact(self) -> numpy.ndarray:
+        """
+        planned contact [left, right] at t + dt (2,), bool
+        """
+    @property
+    def foot_pos(self) -> numpy.ndarray:
+        """
+        foot reference positions (2, 3) [left; right], m
+        """
+    @property
+    def foot_vel(self) -> numpy.ndarray:
+        """
+        foot reference velocities (2, 3), m/s
+        """
+    @property
+    def footsteps(self) -> numpy.ndarray:
+        """
+        planned footsteps (2, n_steps), current stance foot first, m
+        """
+    @property
+    def leg_force(self) -> numpy.ndarray:
+        """
+        m (com_acc + [0, 0, g]) (3,), N
+        """
+    @property
+    def n_steps(self) -> int:
+        """
+        footsteps in `footsteps`
+        """
+    @property
+    def omega(self) -> float:
+        """
+        sqrt(g / com_height_m), 1/s
+        """
+    @property
+    def phase(self) -> WalkPhase:
+        """
+        WalkPhase at t + dt
+        """
+    @property
+    def phase_time_s(self) -> float:
+        """
+        time since the start of the phase at t + dt, s
+        """
+    @property
+    def stance_foot(self) -> Foot:
+        """
+        single-support foot at t + dt (double support: the foot that stays)
+        """
+    @property
+    def standing(self) -> bool:
+        """
+        stopped with both feet down and the DCM settled
+        """
+    @property
+    def status(self) -> PlannerStatus:
+        """
+        PlannerStatus of the producing update
+        """
+    @property
+    def step_adjust(self) -> numpy.ndarray:
+        """
+        offset of the swing target from the planned footstep (step adjustment) (2,), m
+        """
+    @property
+    def step_count(self) -> int:
+        """
+        touch-downs since reset, at t + dt
+        """
+    @property
+    def stopping(self) -> bool:
+        """
+        a stop is requested
+        """
+    @property
+    def tick(self) -> int:
+        """
+        tick of time t: round(t / dt)
+        """
+    @property
+    def v_cmd(self) -> numpy.ndarray:
+        """
+        ramped command at t (2,), m/s
+        """
+class WalkingPlanner:
+    """
+    DCM walking planner. update() never allocates or raises; the GIL is released while it runs.
+    """
+    def __init__(self, params: WalkingParams) -> None:
+        """
+        Validate params (ValueError naming the field).
+        """
+    def command_at(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        ramped command at absolute time t (2,), m/s
+        """
+    def request_stop(self) -> None:
+        """
+        Ramp to zero, place the last foot beside the stance foot, bring the DCM to the centre and stand.
+        """
+    def reset(self, t0: typing.SupportsFloat | typing.SupportsIndex, state: PlannerInput) -> PlannerStatus:
+        """
+        Standing start: both feet planted at the measured positions; steps (right foot first) when the commanded speed is non-zero. Runs one update; returns its PlannerStatus.
+        """
+    def reset_single_support(self, t0: typing.SupportsFloat | typing.SupportsIndex, state: PlannerInput, stance_foot: Foot, swing_foot_vel: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> PlannerStatus:
+        """
+        Hand-over from running: stance_foot touched down at t0, the other foot in the air at state.foot_pos moving with swing_foot_vel (3,). Runs one update.
+        """
+    def sample_plan(self, tau: typing.SupportsFloat | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]]:
+        """
+        DCM reference, its velocity and the reference CMP tau s after the last update.
+        """
+    def set_velocity(self, v_ref: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
+        """
+        New target speed (3,) (z ignored), ramped by acc_max_mps2 from the next update.
+        """
+    def update(self, t: typing.SupportsFloat | typing.SupportsIndex, state: PlannerInput) -> PlannerStatus:
+        """
+        One tick at time t from the measured PlannerInput; returns a PlannerStatus.
+        """
+    def update_arrays(self, t: typing.SupportsFloat | typing.SupportsIndex, com_pos: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], com_vel: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], foot_pos: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.c_contiguous"]) -> PlannerStatus:
+        """
+        update() from numpy arrays: com_pos/vel (3,), foot_pos (2, 3) [left; right].
+        """
+    @property
+    def output(self) -> WalkingOutput:
+        """
+        WalkingOutput of the last update (overwritten by the next one)
+        """
+    @property
+    def params(self) -> WalkingParams:
+        """
+        a copy of the parameters (phase times rounded to whole ticks)
+        """
 def to_string(status: PlannerStatus) -> str:
     """
     Name of a PlannerStatus.
     """
 MAX_FOCUS_SAMPLES: int = 64
 MAX_PREVIEW: int = 10
+MAX_WALK_STEPS: int = 16

@@ -24,6 +24,7 @@ __all__ = ["cxx_config_error", "preflight"]
 _STRUCTS: dict[str, tuple[str, str, str]] = {
     "PlannerParams": ("planner", "runsim.config.planner", "PlannerConfig"),
     "WbcSettings": ("wbc", "runsim.config.wbc", "WbcConfig"),
+    "WalkingParams": ("walking", "runsim.config.walking", "WalkingConfig"),
 }
 _MESSAGE = re.compile(r"^(?P<struct>[A-Za-z]+)\.(?P<field>[A-Za-z_0-9]+): (?P<what>.+)$", re.S)
 

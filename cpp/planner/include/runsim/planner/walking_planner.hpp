@@ -95,6 +95,12 @@ struct WalkingParams {
   double foot_length_m = 0.21;      ///< support rectangle of a foot (CMP clamp), x
   double foot_width_m = 0.09;       ///< support rectangle of a foot (CMP clamp), y
   double height_settle_s = 0.5;     ///< CoM height quintic after a reset, s
+  /// Step adjustment: when the feedback CMP is clamped in single support, the swing target moves
+  /// so that the DCM reference absorbs the part of the DCM error the CMP cannot (0: off); at most
+  /// this far from the planned footstep, during the first step_adjust_window of the swing.
+  double step_adjust_max_m = 0.15;
+  double step_adjust_window = 0.75; ///< share of the single support in which the target may move
+  double step_width_min_m = 0.12;   ///< an adjusted footstep stays this far lateral of the stance foot
   double stand_dcm_tol_m = 0.005;   ///< standing once |xi - xi_ref| below this ...
   double stand_vel_tol_mps = 0.01;  ///< ... and |x'| below this (xy)
 
@@ -117,6 +123,7 @@ struct WalkingOutput {
   Vec2 cmp = Vec2::Zero();          ///< commanded (clamped) CMP at t
   Vec2 cmp_ref = Vec2::Zero();      ///< reference CMP at t
   bool cmp_clamped = false;         ///< the feedback CMP was outside the support polygon
+  Vec2 step_adjust = Vec2::Zero();  ///< offset of the swing target from the planned footstep (step adjustment), m
   std::array<Vec3, 2> foot_pos{Vec3::Zero(), Vec3::Zero()};  ///< [left, right] references at t + dt
   std::array<Vec3, 2> foot_vel{Vec3::Zero(), Vec3::Zero()};
   std::array<Vec3, 2> foot_acc{Vec3::Zero(), Vec3::Zero()};
@@ -151,12 +158,13 @@ class WalkingPlanner {
 
   /// Standing start: both feet planted at the measured positions, the DCM reference at their
   /// centre. Begins stepping (first stance foot: left, first swing foot: right) when the commanded
-  /// target speed is non-zero. Runs update(t0, state).
+  /// target speed is non-zero. Runs update(t0, state). The target speed is not reset: it is
+  /// params.v_ref or the last set_velocity() (zero after a request_stop()).
   PlannerStatus reset(double t0, const PlannerInput& state);
   /// Hand-over from running: `stance_foot` touched down at t0 (single support starts), the other
   /// foot is in the air at state.foot_pos moving with swing_foot_vel; the command ramp starts at
   /// the measured CoM velocity (xy); the CoM height goes from the measured (z, z') to
-  /// com_height_m on a quintic. Runs update(t0, state).
+  /// com_height_m on a quintic. Runs update(t0, state). The target speed persists (see reset).
   PlannerStatus reset_single_support(double t0, const PlannerInput& state, Foot stance_foot,
                                      const Vec3& swing_foot_vel);
   /// One tick from the measured state at time t. On kInvalidInput the previous output is kept.
@@ -250,6 +258,7 @@ class WalkingPlanner {
   std::array<WalkSegment, kMaxWalkSegments> seg_{};
   Vec2 final_centre_ = Vec2::Zero();
   Vec2 o_terminal_ = Vec2::Zero();   ///< DCM offset at the start of SS on the last footstep
+  Vec2 adjust_ = Vec2::Zero();       ///< step adjustment of the current swing target
   double t_last_ = 0.0;
 };
 
