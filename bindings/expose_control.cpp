@@ -155,6 +155,7 @@ void expose_control(py::module_& parent) {
       .def_readwrite("swing", &ControllerSettings::swing)
       .def_readwrite("planner_switch", &ControllerSettings::planner_switch)
       .def_readwrite("schedule", &ControllerSettings::schedule)
+      .def_readwrite("walking", &ControllerSettings::walking)
       .def("validate", &ControllerSettings::validate);
 
   py::class_<Measurement>(m, "Measurement",
@@ -210,6 +211,12 @@ void expose_control(py::module_& parent) {
            py::arg("foot"))
       .def_property_readonly("planner_switch_time", &RunningController::planner_switch_time)
       .def_property_readonly("gait", &RunningController::gait, "the active gait")
+      .def_property_readonly(
+          "walking_plan",
+          [](const RunningController& c) -> const planner::WalkingOutput* {
+            return c.walking_planner() ? &c.walking_planner()->output() : nullptr;
+          },
+          py::return_value_policy::reference_internal, "the walking planner's output (None: the schedule does not walk)")
       .def_property_readonly("gait_switch_time", &RunningController::gait_switch_time,
                              "time of the last gait hand-over (NaN: none)")
       .def_property_readonly("planner_ns", &RunningController::planner_ns, "accumulated planner time, ns")

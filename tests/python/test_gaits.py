@@ -166,3 +166,22 @@ def test_gait_job_writes_snapshots_and_refuses_a_speed(tmp_path, capsys):
     assert "walking:" in capsys.readouterr().out
     if gl_available()[0]:
         assert (tmp_path / "w" / "plots" / "robot_snapshots.png").stat().st_size > 10_000
+
+
+def test_walking_section_covers_every_cxx_field_and_reaches_the_controller():
+    """[walking] has a key for every WalkingParams member the run does not derive (with the C++
+    default), and the controller settings carry the keys and the derived members."""
+    from runsim._core import planner as cp
+
+    fields = {f["name"]: f for f in cp.WalkingParams.fields()}
+    keys = mujoco_run.RunWalkingConfig.CXX_FIELDS
+    assert set(keys.values()) | set(mujoco_run.RUN_WALKING_DERIVED) == set(fields)
+    cfg = _cfg([{"t_s": 0.0, "gait": "walking", "v_mps": [0.3, 0.0, 0.0]}], acc=0.7,
+               walking={"com_height_m": 0.7, "k_dcm": 2.5})
+    s = mujoco_run.controller_settings(cfg)
+    assert s.walking.com_height_m == 0.7 and s.walking.k_dcm == 2.5
+    assert s.walking.acc_max_mps2 == 0.7 and s.walking.dt_s == cfg.sim.control_dt_s
+    assert s.walking.mass_kg == cfg.planner.mass_kg
+    assert mujoco_run.RunWalkingConfig().single_support_s == fields["single_support_s"]["default"]
+    with pytest.raises(ConfigError, match="walking.v_ref_mps: unknown key"):
+        _cfg([{"t_s": 0.0, "gait": "walking"}], walking={"v_ref_mps": [0.1, 0.0, 0.0]})

@@ -247,6 +247,7 @@ class ControllerSettings:
     planner_switch: PlannerSwitchSettings
     schedule: GaitSchedule
     swing: SwingSettings
+    walking: runsim._core.planner.WalkingParams
     def __init__(self) -> None:
         ...
     def validate(self) -> None:
@@ -364,6 +365,11 @@ class RunningController:
     @property
     def tick(self) -> int:
         ...
+    @property
+    def walking_plan(self) -> runsim._core.planner.WalkingOutput:
+        """
+        the walking planner's output (None: the schedule does not walk)
+        """
     @property
     def wbc(self) -> runsim._core.wbc.WholeBodyController:
         ...

@@ -135,6 +135,43 @@ PlannerSwitchConfig = cxx_section(
         "C++ field table.")
 
 
+def _planner_core() -> Any:
+    from runsim._core import planner
+
+    return planner
+
+
+#: WalkingParams members a run derives (the loop and the schedule set them): not config keys.
+RUN_WALKING_DERIVED = {
+    "dt_s": "sim.control_dt_s",
+    "mass_kg": "planner.mass_kg",
+    "z_floor_m": "planner.z_floor_m",
+    "foot_height_m": "the model's foot point, as planner.foot_height_m (the closed loop measures it)",
+    "v_ref": "schedule.segments (the walking segments' v_mps)",
+    "acc_max_mps2": "schedule.acc_mps2 (one rate limit for the command of every gait)",
+}
+
+#: The DCM walking planner of a run (used when the schedule walks; docs/gaits.md): one key per
+#: field of the C++ ``planner::WalkingParams`` except those in RUN_WALKING_DERIVED.
+RunWalkingConfig = cxx_section(
+    "RunWalkingConfig", _planner_core().WalkingParams.fields(), module=__name__, derived=RUN_WALKING_DERIVED,
+    doc="DCM walking planner of a MuJoCo run (runsim._core.planner.WalkingParams), built from its C++ field table; "
+        "the tick, mass, floor, foot height, speed and its rate limit come from the run (RUN_WALKING_DERIVED).")
+
+
+def make_run_walking_params(cfg: Any, run: Any) -> Any:
+    """``runsim._core.planner.WalkingParams`` of a run: the [walking] keys plus the derived members."""
+    from runsim.config.cxx import to_params
+
+    p = to_params(cfg, _planner_core().WalkingParams())
+    p.dt_s = run.sim.control_dt_s
+    p.mass_kg = run.planner.mass_kg
+    p.z_floor_m = run.planner.z_floor_m
+    if run.schedule.acc_mps2 > 0.0:
+        p.acc_max_mps2 = run.schedule.acc_mps2
+    return p
+
+
 GAITS = ("running", "hopping", "walking", "standing")
 
 
@@ -198,6 +235,8 @@ class MujocoRunConfig:
     push: PushConfig = spec(PushConfig())
     planner_switch: PlannerSwitchConfig = spec(PlannerSwitchConfig())
     schedule: ScheduleConfig = spec(ScheduleConfig())
+    # the DCM walking planner (used when the schedule walks; runsim.config.walking, docs/gaits.md)
+    walking: RunWalkingConfig = spec(RunWalkingConfig())
     # model errors unknown to the controller, sensing noise, actuation delay (runsim.sim.perturb): the model
     # edit is apply_model_perturbation on the simulated MjModel; noise and delay are applied by the closed loop
     perturb: PerturbConfig = spec(PerturbConfig())
@@ -275,6 +314,7 @@ def controller_settings(cfg: MujocoRunConfig) -> Any:
     _fill(s.swing, cfg.contact)
     _fill(s.planner_switch, cfg.planner_switch)
     s.schedule = gait_schedule(cfg.schedule)
+    s.walking = make_run_walking_params(cfg.walking, cfg)
     s.validate()
     return s
 
