@@ -130,3 +130,41 @@ def test_only_soles_touch_the_floor(model):
     for c in d.contact[: d.ncon]:
         assert {c.geom1, c.geom2} - soles == {floor}
 
+
+
+# ---- model facts against kangaroo.md, each read from the compiled MjModel ----
+FACT_ANKLE_PITCH_RANGE_DEG = 42.5  # +- about PAL's zero
+FACT_ANKLE_PITCH_LEVEL_RAD = 0.34  # the sole is level at this ankle pitch in PAL's model
+DEG = np.pi / 180.0
+
+
+def _joint(model, name):
+    return model.joint(name).id
+
+
+def _sole_normal_tilt(model, q):
+    """Angle (rad) between each sole's normal and the world z axis at pose q."""
+    d = mujoco.MjData(model)
+    d.qpos[:] = q
+    mujoco.mj_kinematics(model, d)
+    out = []
+    for s in ("l", "r"):
+        zaxis = d.geom_xmat[model.geom(f"sole_{s}").id].reshape(3, 3)[:, 2]
+        out.append(float(np.arccos(np.clip(zaxis[2], -1.0, 1.0))))
+    return out
+
+
+def test_ankle_pitch_range_is_pals_about_its_offset(model):
+    for s in ("l", "r"):
+        j = _joint(model, f"ankle_pitch_{s}")
+        np.testing.assert_allclose(model.jnt_range[j], (-FACT_ANKLE_PITCH_RANGE_DEG * DEG, FACT_ANKLE_PITCH_RANGE_DEG * DEG),
+                                   atol=1e-6)
+        assert model.qpos0[model.jnt_qposadr[j]] == pytest.approx(FACT_ANKLE_PITCH_LEVEL_RAD, abs=1e-12)
+    # upright torso, straight vertical legs (hip joints 0), ankle pitch 0.34: the soles are level;
+    # at ankle pitch 0 they are pitched by 0.34 rad
+    q = model.qpos0.copy()
+    q[3:7] = (1.0, 0.0, 0.0, 0.0)
+    np.testing.assert_allclose(_sole_normal_tilt(model, q), 0.0, atol=1e-9)
+    for s in ("l", "r"):
+        q[model.jnt_qposadr[_joint(model, f"ankle_pitch_{s}")]] = 0.0
+    np.testing.assert_allclose(_sole_normal_tilt(model, q), FACT_ANKLE_PITCH_LEVEL_RAD, atol=1e-9)

@@ -12,10 +12,15 @@
     ankle-pitch body's origin by a `connect` equality (site1/site2), closing the linkage.
 
   Deviations from the facts (documented, deliberate):
-  * Frame convention of the foot: the sole is level at ZERO ankle pitch (PAL: level at about
-    0.34 rad), so the ankle-roll axis is the horizontal x axis of the ankle frame instead of
-    PAL's 20-degree-tilted (-0.9397, 0, 0.3420); roll therefore has the opposite sign to PAL's.
-    The keyframes use ankle pitch 0 where PAL uses 0.34.
+  * Ankle pitch as PAL's (kangaroo.md): the joint's coordinate is PAL's, the sole is level at
+    ankle pitch 0.34 rad and the range is PAL's +-42.5 deg about PAL's zero, i.e. -1.08 .. +0.40
+    rad about the level sole. Written with the MJCF joint `ref` = 0.34: the foot body's frame
+    (leg_X_5, its sites and the sole) is level at q = ref, so qpos0 and every pose built from it
+    (runsim.robot.standing_qpos) carry the 0.34 rad offset. Measured effect on the 20 s, 0.5 m/s
+    run: none (bit-identical; the run uses -0.44 .. +0.17 rad about the level sole).
+  * Frame convention of the foot: the sole is level at the ankle pitch's ref (above), so the
+    ankle-roll axis is the horizontal x axis of the ankle frame instead of PAL's 20-degree-tilted
+    (-0.9397, 0, 0.3420); roll therefore has the opposite sign to PAL's.
   * The collision sole is the controller's contact rectangle, 0.21 x 0.09 x 0.016 m (PAL's sole
     box is about 0.24 m long), centred 0.012 m ahead of the ankle with its bottom 0.042 m below
     the ankle axis: MuJoCo's box-plane contacts then sit exactly at the controller's four corner
@@ -108,7 +113,7 @@
               <joint name="leg_length_l" type="slide" axis="0 0 1" range="0.132 0.714"/>
               <geom class="body" type="capsule" fromto="0 0 0 0 0 -0.12" size="0.015" mass="0.1"/>
               <body name="leg_l_4" quat="0 0 1 0">
-                <joint name="ankle_pitch_l" type="hinge" axis="0 1 0" range="-0.741765 0.741765"/>
+                <joint name="ankle_pitch_l" type="hinge" axis="0 1 0" range="-0.741765 0.741765" ref="0.34"/>
                 <geom type="sphere" size="0.022" mass="0.0906"/>
                 <site name="link_ankle_l" size="0.008"/>
                 <body name="leg_l_5">
@@ -149,7 +154,7 @@
               <joint name="leg_length_r" type="slide" axis="0 0 1" range="0.132 0.714"/>
               <geom class="body" type="capsule" fromto="0 0 0 0 0 -0.12" size="0.015" mass="0.1"/>
               <body name="leg_r_4" quat="0 0 1 0">
-                <joint name="ankle_pitch_r" type="hinge" axis="0 1 0" range="-0.741765 0.741765"/>
+                <joint name="ankle_pitch_r" type="hinge" axis="0 1 0" range="-0.741765 0.741765" ref="0.34"/>
                 <geom type="sphere" size="0.022" mass="0.0906"/>
                 <site name="link_ankle_r" size="0.008"/>
                 <body name="leg_r_5">

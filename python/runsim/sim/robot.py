@@ -198,7 +198,9 @@ def standing_qpos(
         name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a)
         joint = name.rsplit("_", 1)[0]
         sign = 1.0 if name.endswith("_l") or joint not in ("hip_roll", "ankle_roll") else -1.0
-        q[idx.actuated_qpos[a]] = sign * per_leg[joint]
+        # relative to the joint's reference (MJCF `ref`, qpos0): the ankle pitch's is PAL's 0.34 rad
+        # offset of a level sole, the others are 0
+        q[idx.actuated_qpos[a]] = m.qpos0[idx.actuated_qpos[a]] + sign * per_leg[joint]
     # linear approximation of the linkage as the Newton start (kangaroo.md)
     for leg in range(2):
         q[idx.passive_qpos[leg][0]] = 1.69435 * leg_length_m - 0.096145
