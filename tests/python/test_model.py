@@ -168,3 +168,34 @@ def test_ankle_pitch_range_is_pals_about_its_offset(model):
     for s in ("l", "r"):
         q[model.jnt_qposadr[_joint(model, f"ankle_pitch_{s}")]] = 0.0
     np.testing.assert_allclose(_sole_normal_tilt(model, q), FACT_ANKLE_PITCH_LEVEL_RAD, atol=1e-9)
+
+
+FACT_ANKLE_ROLL_AXIS = (-0.9397, 0.0, 0.3420)  # in PAL's foot frame at PAL's zero ankle pitch
+FACT_ANKLE_ROLL_AXIS_TOL = 1e-4  # printed with 4 decimals
+
+
+def test_ankle_roll_axis_is_pals_tilted_axis(model):
+    # PAL's zero ankle pitch, upright torso, hips at 0: the ankle-pitch frame is the world frame,
+    # so the compiled model's world joint axis (d.xaxis) is the fact's axis
+    d = mujoco.MjData(model)
+    d.qpos[:] = model.qpos0
+    for s in ("l", "r"):
+        d.qpos[model.jnt_qposadr[_joint(model, f"ankle_pitch_{s}")]] = 0.0
+    mujoco.mj_kinematics(model, d)
+    for s in ("l", "r"):
+        axis = d.xaxis[_joint(model, f"ankle_roll_{s}")]
+        np.testing.assert_allclose(axis, FACT_ANKLE_ROLL_AXIS, atol=FACT_ANKLE_ROLL_AXIS_TOL)
+        # 20 deg above the horizontal
+        assert np.degrees(np.arcsin(axis[2])) == pytest.approx(20.0, abs=0.01)
+
+
+def test_standing_pose_levels_the_soles_with_hip_roll(model):
+    # the tilted roll axis couples roll and yaw: standing_qpos solves pitch and roll for level soles
+    q = robot.standing_qpos(model, leg_length_m=0.6, hip_roll_rad=0.1)
+    np.testing.assert_allclose(_sole_normal_tilt(model, q), 0.0, atol=1e-9)
+    d = mujoco.MjData(model)
+    d.qpos[:] = q
+    mujoco.mj_kinematics(model, d)
+    idx = robot.KangarooIndices.of(model)
+    z = np.array([d.site_xpos[s][2] for c in idx.corner_sites for s in c])
+    assert z.min() == pytest.approx(-0.0005, abs=1e-9)

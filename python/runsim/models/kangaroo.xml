@@ -18,9 +18,17 @@
     (leg_X_5, its sites and the sole) is level at q = ref, so qpos0 and every pose built from it
     (runsim.robot.standing_qpos) carry the 0.34 rad offset. Measured effect on the 20 s, 0.5 m/s
     run: none (bit-identical; the run uses -0.44 .. +0.17 rad about the level sole).
-  * Frame convention of the foot: the sole is level at the ankle pitch's ref (above), so the
-    ankle-roll axis is the horizontal x axis of the ankle frame instead of PAL's 20-degree-tilted
-    (-0.9397, 0, 0.3420); roll therefore has the opposite sign to PAL's.
+  * Ankle-roll axis as PAL's (kangaroo.md): (-0.9397, 0, 0.3420), i.e. (-cos 20 deg, 0, sin 20 deg),
+    in PAL's foot frame, the ankle-pitch body's frame at PAL's zero pitch. Our foot frame is level
+    at the pitch ref 0.34 rad (above), i.e. PAL's frame turned by R_y(-0.34), so the axis written
+    here is R_y(0.34) (-0.9397, 0, 0.3420) = (-0.771840, 0, 0.635816): at a level sole the roll axis
+    points backward and up at 39.5 deg (the fact's 20 deg plus the 19.5 deg pitch offset), in world
+    coordinates (-0.9397, 0, 0.3420) at PAL's zero pitch (test_model checks d.xaxis). The sign is
+    PAL's (positive roll turns the sole about -x). The sign of the fact's z component is taken
+    literally; read with the opposite sign the axis would run along the sole (0.5 deg off level).
+    Measured effect (20 s, 0.5 m/s run, after the pitch ref): converged 2.0 s, steady adjustment
+    1.59 mm (1.65), touch-down height error 0.80 mm (1.00), max torso tilt 7.1 deg (7.8); the
+    along-the-sole reading: 1.64 mm, 0.99 mm, 7.8 deg.
   * The collision sole is the controller's contact rectangle, 0.21 x 0.09 x 0.016 m (PAL's sole
     box is about 0.24 m long), centred 0.012 m ahead of the ankle with its bottom 0.042 m below
     the ankle axis: MuJoCo's box-plane contacts then sit exactly at the controller's four corner
@@ -117,7 +125,7 @@
                 <geom type="sphere" size="0.022" mass="0.0906"/>
                 <site name="link_ankle_l" size="0.008"/>
                 <body name="leg_l_5">
-                  <joint name="ankle_roll_l" type="hinge" axis="1 0 0" range="-0.471239 0.471239"/>
+                  <joint name="ankle_roll_l" type="hinge" axis="-0.771840 0 0.635816" range="-0.471239 0.471239"/>
                   <geom name="sole_l" class="sole" pos="0.012 0 -0.034" size="0.105 0.045 0.008" mass="0.6216"/>
                   <site name="foot_l" pos="0.012 0 -0.042" size="0.01"/>
                   <site name="foot_l_c1" class="corner" pos="0.117 0.045 -0.042"/>
@@ -158,7 +166,7 @@
                 <geom type="sphere" size="0.022" mass="0.0906"/>
                 <site name="link_ankle_r" size="0.008"/>
                 <body name="leg_r_5">
-                  <joint name="ankle_roll_r" type="hinge" axis="1 0 0" range="-0.471239 0.471239"/>
+                  <joint name="ankle_roll_r" type="hinge" axis="-0.771840 0 0.635816" range="-0.471239 0.471239"/>
                   <geom name="sole_r" class="sole" pos="0.012 0 -0.034" size="0.105 0.045 0.008" mass="0.6216"/>
                   <site name="foot_r" pos="0.012 0 -0.042" size="0.01"/>
                   <site name="foot_r_c1" class="corner" pos="0.117 0.045 -0.042"/>

@@ -34,6 +34,7 @@ __all__ = [
     "load_model",
     "KangarooIndices",
     "close_linkage",
+    "level_soles",
     "standing_qpos",
     "DynamicsGatherer",
     "wbc_model_arguments",
@@ -168,6 +169,41 @@ def close_linkage(m: "mujoco.MjModel", d: "mujoco.MjData", *, tol_m: float = 1e-
     return worst
 
 
+def level_soles(m: "mujoco.MjModel", d: "mujoco.MjData", *, tol_rad: float = 1e-12, max_iter: int = 50) -> float:
+    """Solve each leg's ankle pitch and roll so that its sole's normal is the world z axis.
+
+    Gauss-Newton on the two ankle angles of each leg (two equations: the x and y components of
+    the foot frame's z axis; the ankle-roll axis is tilted, so roll and pitch both enter), every
+    other joint held. The ankle joints do not move the linkage's ankle point, so this can run
+    before :func:`close_linkage`. Modifies ``d.qpos``, runs ``mj_kinematics``; returns the
+    largest tilt left (rad).
+    """
+    import mujoco
+
+    idx = KangarooIndices.of(m)
+    jacr = np.zeros((3, m.nv))
+    worst = 0.0
+    for leg, side in enumerate(SIDES):
+        joints = [m.joint(f"{j}_{side}").id for j in ("ankle_pitch", "ankle_roll")]
+        qa = [int(m.jnt_qposadr[j]) for j in joints]
+        va = [int(m.jnt_dofadr[j]) for j in joints]
+        body = idx.foot_bodies[leg]
+        for _ in range(max_iter):
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            z = d.xmat[body].reshape(3, 3)[:, 2]
+            if np.hypot(z[0], z[1]) < tol_rad:
+                break
+            mujoco.mj_jacBody(m, d, None, jacr, body)
+            # dz = omega x z per unit joint velocity; keep the x and y rows
+            J = np.cross(jacr[:, va].T, z).T[:2]
+            d.qpos[qa] += np.linalg.lstsq(J, -z[:2], rcond=None)[0]
+        mujoco.mj_kinematics(m, d)
+        z = d.xmat[body].reshape(3, 3)[:, 2]
+        worst = max(worst, float(np.arcsin(min(1.0, np.hypot(z[0], z[1])))))
+    return worst
+
+
 def standing_qpos(
     m: "mujoco.MjModel",
     *,
@@ -177,9 +213,11 @@ def standing_qpos(
 ) -> np.ndarray:
     """A standing pose: torso upright, both legs of length ``leg_length_m``, soles flat on the floor.
 
-    Ankle roll compensates the hip roll so that the soles stay level; the base height is set so
-    that the lowest sole corner is ``penetration_m`` below the floor (MuJoCo's soft contact
-    carries the robot at a small penetration, so starting there avoids a drop).
+    Joint values are taken relative to the model's reference pose (qpos0: the ankle pitch's ref is
+    PAL's 0.34 rad of a level sole). The ankle pitch and roll are then solved so that the soles
+    are level (:func:`level_soles`; with zero hip roll they stay at the reference); the base height
+    is set so that the lowest sole corner is ``penetration_m`` below the floor (MuJoCo's soft
+    contact carries the robot at a small penetration, so starting there avoids a drop).
     """
     import mujoco
 
@@ -193,7 +231,7 @@ def standing_qpos(
     q[0:3] = (0.0, 0.0, 1.0)
     q[3:7] = (1.0, 0.0, 0.0, 0.0)
     per_leg = {"hip_yaw": 0.0, "hip_pitch": 0.0, "hip_roll": hip_roll_rad, "leg_length": leg_length_m,
-               "ankle_pitch": 0.0, "ankle_roll": -hip_roll_rad}
+               "ankle_pitch": 0.0, "ankle_roll": 0.0}
     for a in range(m.nu):
         name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a)
         joint = name.rsplit("_", 1)[0]
@@ -201,6 +239,9 @@ def standing_qpos(
         # relative to the joint's reference (MJCF `ref`, qpos0): the ankle pitch's is PAL's 0.34 rad
         # offset of a level sole, the others are 0
         q[idx.actuated_qpos[a]] = m.qpos0[idx.actuated_qpos[a]] + sign * per_leg[joint]
+    tilt = level_soles(m, d)
+    if tilt > 1e-9:
+        raise RuntimeError(f"standing_qpos: soles not level (tilt {tilt:.3e} rad)")
     # linear approximation of the linkage as the Newton start (kangaroo.md)
     for leg in range(2):
         q[idx.passive_qpos[leg][0]] = 1.69435 * leg_length_m - 0.096145
