@@ -17,6 +17,7 @@ FACT_TOTAL_MASS_KG = 41.21  # printed with 2 decimals -> tolerance 0.005 kg
 MASS_TOL_KG = 0.005
 FACT_LEG_LENGTH_RANGE_M = (0.132, 0.714)
 FACT_FOOT_CONTACT_M = (0.21, 0.09)  # controller's contact rectangle (thesis Table A.4)
+FACT_SOLE_BOX_M = (0.24, 0.09, 0.016)  # PAL's sole box ("about"; typed in as given)
 FACT_HEIGHT_M = 1.45  # "about 1.45 m tall": accept +-5 cm
 HEIGHT_TOL_M = 0.05
 # actuator limits (N m, N for the leg length)
@@ -83,10 +84,12 @@ def test_foot_contact_rectangle(model):
         length = c[:, 0].max() - c[:, 0].min()
         width = c[:, 1].max() - c[:, 1].min()
         assert abs(length - FACT_FOOT_CONTACT_M[0]) < GEOM_TOL_M and abs(width - FACT_FOOT_CONTACT_M[1]) < GEOM_TOL_M
-        # the corners lie in the sole's bottom plane, and the collision box is that rectangle
+        # the corners lie in the sole's bottom plane, inside PAL's sole box, centred on it
         g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"sole_{'lr'[k]}")
         half = model.geom_size[g]
-        np.testing.assert_allclose(2 * half[:2], FACT_FOOT_CONTACT_M, atol=GEOM_TOL_M)
+        np.testing.assert_allclose(2 * half, FACT_SOLE_BOX_M, atol=GEOM_TOL_M)
+        assert np.all(model.geom_quat[g] == np.array([1.0, 0, 0, 0]))
+        np.testing.assert_allclose(c[:, :2].mean(axis=0), model.geom_pos[g][:2], atol=GEOM_TOL_M)
         bottom = model.geom_pos[g][2] - half[2]
         np.testing.assert_allclose(c[:, 2], bottom, atol=GEOM_TOL_M)
         assert abs(bottom - (-0.042)) < GEOM_TOL_M  # sole 0.042 m below the ankle axis

@@ -29,10 +29,17 @@
     Measured effect (20 s, 0.5 m/s run, after the pitch ref): converged 2.0 s, steady adjustment
     1.59 mm (1.65), touch-down height error 0.80 mm (1.00), max torso tilt 7.1 deg (7.8); the
     along-the-sole reading: 1.64 mm, 0.99 mm, 7.8 deg.
-  * The collision sole is the controller's contact rectangle, 0.21 x 0.09 x 0.016 m (PAL's sole
-    box is about 0.24 m long), centred 0.012 m ahead of the ankle with its bottom 0.042 m below
-    the ankle axis: MuJoCo's box-plane contacts then sit exactly at the controller's four corner
-    points (sites foot_X_c1..c4).
+  * The collision sole is PAL's sole box, 0.24 x 0.09 x 0.016 m, centred 0.012 m ahead of the
+    ankle with its bottom 0.042 m below the ankle axis. The controller's contact rectangle is the
+    thesis's 0.21 x 0.09 m (kangaroo.md), the four corner sites foot_X_c1..c4 on the sole's bottom
+    plane, 15 mm inside the box's toe and heel edges (the WBC reads its corners from these sites,
+    runsim.robot.wbc_model_arguments and KangarooPlant::wbc_model): MuJoCo's box-plane contacts
+    sit at the box's corners, so the simulated support is 3 cm longer than the controller assumes
+    (a margin, as on the real robot). Measured effect (20 s, 0.5 m/s run, after the ankle axis):
+    converged 2.0 s, steady adjustment 1.60 mm (1.59), touch-down height error 0.76 mm (0.80).
+    Deviation kept: PAL gives the centre offset (0.012, 0, -0.032) in its pitched foot frame,
+    which in our level frame would put the centre 0.7 mm (not 12 mm) ahead of the ankle at the
+    same 0.042 m depth; we keep 0.012 (see docs/mujoco_run.md, "Model against the public facts").
   * Joint damping 0.5 N m s/rad (actuated) and 0.1 (passive) with no frictionloss (PAL: damping
     6 and frictionloss 1 on every joint, the free joint included). Frictionloss is a
     non-smooth constraint force the controller cannot model; the damping is small and enters
@@ -126,7 +133,7 @@
                 <site name="link_ankle_l" size="0.008"/>
                 <body name="leg_l_5">
                   <joint name="ankle_roll_l" type="hinge" axis="-0.771840 0 0.635816" range="-0.471239 0.471239"/>
-                  <geom name="sole_l" class="sole" pos="0.012 0 -0.034" size="0.105 0.045 0.008" mass="0.6216"/>
+                  <geom name="sole_l" class="sole" pos="0.012 0 -0.034" size="0.12 0.045 0.008" mass="0.6216"/>
                   <site name="foot_l" pos="0.012 0 -0.042" size="0.01"/>
                   <site name="foot_l_c1" class="corner" pos="0.117 0.045 -0.042"/>
                   <site name="foot_l_c2" class="corner" pos="0.117 -0.045 -0.042"/>
@@ -167,7 +174,7 @@
                 <site name="link_ankle_r" size="0.008"/>
                 <body name="leg_r_5">
                   <joint name="ankle_roll_r" type="hinge" axis="-0.771840 0 0.635816" range="-0.471239 0.471239"/>
-                  <geom name="sole_r" class="sole" pos="0.012 0 -0.034" size="0.105 0.045 0.008" mass="0.6216"/>
+                  <geom name="sole_r" class="sole" pos="0.012 0 -0.034" size="0.12 0.045 0.008" mass="0.6216"/>
                   <site name="foot_r" pos="0.012 0 -0.042" size="0.01"/>
                   <site name="foot_r_c1" class="corner" pos="0.117 0.045 -0.042"/>
                   <site name="foot_r_c2" class="corner" pos="0.117 -0.045 -0.042"/>
