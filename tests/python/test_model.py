@@ -202,3 +202,18 @@ def test_standing_pose_levels_the_soles_with_hip_roll(model):
     idx = robot.KangarooIndices.of(model)
     z = np.array([d.site_xpos[s][2] for c in idx.corner_sites for s in c])
     assert z.min() == pytest.approx(-0.0005, abs=1e-9)
+
+
+def test_contact_is_as_stiff_as_the_model_says(model):
+    # the sole/floor contacts MuJoCo builds (solref, solimp combined from both geoms) carry the
+    # sole class's own parameters
+    q = robot.standing_qpos(model)
+    d = mujoco.MjData(model)
+    d.qpos[:] = q
+    mujoco.mj_forward(model, d)
+    sole = model.geom("sole_l").id
+    assert d.ncon == 8
+    for c in d.contact[: d.ncon]:
+        np.testing.assert_allclose(c.solref, model.geom_solref[sole], atol=0)
+        np.testing.assert_allclose(c.solimp, model.geom_solimp[sole], atol=0)
+    assert model.geom_solref[sole][0] <= 0.004  # time constant (s): nearly rigid feet

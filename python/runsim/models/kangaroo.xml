@@ -61,7 +61,13 @@
     Newton solver, 50 iterations, tolerance 1e-10, pyramidal cone, dense Jacobians (as PAL).
   * Contact softness: solref (0.004, 1), solimp (0.95, 0.99, 0.001): stiffer than MuJoCo's
     default so that the stance feet are nearly rigid (see tests/python/test_wbc_dynamics.py for
-    what this means for the dynamics-consistency tolerance). The connect equality uses PAL's
+    what this means for the dynamics-consistency tolerance). PAL's contact parameters are not in
+    the facts; this is our choice. MuJoCo averages the two geoms' solref/solimp, so the floor
+    carries the same values as the soles (before, the floor had MuJoCo's default (0.02, 1) and the
+    effective contact was (0.012, 1), (0.925, 0.97, 0.001)). Measured effect (20 s, 0.5 m/s run,
+    after the sole box): penetration of the sole box's lowest corner max 2.4 mm (before 6.8 mm),
+    of the sole centre median 0.08 mm in stance (before 0.63 mm); converged 2.0 s, steady adjustment 1.66 mm (1.60), touch-down height error
+    0.75 mm (0.76). The connect equality uses PAL's
     solref (0.002, 1) with solimp (0.99, 0.999, 0.001).
 -->
 <mujoco model="kangaroo_runsim">
@@ -103,7 +109,7 @@
   <worldbody>
     <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true" diffuse="0.8 0.8 0.8"/>
     <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="0" conaffinity="6"
-          condim="3" friction="1 0.005 0.0001"/>
+          condim="3" friction="1 0.005 0.0001" solref="0.004 1" solimp="0.95 0.99 0.001"/>
 
     <body name="base" pos="0 0 0.933">
       <freejoint name="root"/>
