@@ -217,3 +217,19 @@ def test_contact_is_as_stiff_as_the_model_says(model):
         np.testing.assert_allclose(c.solref, model.geom_solref[sole], atol=0)
         np.testing.assert_allclose(c.solimp, model.geom_solimp[sole], atol=0)
     assert model.geom_solref[sole][0] <= 0.004  # time constant (s): nearly rigid feet
+
+
+FACT_DAMPING = 6.0  # PAL: every joint (N m s/rad, N s/m); not the free joint (kangaroo.md)
+FACT_FRICTIONLOSS = 1.0  # PAL: every joint; the model leaves it out (documented deviation)
+
+
+def test_joint_damping_is_pals_and_the_base_is_free(model):
+    for j in range(model.njnt):
+        dofs = range(model.jnt_dofadr[j], model.jnt_dofadr[j] + (6 if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE else 1))
+        for v in dofs:
+            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+                assert model.dof_damping[v] == 0.0 and model.dof_frictionloss[v] == 0.0
+            else:
+                assert model.dof_damping[v] == FACT_DAMPING, model.joint(j).name
+                # the deviation: no frictionloss (the controller cannot model it)
+                assert model.dof_frictionloss[v] == 0.0 != FACT_FRICTIONLOSS
