@@ -237,9 +237,12 @@ def test_cli_run_job(tmp_path):
 
 
 def test_fall_is_detected_and_stops_the_run():
-    # Table A.3's touch-down height from a standing CoM of 0.83 m is out of the legs' reach: the robot falls
-    cfg = from_dict(mujoco_run.MujocoRunConfig, {"duration_s": 4.0, "leg_length_m": 0.68,
-                                                 "planner": {"z_td_des_m": 0.83}})
+    # a sideways push of 200 N s (1000 N for 0.2 s), about 7x the largest lateral push the run
+    # recovers from (docs/mujoco_run.md), topples the robot (it fell at 1.3 s when this was written;
+    # Table A.3's 0.83 m touch-down height, used here before, no longer falls with the model to the
+    # public facts)
+    cfg = from_dict(mujoco_run.MujocoRunConfig, {"duration_s": 4.0, "push": {
+        "force_n": 1000.0, "angle_deg": 90.0, "duration_s": 0.2, "after_s": 1.0}})
     out = mujoco_run.simulate(cfg, record_frames=False)
     assert out.fell and out.fell_at_s is not None and out.fell_at_s < 4.0
     assert out.log.rows == int(round(out.fell_at_s / cfg.sim.control_dt_s))
