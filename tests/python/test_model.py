@@ -233,3 +233,85 @@ def test_joint_damping_is_pals_and_the_base_is_free(model):
                 assert model.dof_damping[v] == FACT_DAMPING, model.joint(j).name
                 # the deviation: no frictionloss (the controller cannot model it)
                 assert model.dof_frictionloss[v] == 0.0 != FACT_FRICTIONLOSS
+
+
+# kinematic tree (kangaroo.md): body origins in the parent frame (left leg; the right mirrors y)
+FACT_BODY_POS = {
+    "leg_l_1": (-0.01602, 0.08, -0.0585),
+    "leg_l_2": (0.015024, 0.0, -0.0925),
+    "leg_l_3": (0.0, 0.0, 0.0),
+    "leg_l_length": (0.0, 0.0669, -0.09),
+    "leg_l_femur": (0.0, 0.0669, -0.09),
+    "leg_l_knee": (0.129945, 0.0, -0.357092),
+}
+FACT_FEMUR_M = 0.38  # knee 0.38 m along the femur
+FACT_SHANK_M = 0.38  # linkage point 0.38 m along the shank, at (-0.130, 0, -0.357) in the knee frame
+FACT_RANGES_DEG = {  # left leg; the right leg's hip yaw is mirrored
+    "hip_yaw_l": (-15.0, 40.0), "hip_yaw_r": (-40.0, 15.0), "hip_pitch_l": (-42.5, 42.5),
+    "hip_roll_l": (-27.0, 27.0), "ankle_roll_l": (-27.0, 27.0), "femur_l": (10.0, 70.0), "knee_l": (20.0, 140.0),
+}
+FACT_MASSES_KG = {"base": 16.768, "leg_l_1": 2.895, "leg_l_2": 0.0905, "leg_l_3": 3.452, "leg_l_length": 0.1,
+                  "leg_l_4": 0.0906, "leg_l_5": 0.6216, "leg_l_femur": 3.946, "leg_l_knee": 1.024}
+FACT_LEG_MASS_KG = 12.22  # printed with 2 decimals
+FACT_LINKAGE_SOLREF = (0.002, 1.0)
+RANGE_TOL_DEG = 1e-4  # ranges typed in radians with 6 decimals
+
+
+def test_kinematic_tree_segment_lengths(model):
+    for name, pos in FACT_BODY_POS.items():
+        for side, sy in (("l", 1.0), ("r", -1.0)):
+            b = model.body(name.replace("_l", "_" + side, 1))
+            np.testing.assert_allclose(model.body_pos[b.id], np.array(pos) * (1.0, sy, 1.0), atol=GEOM_TOL_M)
+    for side in ("l", "r"):
+        knee = model.body(f"leg_{side}_knee")
+        assert np.linalg.norm(model.body_pos[knee.id]) == pytest.approx(FACT_FEMUR_M, abs=5e-4)
+        shank = model.site(f"link_shank_{side}")
+        assert model.site_bodyid[shank.id] == knee.id
+        assert np.linalg.norm(model.site_pos[shank.id]) == pytest.approx(FACT_SHANK_M, abs=5e-4)
+        # the linkage's ankle point is the ankle-pitch body's origin
+        ankle = model.site(f"link_ankle_{side}")
+        assert model.site_bodyid[ankle.id] == model.body(f"leg_{side}_4").id
+        np.testing.assert_allclose(model.site_pos[ankle.id], 0.0, atol=0)
+
+
+def test_joint_ranges_match_facts(model):
+    for name, (lo, hi) in FACT_RANGES_DEG.items():
+        names = [name] if name.startswith("hip_yaw") else [name, name[:-1] + "r"]
+        for n in names:
+            np.testing.assert_allclose(np.degrees(model.jnt_range[_joint(model, n)]), (lo, hi), atol=RANGE_TOL_DEG)
+            assert model.jnt_limited[_joint(model, n)]
+
+
+def test_body_masses_match_facts(model):
+    for name, mass in FACT_MASSES_KG.items():
+        assert model.body(name).mass[0] == pytest.approx(mass, abs=1e-12), name
+        if name != "base":
+            assert model.body(name.replace("_l", "_r", 1)).mass[0] == pytest.approx(mass, abs=1e-12)
+    for side in ("l", "r"):
+        leg = sum(model.body_mass[b] for b in range(model.nbody) if model.body(b).name.startswith(f"leg_{side}_"))
+        assert leg == pytest.approx(FACT_LEG_MASS_KG, abs=0.005)
+
+
+def test_linkage_is_a_connect_with_pals_solref(model):
+    for k in range(model.neq):
+        assert model.eq_type[k] == mujoco.mjtEq.mjEQ_CONNECT
+        np.testing.assert_allclose(model.eq_solref[k], FACT_LINKAGE_SOLREF, atol=0)
+
+
+def test_simulation_settings_as_pals_where_adopted(model):
+    # Newton, 50 iterations, tolerance 1e-10, pyramidal cone, dense Jacobians (as PAL); the
+    # timestep is the thesis's 1 kHz (PAL: 0.5 ms, a documented deviation)
+    assert model.opt.solver == mujoco.mjtSolver.mjSOL_NEWTON
+    assert model.opt.iterations == 50 and model.opt.tolerance == 1e-10
+    assert model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+    assert model.opt.jacobian == mujoco.mjtJacobian.mjJAC_DENSE
+    assert model.opt.timestep == 0.001
+
+
+def test_joint_speed_limits_are_not_in_the_model(model):
+    # kangaroo.md: 3.87 rad/s (revolute), 10 m/s (prismatic). MuJoCo has no joint velocity limit,
+    # and the model adds nothing that would act as one (no velocity-dependent actuator gain or
+    # bias): the limit is a documented deviation, the run's peak speeds are measured against it in
+    # docs/mujoco_run.md. This test fails when someone models it, so that the docs are updated.
+    assert np.all(model.actuator_biastype == mujoco.mjtBias.mjBIAS_NONE)
+    assert np.all(model.actuator_gaintype == mujoco.mjtGain.mjGAIN_FIXED)
