@@ -11,7 +11,8 @@
     leg_X_3 -> leg_X_femur (passive, y) -> leg_X_knee (passive, -y); the shank end is tied to the
     ankle-pitch body's origin by a `connect` equality (site1/site2), closing the linkage.
 
-  Deviations from the facts (documented, deliberate):
+  The model against the facts: each fact adopted with its measured effect, and the deviations kept
+  (docs/mujoco_run.md, "Model against the public facts", has the table):
   * Ankle pitch as PAL's (kangaroo.md): the joint's coordinate is PAL's, the sole is level at
     ankle pitch 0.34 rad and the range is PAL's +-42.5 deg about PAL's zero, i.e. -1.08 .. +0.40
     rad about the level sole. Written with the MJCF joint `ref` = 0.34: the foot body's frame
@@ -72,9 +73,14 @@
     carries the same values as the soles (before, the floor had MuJoCo's default (0.02, 1) and the
     effective contact was (0.012, 1), (0.925, 0.97, 0.001)). Measured effect (20 s, 0.5 m/s run,
     after the sole box): penetration of the sole box's lowest corner max 2.4 mm (before 6.8 mm),
-    of the sole centre median 0.08 mm in stance (before 0.63 mm); converged 2.0 s, steady adjustment 1.66 mm (1.60), touch-down height error
-    0.75 mm (0.76). The connect equality uses PAL's
-    solref (0.002, 1) with solimp (0.99, 0.999, 0.001).
+    of the sole centre median 0.08 mm in stance (before 0.63 mm); converged 2.0 s, steady
+    adjustment 1.66 mm (1.60), touch-down height error 0.75 mm (0.76). The connect equality uses
+    PAL's solref (0.002, 1) with solimp (0.99, 0.999, 0.001).
+  * Deviation kept: the joint speed limits (3.87 rad/s revolute, 10 m/s prismatic) are not
+    modelled: MuJoCo has no joint velocity limit and the facts give no torque-speed curve. The
+    default run's ankles exceed 3.87 rad/s in short spikes (peak 9.4 rad/s, 0.1-0.7 % of the
+    ticks), the hips stay below (docs/mujoco_run.md). Joint-limit stops keep MuJoCo's default
+    softness (the legs go up to 7 mm past 0.714 m at z_TD,des = 0.83 m).
 -->
 <mujoco model="kangaroo_runsim">
   <compiler angle="radian" autolimits="true"/>
