@@ -31,6 +31,7 @@ using control::ContactSettings;
 using control::ControllerSettings;
 using control::Measurement;
 using control::PlannerSwitchSettings;
+using control::ComEstimatorSettings;
 using control::RunningController;
 using control::SwingSettings;
 using control::SwingXy;
@@ -149,6 +150,13 @@ void expose_control(py::module_& parent) {
            })
       .def("active", &control::GaitSchedule::active, py::arg("t"))
       .def("validate", &control::GaitSchedule::validate);
+  py::class_<ComEstimatorSettings> est_cls(m, "ComEstimatorSettings", "CoM estimate given to the planner");
+  est_cls.def(py::init<>())
+      .def_readwrite("enabled", &ComEstimatorSettings::enabled)
+      .def_readwrite("vel_time_constant_s", &ComEstimatorSettings::vel_time_constant_s)
+      .def_readwrite("pos_time_constant_s", &ComEstimatorSettings::pos_time_constant_s)
+      .def_readwrite("use_wbc_forces", &ComEstimatorSettings::use_wbc_forces);
+  bind_field_table(est_cls);
   py::class_<ControllerSettings>(m, "ControllerSettings", "Settings of the controller's own glue")
       .def(py::init<>())
       .def_readwrite("contact", &ControllerSettings::contact)
@@ -156,6 +164,7 @@ void expose_control(py::module_& parent) {
       .def_readwrite("planner_switch", &ControllerSettings::planner_switch)
       .def_readwrite("schedule", &ControllerSettings::schedule)
       .def_readwrite("walking", &ControllerSettings::walking)
+      .def_readwrite("com_estimator", &ControllerSettings::com_estimator)
       .def("validate", &ControllerSettings::validate);
 
   py::class_<Measurement>(m, "Measurement",

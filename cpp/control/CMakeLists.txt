@@ -1,6 +1,7 @@
 # runsim::control: the running controller as one step (planner -> swing/contact -> WBC).
 # Knows no simulator: its input is a Measurement, its output a Command.
 set(RUNSIM_CONTROL_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/com_estimator.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/contact_switch.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gait_schedule.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/swing_reference.cpp

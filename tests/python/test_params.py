@@ -14,7 +14,8 @@ from runsim.config.cxx import config_key
 from runsim.config.planner import PlannerConfig, PointMassConfig, make_planner_params
 from runsim.config.walking import WalkingConfig
 from runsim.config.wbc import StandConfig, WbcConfig, to_settings
-from runsim.sim.mujoco_run import ContactConfig, MujocoRunConfig, PlannerSwitchConfig, controller_settings
+from runsim.sim.mujoco_run import (ComEstimatorConfig, ContactConfig, MujocoRunConfig, PlannerSwitchConfig,
+                                   controller_settings)
 
 #: (C++ struct, config section, Python-only keys of the section)
 _CONTACT_KEYS = {f["key"] for f in C.ContactSettings.fields()}
@@ -27,6 +28,7 @@ SECTIONS = [
     (C.SwingSettings, ContactConfig, _CONTACT_KEYS),
     (C.PlannerSwitchSettings, PlannerSwitchConfig, set()),
     (P.WalkingParams, WalkingConfig, set()),
+    (C.ComEstimatorSettings, ComEstimatorConfig, set()),
 ]
 
 
@@ -35,7 +37,7 @@ def _meta(cfg_cls, key):
 
 
 @pytest.mark.parametrize(("cxx", "section", "python_only"), SECTIONS,
-                         ids=["planner", "wbc", "contact", "swing", "planner_switch", "walking"])
+                         ids=["planner", "wbc", "contact", "swing", "planner_switch", "walking", "com_estimator"])
 def test_every_cxx_field_has_a_config_key_with_its_default_and_range(cxx, section, python_only):
     table = cxx.fields()
     keys = {f.name for f in dataclasses.fields(section)}

@@ -36,6 +36,7 @@ void ControllerSettings::validate() const {
   planner_switch.validate();
   schedule.validate();
   walking.validate();
+  com_estimator.validate();
 }
 
 RunningController::RunningController(const wbc::WbcModel& model, const planner::PlannerParams& planner,
@@ -43,6 +44,7 @@ RunningController::RunningController(const wbc::WbcModel& model, const planner::
     : settings_(settings), dt_(planner.dt_s), t_stance_(planner.stance_time_s),
       t_flight_(planner.flight_time_s), mass_(planner.mass_kg), gravity_(planner.gravity), wbc_(model, wbc) {
   settings_.validate();
+  com_est_ = ComEstimator(settings_.com_estimator, dt_);
   if (std::abs(wbc.dt - planner.dt_s) > 1e-12)
     throw std::invalid_argument("RunningController: WbcSettings.dt must equal PlannerParams.dt_s");
   planner::PlannerParams p1 = planner;
@@ -93,6 +95,7 @@ void RunningController::reset() {
   fresh_reset_ = false;
   active_ = initial_gait_;
   acc_fb_.setZero();
+  acc_pred_.setZero();
   v_cmd_.setZero();
   ref_ = GaitReference();
   gait_switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
@@ -138,8 +141,9 @@ void RunningController::reference_from_running(const planner::PlannerOutput& o) 
 
 planner::PlannerInput RunningController::planner_input(const Measurement& meas) const {
   planner::PlannerInput in;
-  in.com_pos = meas.com_pos;
-  in.com_vel = meas.com_vel;
+  const bool est = settings_.com_estimator.enabled;
+  in.com_pos = est ? com_est_.pos() : meas.com_pos;
+  in.com_vel = est ? com_est_.vel() : meas.com_vel;
   in.com_acc = acc_fb_;
   in.foot_pos[0] = meas.foot_pos.row(0).transpose();
   in.foot_pos[1] = meas.foot_pos.row(1).transpose();
@@ -274,6 +278,8 @@ const Command& RunningController::step(const Measurement& meas) {
   const Clock::time_point t0 = Clock::now();
   const double t = k_ * dt_;
   command_speed(t);
+  if (k_ == 0) com_est_.reset(meas.com_pos, meas.com_vel);
+  else com_est_.update(meas.com_pos, meas.com_vel, acc_pred_);
   const planner::PlannerStatus pst = plan_tick(t, meas);
   const bool walking = active_ == GaitKind::kWalking || active_ == GaitKind::kStanding;
   if (walking) {
@@ -320,6 +326,12 @@ const Command& RunningController::step(const Measurement& meas) {
                                 meas.foot_rot, meas.J_torso, meas.dJqd_torso, meas.torso_rot, meas.J_link,
                                 meas.dJqd_link);
   cmd_.tau = wbc_.tau();
+  acc_pred_ = acc_fb_;  // the acceleration this tick asks for: the WBC's contact forces, or the reference
+  if (settings_.com_estimator.use_wbc_forces && cmd_.wbc_status == wbc::WbcStatus::kOk) {
+    const auto f = wbc_.contact_forces();
+    acc_pred_ = Vec3(0.0, 0.0, -gravity_);
+    for (int j = 0; j < 8; ++j) acc_pred_ += f.segment<3>(3 * j) / wbc_.model().mass;
+  }
   cmd_.planner_status = pst;
   ++k_;
   const Clock::time_point t2 = Clock::now();

@@ -36,6 +36,7 @@ TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
   cs.planner_switch.enabled = true;
   cs.planner_switch.after_s = 1.0;
   // a speed schedule: the command ramps every tick and the planner re-bases its grid
+  cs.com_estimator.enabled = true;  // the filtered CoM path (com_estimator.hpp) too
   cs.schedule.acc_mps2 = 1.0;
   cs.schedule.add({0.0, GaitKind::kRunning, Vec3(0.5, 0.0, 0.0)});
   cs.schedule.add({1.5, GaitKind::kRunning, Vec3(0.8, 0.1, 0.0)});

@@ -11,6 +11,9 @@
 #include <Eigen/Dense>
 
 #include "runsim/common/quintic.hpp"
+#include <random>
+
+#include "runsim/control/com_estimator.hpp"
 #include "runsim/control/contact_switch.hpp"
 #include "runsim/control/running_controller.hpp"
 #include "runsim/control/swing_reference.hpp"
@@ -18,6 +21,92 @@
 
 namespace runsim::control {
 namespace {
+
+// ---- ComEstimator ----------------------------------------------------------------------------
+
+ComEstimatorSettings est_settings(double tau_v, double tau_p) {
+  ComEstimatorSettings s;
+  s.enabled = true;
+  s.vel_time_constant_s = tau_v;
+  s.pos_time_constant_s = tau_p;
+  return s;
+}
+
+TEST(ComEstimator, ExactPredictionAndMeasurementIsExact) {
+  // a constant-acceleration trajectory: the prediction is exact, so the estimate is the truth
+  const double dt = 1e-3;
+  ComEstimator e(est_settings(0.03, 0.02), dt);
+  const Vec3 p0(0.1, -0.2, 0.8), v0(0.5, 0.1, -0.3), a(1.5, -2.0, -9.81);
+  e.reset(p0, v0);
+  for (int k = 1; k <= 500; ++k) {
+    const double t = k * dt;
+    const Vec3 p = p0 + v0 * t + 0.5 * a * t * t, v = v0 + a * t;
+    e.update(p, v, a);
+    ASSERT_LT((e.pos() - p).norm(), 1e-12);
+    ASSERT_LT((e.vel() - v).norm(), 1e-12);
+  }
+}
+
+TEST(ComEstimator, ZeroTimeConstantPassesTheMeasurement) {
+  ComEstimator e(est_settings(0.0, 0.0), 1e-3);
+  e.reset(Vec3::Zero(), Vec3::Zero());
+  e.update(Vec3(1.0, 2.0, 3.0), Vec3(-1.0, 0.5, 0.25), Vec3(100.0, 0.0, 0.0));
+  EXPECT_DOUBLE_EQ(e.pos().x(), 1.0);
+  EXPECT_DOUBLE_EQ(e.vel().x(), -1.0);
+  EXPECT_DOUBLE_EQ(e.vel().z(), 0.25);
+}
+
+TEST(ComEstimator, AccelerationErrorLeavesTheBiasTauTimesTheError) {
+  // e_{k+1} = (1 - k)(e_k + e_a dt) has the fixed point e = e_a (1 - k) dt / k = e_a tau
+  const double dt = 1e-3, tau = 0.025, ea = 0.8;
+  ComEstimator e(est_settings(tau, 0.0), dt);
+  e.reset(Vec3::Zero(), Vec3::Zero());
+  for (int k = 0; k < 2000; ++k) e.update(Vec3::Zero(), Vec3::Zero(), Vec3(ea, 0.0, 0.0));
+  EXPECT_NEAR(e.vel().x(), ea * tau, 1e-9);
+  EXPECT_NEAR(e.vel().y(), 0.0, 1e-15);
+}
+
+TEST(ComEstimator, WhiteNoiseIsReducedAsTheFirstOrderFilterPredicts) {
+  // exact prediction (a = 0, constant velocity), white noise of std s on the velocity: the
+  // estimate's error is an AR(1) process with std s sqrt(k / (2 - k))
+  const double dt = 1e-3, tau = 0.03, s = 0.05;
+  ComEstimator e(est_settings(tau, 0.0), dt);
+  const Vec3 v(0.5, 0.0, 0.0);
+  e.reset(Vec3::Zero(), v);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n(0.0, s);
+  double sum2 = 0.0;
+  const int N = 200000, skip = 1000;
+  for (int k = 0; k < N; ++k) {
+    e.update(Vec3::Zero(), v + Vec3(n(rng), n(rng), n(rng)), Vec3::Zero());
+    if (k >= skip) sum2 += (e.vel() - v).squaredNorm() / 3.0;
+  }
+  const double sd = std::sqrt(sum2 / (N - skip)), kv = e.vel_gain();
+  EXPECT_NEAR(kv, dt / (tau + dt), 1e-15);
+  EXPECT_NEAR(sd, s * std::sqrt(kv / (2.0 - kv)), 0.03 * s * std::sqrt(kv / (2.0 - kv)));
+  EXPECT_LT(sd, 0.2 * s);
+}
+
+TEST(ComEstimator, NonFiniteInputsKeepTheEstimateFinite) {
+  ComEstimator e(est_settings(0.03, 0.03), 1e-3);
+  e.reset(Vec3(0.0, 0.0, 0.8), Vec3(0.5, 0.0, 0.0));
+  const double nan = std::nan("");
+  e.update(Vec3(nan, 0.0, 0.8), Vec3(0.5, nan, 0.0), Vec3(nan, 0.0, 0.0));
+  EXPECT_TRUE(e.pos().allFinite());
+  EXPECT_TRUE(e.vel().allFinite());
+  EXPECT_NEAR(e.pos().x(), 0.5e-3, 1e-15);  // the prediction (a non-finite acceleration counts as 0)
+}
+
+TEST(ComEstimator, BadSettingsNameTheField) {
+  ComEstimatorSettings s;
+  s.vel_time_constant_s = -0.1;
+  try {
+    s.validate();
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& ex) {
+    EXPECT_NE(std::string(ex.what()).find("vel_time_constant_s"), std::string::npos) << ex.what();
+  }
+}
 
 // ---- Quintic -------------------------------------------------------------------------------
 

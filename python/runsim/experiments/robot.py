@@ -168,6 +168,7 @@ def push_overrides(c: dict[str, Any]) -> dict[str, Any]:
                    "planner_switch.cop_adaptation": False})
     for k, v in c.get("perturb", {}).items():
         ov[f"perturb.{k}"] = v
+    ov.update(c.get("overrides", {}))  # any other run-config keys of a trial (e.g. com_estimator.enabled)
     cfg = _base_config(ov)
     ov["duration_s"] = round(push_start_s(cfg) + dt + float(c["window_s"]), 6)
     return ov
@@ -567,8 +568,10 @@ MC_FACTORS = {
 }
 
 
-def draw_mc_configs(n: int, seed: int, window_s: float = 10.0, require_converged: bool = True) -> list[dict[str, Any]]:
-    """The n trial configs of a Monte-Carlo run (module docstring); the same (n, seed) gives the same list."""
+def draw_mc_configs(n: int, seed: int, window_s: float = 10.0, require_converged: bool = True,
+                    overrides: dict[str, Any] | None = None) -> list[dict[str, Any]]:
+    """The n trial configs of a Monte-Carlo run (module docstring); the same (n, seed) gives the same list.
+    ``overrides``: run-config keys set in every trial (dotted, e.g. {"com_estimator.enabled": False})."""
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):
@@ -579,7 +582,10 @@ def draw_mc_configs(n: int, seed: int, window_s: float = 10.0, require_converged
              "push_angle_deg": rng.uniform(0.0, 360.0), "push_impulse_ns": rng.uniform(0.0, 40.0),
              "push_duration_s": rng.uniform(0.2, 0.8)}
         f = {k: round(float(v), 6) if not isinstance(v, int) else v for k, v in f.items()}
-        out.append({"factors": f, "window_s": window_s, "require_converged": require_converged, "push_after_s": 3.0})
+        c = {"factors": f, "window_s": window_s, "require_converged": require_converged, "push_after_s": 3.0}
+        if overrides:
+            c["overrides"] = dict(overrides)
+        out.append(c)
     return out
 
 
@@ -593,7 +599,7 @@ def mc_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
                                                                            f["torso_com_dz_m"]],
                      "floor_friction": f["floor_friction"], "com_noise_m": f["com_noise_m"],
                      "com_vel_noise_mps": f["com_vel_noise_mps"], "actuation_delay_ticks": f["actuation_delay_ticks"],
-                     "seed": int(seed)}}
+                     "seed": int(seed)}, "overrides": config.get("overrides", {})}
     return _run_recovery(c)
 
 
@@ -659,7 +665,8 @@ def _plot_mc(path: Path, per: dict[str, list[dict[str, Any]]], overall: tuple[fl
     return plots._save(fig, path)
 
 
-def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = None, seed: int = 0) -> int:
+def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = None, seed: int = 0,
+                overrides: dict[str, Any] | None = None) -> int:
     """Robustness at 0.5 m/s: N random trials (model errors, friction, noise, delay, a push); success rate."""
     import pyarrow.parquet as pq
 
@@ -669,7 +676,7 @@ def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = No
     n = n if n is not None else (4 if quick else 1000)
     window = 1.5 if quick else 10.0
     out = _out("experiment-monte-carlo", out, quick)
-    configs = draw_mc_configs(n, seed, window_s=window, require_converged=not quick)
+    configs = draw_mc_configs(n, seed, window_s=window, require_converged=not quick, overrides=overrides)
     trials = [Trial(fn_name(mc_trial), c, i) for i, c in enumerate(configs)]
     print(f"experiment monte-carlo: {n} trials at 0.5 m/s (seed {seed}); recovered = no fall for {window:g} s after the "
           f"push{'' if quick else ' and converged'}; folder {out}")

@@ -48,7 +48,8 @@ from runsim.config.wbc import SimConfig, WbcConfig
 from runsim.sim.perturb import PerturbConfig
 from runsim.record.interrupt import INTERRUPTED, poll
 
-__all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "MujocoRunConfig",
+__all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "ComEstimatorConfig",
+           "MujocoRunConfig",
            "controller_settings", "loop_settings", "initial_state", "build_loop", "CHUNK_TICKS",
            "simulate", "run_channels", "RunOutcome", "plot_run", "run_main", "view"]
 
@@ -133,6 +134,12 @@ PlannerSwitchConfig = cxx_section(
     "PlannerSwitchConfig", _control_core().PlannerSwitchSettings.fields(), module=__name__,
     doc="One planner switch at a left touch-down (runsim._core.control.PlannerSwitchSettings), built from its "
         "C++ field table.")
+
+#: The CoM state given to the planner: measured, or a complementary filter of it (ours,
+#: cpp/control/com_estimator.hpp). One key per field of the C++ ``control::ComEstimatorSettings``.
+ComEstimatorConfig = cxx_section(
+    "ComEstimatorConfig", _control_core().ComEstimatorSettings.fields(), module=__name__,
+    doc="CoM estimate for the planner (runsim._core.control.ComEstimatorSettings), built from its C++ field table.")
 
 
 def _planner_core() -> Any:
@@ -234,6 +241,10 @@ class MujocoRunConfig:
     fall: FallConfig = spec(FallConfig())
     push: PushConfig = spec(PushConfig())
     planner_switch: PlannerSwitchConfig = spec(PlannerSwitchConfig())
+    # on in MuJoCo runs (ours; the C++ default is off, the thesis's direct measurement): the planner gets a
+    # complementary filter of the measured CoM state, so white sensing noise is not fed into the footsteps
+    # (docs/mujoco_run.md, "Monte Carlo"); a [com_estimator] table in a TOML file starts from the C++ defaults
+    com_estimator: ComEstimatorConfig = spec(ComEstimatorConfig(enabled=True))
     schedule: ScheduleConfig = spec(ScheduleConfig())
     # the DCM walking planner (used when the schedule walks; runsim.config.walking, docs/gaits.md)
     walking: RunWalkingConfig = spec(RunWalkingConfig())
@@ -313,6 +324,7 @@ def controller_settings(cfg: MujocoRunConfig) -> Any:
     _fill(s.contact, cfg.contact)
     _fill(s.swing, cfg.contact)
     _fill(s.planner_switch, cfg.planner_switch)
+    _fill(s.com_estimator, cfg.com_estimator)
     s.schedule = gait_schedule(cfg.schedule)
     s.walking = make_run_walking_params(cfg.walking, cfg)
     s.validate()

@@ -34,6 +34,7 @@
 #include <limits>
 #include <memory>
 
+#include "runsim/control/com_estimator.hpp"
 #include "runsim/control/contact_switch.hpp"
 #include "runsim/control/gait_schedule.hpp"
 #include "runsim/control/measurement.hpp"
@@ -65,6 +66,7 @@ struct ControllerSettings {
   /// The DCM walking planner's parameters (used when the schedule walks; dt_s must be the
   /// running planner's; its command ramp, acc_max_mps2, ramps the walking speed).
   planner::WalkingParams walking;
+  ComEstimatorSettings com_estimator;  ///< the planner's CoM state: measured, or filtered (com_estimator.hpp)
   /// Throws std::invalid_argument naming the offending field.
   void validate() const;
 };
@@ -128,6 +130,8 @@ class RunningController {
   const Vec3& foot_reference(int foot) const { return ref_pos_[static_cast<std::size_t>(foot)]; }
   /// The reference CoM acceleration fed back to the planner at the next tick.
   const Vec3& com_acc_feedback() const { return acc_fb_; }
+  /// The CoM estimate given to the planners when settings().com_estimator.enabled.
+  const ComEstimator& com_estimator() const { return com_est_; }
   /// Accumulated wall time of the planner (update, switch) and of the WBC (references, QP) over
   /// every step() since construction, ns (steady_clock; for the benchmark's split).
   long long planner_ns() const { return planner_ns_; }
@@ -168,6 +172,8 @@ class RunningController {
   std::array<Vec3, 2> ref_pos_{Vec3::Zero(), Vec3::Zero()}, ref_vel_{Vec3::Zero(), Vec3::Zero()},
       ref_acc_{Vec3::Zero(), Vec3::Zero()};
   Vec3 acc_fb_ = Vec3::Zero();
+  ComEstimator com_est_;             ///< used when settings_.com_estimator.enabled
+  Vec3 acc_pred_ = Vec3::Zero();     ///< acceleration of the tick that just ended (the estimate's prediction)
   GaitReference ref_;
   Vec3 v_cmd_ = Vec3::Zero();   ///< the rate-limited commanded speed
   GaitKind asked_ = GaitKind::kRunning;  ///< the gait of the active schedule segment

@@ -1,0 +1,84 @@
+"""Robustness levers of issue 12 in the closed loop: the CoM estimate given to the planner
+(cpp/control/com_estimator.hpp) against the sensing noise of the Monte-Carlo experiment."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+_core = pytest.importorskip("runsim._core")
+
+from runsim.analysis.robot_metrics import robot_steps  # noqa: E402
+from runsim.experiments.robot import _base_config  # noqa: E402
+from runsim.sim import mujoco_run  # noqa: E402
+
+#: the upper end of the Monte Carlo's CoM velocity noise (std per axis, m/s)
+VEL_NOISE = 0.05
+
+
+def _run(duration: float, **ov):
+    cfg = _base_config({"duration_s": duration, **ov})
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    return cfg, out, {k: np.array(v[: out.log.rows]) for k, v in out.log.data.items()}
+
+
+def test_the_estimate_is_on_in_mujoco_runs_and_off_in_the_controller_default():
+    assert mujoco_run.MujocoRunConfig().com_estimator.enabled
+    assert not _core.control.ControllerSettings().com_estimator.enabled
+    s = mujoco_run.controller_settings(_base_config({"com_estimator.vel_time_constant_s": 0.05}))
+    assert s.com_estimator.enabled and s.com_estimator.vel_time_constant_s == 0.05
+
+
+def test_the_estimate_keeps_velocity_noise_out_of_the_plan():
+    # 0.6 s from a standstill with white CoM velocity noise: the planner re-plans every tick from
+    # its input, so the tick-to-tick jitter of its CoM acceleration reference is the noise that got
+    # through; the first-order filter (tau 10 ms) passes about sqrt(dt / (2 tau)) = 0.22 of it
+    def jitter(enabled):
+        _, out, d = _run(0.6, **{"perturb.com_vel_noise_mps": VEL_NOISE, "perturb.seed": 3,
+                                 "com_estimator.enabled": enabled})
+        assert not out.fell
+        stance = d["subphase"][:, 0] > 0.5
+        da = np.diff(d["ref_com_acc"][:, :2], axis=0)[stance[1:] & stance[:-1]]
+        return float(np.sqrt(np.mean(da ** 2)))
+
+    on, off = jitter(True), jitter(False)
+    assert on < 0.4 * off, (on, off)
+
+
+@pytest.mark.slow
+def test_running_with_velocity_noise_converges_with_the_estimate():
+    # 6 s at 0.5 m/s with the Monte Carlo's largest velocity noise: no fall, and the footstep
+    # adjustment settles (measured 2-5 mm; without the estimate it does not settle and the run
+    # falls at 19 s, docs/mujoco_run.md)
+    cfg, out, d = _run(6.0, **{"perturb.com_vel_noise_mps": VEL_NOISE, "perturb.seed": 1})
+    assert not out.fell, out.reason
+    steps = robot_steps(d, cfg.planner.n_preview, cfg.planner.z_td_des_m)
+    late = [s["adjustment_m"] for s in steps if s["t_td_s"] > 4.0]
+    assert late and max(late) < 0.015, late
+
+
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("duration_s, impulse_ns", [(0.2, 60.0), (0.8, 80.0)])
+def test_forward_push_at_the_measured_limit_is_survived(duration_s, impulse_ns):
+    # one forward push per duration at a recovered impulse of docs/mujoco_run.md (with the CoM
+    # estimate: 60 N s in 0.2 s, 80 N s in 0.8 s), mid left stance at 3.155 s; CI-sized: 2.5 s after
+    # the push instead of the experiment's 10 s window, asserting no fall and that it still runs
+    from runsim.experiments.robot import push_overrides
+
+    c = {"angle_deg": 0.0, "duration_s": duration_s, "cop_adaptation": True, "impulse_ns": impulse_ns,
+         "window_s": 2.5, "require_converged": False, "push_after_s": 3.0, "nocop_switch_s": 2.0}
+    cfg = _base_config(push_overrides(c))
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    assert not out.fell, out.reason
+    d = {k: np.array(v[: out.log.rows]) for k, v in out.log.data.items()}
+    assert abs(float(np.linalg.norm(d["push_force"].sum(axis=0))) * 1e-3 - impulse_ns) < 0.5  # the push happened
+    # still running: in the last second each foot has touched the floor (MuJoCo contact) and left it
+    last = d["t"][:, 0] > d["t"][-1, 0] - 1.0
+    for f in range(2):
+        c = d["foot_contact_actual"][last, f] > 0.5
+        assert c.any() and (~c).any(), f
+    # (the fixed grid of desired footsteps pulls the robot back to where it would have been, so it is
+    # still running backwards at this time after a forward push; it re-converges within the 10 s window)
