@@ -8,7 +8,7 @@ import numpy.typing
 import runsim._core.planner
 import runsim._core.wbc
 import typing
-__all__: list[str] = ['ContactSettings', 'ControllerSettings', 'GaitKind', 'GaitSchedule', 'GaitSegment', 'Measurement', 'PlannerSwitchSettings', 'RunningController', 'SwingSettings', 'SwingXy']
+__all__: list[str] = ['ComEstimatorSettings', 'ContactSettings', 'ControllerSettings', 'GaitKind', 'GaitSchedule', 'GaitSegment', 'Measurement', 'PlannerSwitchSettings', 'RunningController', 'SwingSettings', 'SwingXy']
 class SwingXy:
     """
     Horizontal swing reference
@@ -239,10 +239,40 @@ class GaitSchedule:
     @property
     def n(self) -> int:
         ...
+class ComEstimatorSettings:
+    """
+    CoM estimate given to the planner
+    """
+    enabled: bool
+    use_wbc_forces: bool
+    @staticmethod
+    def fields() -> list:
+        """
+        The parameter table: one dict per field (name, key, type, size, unit, default, min, max, gt, lt, choices, doc); the defaults are those of a default-constructed struct.
+        """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad field.
+        """
+    @property
+    def pos_time_constant_s(self) -> float:
+        ...
+    @pos_time_constant_s.setter
+    def pos_time_constant_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def vel_time_constant_s(self) -> float:
+        ...
+    @vel_time_constant_s.setter
+    def vel_time_constant_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class ControllerSettings:
     """
     Settings of the controller's own glue
     """
+    com_estimator: ComEstimatorSettings
     contact: ContactSettings
     planner_switch: PlannerSwitchSettings
     schedule: GaitSchedule
