@@ -80,3 +80,23 @@ def test_forward_push_at_the_measured_limit_is_survived(duration_s, impulse_ns):
         assert c.any() and (~c).any(), f
     # (the fixed grid of desired footsteps pulls the robot back to where it would have been, so it is
     # still running backwards at this time after a forward push; it re-converges within the 10 s window)
+
+
+@pytest.mark.slow
+def test_running_without_cop_adaptation_does_not_fall():
+    # switched to a planner without CoP adaptation at the left touch-down at 2.0 s, run to 9 s (on the
+    # model before the public facts this fell at 7.2 s; now it runs 60 s, docs/mujoco_run.md): no fall,
+    # the stance foot is footstep 1 (the CoP stays at the foot), and the footstep adjustment stays
+    # bounded (measured up to 148 mm right after the switch, 42-48 mm from ~30 s on)
+    cfg, out, d = _run(9.0, **{"planner_switch.enabled": True, "planner_switch.after_s": 2.0,
+                               "planner_switch.cop_adaptation": False})
+    assert not out.fell, out.reason
+    assert out.log.attrs["planner_switch_s"] == pytest.approx(2.0, abs=1e-9)
+    steps = [s for s in robot_steps(d, cfg.planner.n_preview, cfg.planner.z_td_des_m) if s["t_td_s"] > 2.2]
+    assert len(steps) >= 12
+    assert max(s["adjustment_m"] for s in steps) < 0.25
+    after = d["t"][:, 0] > 2.2
+    stance = after & (d["subphase"][:, 0] > 0.5)
+    foot = d["stance_foot"][stance, 0].astype(int)
+    placed = d["ref_foot_pos"][stance].reshape(-1, 2, 3)[np.arange(foot.size), foot, :2]
+    np.testing.assert_allclose(d["cop"][stance], placed, atol=1e-6)
