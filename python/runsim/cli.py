@@ -2,7 +2,7 @@
 
     runsim pointmass [--config F|NAME] [--out DIR] [--force] [--set KEY=VALUE ...]
     runsim experiment NAME [--out DIR] [--force|--resume] [--quick]   (runsim experiment --list)
-    runsim mujoco stand|push|swing|run|walk|transition|stop [--config F|NAME] [--video] ... (whole-body runs in MuJoCo)
+    runsim mujoco stand|push|swing|run|walk|transition|stop|hop [--config F|NAME] [--video] ... (whole-body runs in MuJoCo)
     runsim config list | show NAME                                     (the built-in configs)
     runsim sweep SWEEP.toml [--out DIR] [--workers N | --scheduler ADDR]  (grid/random designs on dask)
     runsim bench qp|planner|closed_loop [--quick] [--out DIR]
@@ -221,7 +221,7 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_plot)
 
     p = sub.add_parser("mujoco", help="whole-body runs of the Kangaroo-like biped in MuJoCo")
-    p.add_argument("job", help="stand | push | swing | run | walk | transition | stop")
+    p.add_argument("job", help="stand | push | swing | run | walk | transition | stop | hop")
     p.add_argument("--config", help="TOML file or built-in config name (run: default mujoco_run)")
     _out_args(p)
     p.add_argument("--duration", type=float)

@@ -11,6 +11,8 @@ Jobs:
     transition  walk to run: walk to 0.4 m/s, hand over at a left stance, run up to 1.0 m/s
                 (thesis Fig. 7.10; config mujoco_walk_run)
     stop        run to walk to stop: run at 1.0 m/s, slow down, walk, stand (config mujoco_run_stop)
+    hop         hopping (thesis 4.3) from a standstill, in place (config mujoco_hop; --speed sets it;
+                results.json "hopping": both feet's landing and take-off spreads)
             The gait jobs are the run job with a [schedule] (docs/gaits.md); their plots add
             robot_snapshots.png (a time series of snapshots, Fig. 7.10)
 
@@ -31,7 +33,8 @@ from runsim.record.interrupt import INTERRUPTED
 __all__ = ["main", "JOBS"]
 
 #: The gait jobs: the run job with a built-in config whose [schedule] walks, hands over or stops.
-GAIT_JOBS = {"walk": "mujoco_walk", "transition": "mujoco_walk_run", "stop": "mujoco_run_stop"}
+GAIT_JOBS = {"walk": "mujoco_walk", "transition": "mujoco_walk_run", "stop": "mujoco_run_stop",
+             "hop": "mujoco_hop"}
 JOBS = ("stand", "push", "swing", "run", *GAIT_JOBS)
 
 
@@ -89,9 +92,12 @@ def _run_job(args: argparse.Namespace) -> int:
     data = read_config_data(config, list(args.set or ()))
     if args.duration is not None:
         data["duration_s"] = args.duration
+    segments = data.get("schedule", {}).get("segments", [])
+    if args.job == "hop" and not (segments and all(isinstance(g, dict) and g.get("gait") == "hopping"
+                                                   for g in segments)):
+        raise ConfigError("mujoco hop: the config needs a [schedule] whose segments are all hopping (see mujoco_hop)")
     if args.speed is not None:
-        segments = data.get("schedule", {}).get("segments", [])
-        if args.job == "walk" and len(segments) == 1:
+        if args.job in ("walk", "hop") and len(segments) == 1:
             segments[0]["v_mps"] = [float(args.speed), 0.0, 0.0]
         elif segments:
             raise ConfigError(f"--speed: the {args.job} job's speeds are its config's [schedule] segments")
@@ -119,6 +125,10 @@ def _run_job(args: argparse.Namespace) -> int:
             print(f"hand-over {sw['from']} -> {sw['to']} at {sw['t_s']:.3f} s: CoM reference jump "
                   f"{sw['com_ref_position_jump_mm']:.3f} mm, {sw['com_ref_velocity_jump_mps']:.4f} m/s")
         print(f"standing at the end: {g['standing_at_end']} (speed {g['final_speed_mps']:.4f} m/s)")
+    if r.get("hopping"):
+        h = r["hopping"]
+        print(f"hops: {h['hops']}; both feet land within {h['landing_spread_max_ms']} ms and lift off within "
+              f"{h['takeoff_spread_max_ms']} ms of each other")
     print(f"log, results and plots in {run_dir}" + (f"; video {result['video']}" if "video" in result else ""))
     if os.environ.get("RUNSIM_VIEW") == "1":
         mujoco_run.view(run_dir / "log.npz", cfg)

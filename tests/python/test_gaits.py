@@ -3,6 +3,8 @@ time, runsim._core.control.GaitSchedule) and closed-loop runs of each gait (docs
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -185,3 +187,43 @@ def test_walking_section_covers_every_cxx_field_and_reaches_the_controller():
     assert mujoco_run.RunWalkingConfig().single_support_s == fields["single_support_s"]["default"]
     with pytest.raises(ConfigError, match="walking.v_ref_mps: unknown key"):
         _cfg([{"t_s": 0.0, "gait": "walking"}], walking={"v_ref_mps": [0.1, 0.0, 0.0]})
+
+
+@pytest.mark.slow
+def test_hopping_in_place_lands_both_feet_together_without_falling():
+    """The shipped hopping config (`runsim mujoco hop`, thesis 4.3) for 3 s from a standstill: no
+    fall; at every planned touch-down both feet's targets share x and z and lie W_nom apart in y;
+    both soles touch down and lift off within a few ticks of each other in every hop; the
+    planner's CoP stays in the box spanned by both feet (the hopping support polygon)."""
+    from runsim.analysis import robot_metrics
+    from runsim.config.builtin import builtin_path
+
+    cfg = dataclasses.replace(load_config(mujoco_run.MujocoRunConfig, builtin_path("mujoco_hop")), duration_s=3.0)
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    assert not out.fell, out.reason
+    log = {k: a[: out.log.rows] for k, a in out.log.data.items()}
+    assert np.all(log["gait"][:, 0] == robot_metrics.GAIT_HOPPING)
+    stance = log["subphase"][:, 0] > 0.5
+    td = np.flatnonzero(stance[1:] & ~stance[:-1]) + 1
+    assert td.size >= 5  # 2 Hz: a hop every 0.5 s
+    ref = log["ref_foot_pos"][td - 1].reshape(-1, 2, 3)  # the targets the feet were sent to
+    np.testing.assert_allclose(ref[:, 0, [0, 2]], ref[:, 1, [0, 2]], atol=1e-6)
+    np.testing.assert_allclose(ref[:, 0, 1] - ref[:, 1, 1], cfg.planner.step_width_nominal_m, atol=1e-6)
+    # both soles land and lift together (measured), and both feet are in the WBC's stance mid-stance
+    hops = robot_metrics.robot_steps(log, cfg.planner.n_preview, cfg.planner.z_td_des_m)
+    assert len(hops) == td.size + 1 and all(h["foot"] == "both" for h in hops)
+    for h in hops[1:]:
+        assert None not in h["touchdown_s"], h
+        assert h["landing_spread_s"] <= 0.005, h
+    assert all(h["takeoff_spread_s"] <= 0.005 for h in hops if h["takeoff_spread_s"] is not None)
+    mid = td + int(round(0.5 * cfg.planner.stance_time_s / cfg.sim.control_dt_s))
+    assert np.all(log["wbc_stance"][mid[mid < stance.size]] > 0.5)
+    # the CoP in the support box of both (measured, captured) feet
+    half = 0.5 * np.array([cfg.planner.foot_length_m, cfg.planner.foot_width_m])
+    for k in td:
+        end = k
+        while end + 1 < stance.size and stance[end + 1]:
+            end += 1
+        feet = log["foot_pos"][k].reshape(2, 3)[:, :2]
+        cop = log["cop"][k: end + 1]
+        assert np.all(cop >= feet.min(axis=0) - half - 1e-6) and np.all(cop <= feet.max(axis=0) + half + 1e-6)

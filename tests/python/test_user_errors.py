@@ -231,3 +231,10 @@ def test_internal_error_prints_traceback_and_says_bug(tmp_path: Path, monkeypatc
     assert code == 70
     assert "Traceback (most recent call last)" in err and "ZeroDivisionError: a bug" in err
     assert err.strip().splitlines()[-1].startswith("runsim: internal error: this is a bug in runsim")
+
+
+def test_hop_job_needs_a_hopping_schedule(tmp_path: Path):
+    # the running config has no [schedule]: `mujoco hop` names the problem instead of running
+    _usage_error(_runsim("mujoco", "hop", "--config", "mujoco_run", "--out", str(tmp_path / "run")),
+                 "mujoco hop: the config needs a [schedule] whose segments are all hopping")
+    assert not (tmp_path / "run").exists()

@@ -16,6 +16,13 @@ to converge) and adds the robot's own (docs/metrics.md, "MuJoCo running runs"):
   channel), each hand-over with the jump of the CoM reference across it (position minus the
   velocity's travel over the tick, velocity), and whether the run ends standing; the running
   step metrics above count the running ticks only;
+* **hopping** (thesis 4.3; a log whose ``gait`` channel says hopping at the touch-down): a step is a
+  hop, both feet land together, ``foot`` is ``"both"``; the placement error is that of the hop
+  centre (the mean of both measured foot points against the planner's target centre), and each
+  hop records both feet's measured touch-down and take-off times (the first tick of sole contact
+  around the planned touch-down, the first without it around the planned take-off) and their
+  spreads ``landing_spread_s`` / ``takeoff_spread_s`` (0: together); the run's
+  ``hops`` summary gives their maxima;
 * **fell** (see docs/metrics.md): the run's stop reason from runsim.mujoco_run; a run stopped by
   SIGINT/SIGTERM (runsim.record.interrupt) has ``"outcome": "interrupted"``.
 """
@@ -30,10 +37,13 @@ import numpy as np
 from runsim.analysis import metrics
 from runsim.record.interrupt import INTERRUPTED
 
-__all__ = ["MEAN_SPEED_WINDOW_S", "ACTUATORS", "GAIT_NAMES", "robot_steps", "gait_results", "run_results"]
+__all__ = ["MEAN_SPEED_WINDOW_S", "ACTUATORS", "GAIT_NAMES", "GAIT_HOPPING", "robot_steps", "hop_summary",
+           "gait_results", "run_results"]
 
 #: runsim._core.control.GaitKind values in the log's ``gait`` channel.
 GAIT_NAMES = ("running", "hopping", "walking", "standing")
+#: The log's ``gait`` channel value of hopping.
+GAIT_HOPPING = GAIT_NAMES.index("hopping")
 #: Standing at the end of a run: horizontal CoM speed below this, both soles on the floor.
 STANDING_SPEED_MPS = 0.01
 
@@ -43,16 +53,63 @@ ACTUATORS = tuple(f"{j}_{s}" for s in ("l", "r") for j in ("hip_yaw", "hip_pitch
                                                              "ankle_pitch", "ankle_roll"))
 
 
-def robot_steps(data: dict[str, np.ndarray], n: int, z_td_des_m: float) -> list[dict[str, Any]]:
-    """metrics.steps_from_log plus placement and touch-down height errors per step."""
-    steps = metrics.steps_from_log(data, n)
+def _edges(on: np.ndarray, start: int, stop: int, rising: bool) -> int | None:
+    """First index in [start, stop) where ``on`` switches on (rising) or off (falling), or None."""
+    start, stop = max(start, 1), min(stop, on.size)
+    if stop <= start:
+        return None
+    a, b = on[start - 1: stop - 1], on[start:stop]
+    hit = np.flatnonzero(b & ~a) if rising else np.flatnonzero(a & ~b)
+    return int(start + hit[0]) if hit.size else None
+
+
+def _hop_timing(data: dict[str, np.ndarray], k: int, end: int, half: int) -> dict[str, Any]:
+    """Measured touch-down and take-off times of both feet around the hop of stance ticks [k, end],
+    searched within ``half`` ticks (half a stance) of the planned ones."""
     t = data["t"][:, 0]
-    for s in steps:
+    on = data["foot_contact_actual"] > 0.5
+    out: dict[str, Any] = {"touchdown_s": [], "takeoff_s": []}
+    for f in range(2):
+        c = on[:, f]
+        # touch-down: the first contact within half a stance of the planned one (the standstill: t = 0);
+        # a foot that never left the floor has none
+        td = 0 if k == 0 and c[0] else _edges(c, k - half, k + half, True)
+        to = _edges(c, end - half, end + half, False) if end + 1 < c.size else None
+        out["touchdown_s"].append(None if td is None else float(t[td]))
+        out["takeoff_s"].append(None if to is None else float(t[to]))
+    tds, tos = out["touchdown_s"], out["takeoff_s"]
+    out["landing_spread_s"] = abs(tds[0] - tds[1]) if None not in tds else None
+    out["takeoff_spread_s"] = abs(tos[0] - tos[1]) if None not in tos else None
+    return out
+
+
+def robot_steps(data: dict[str, np.ndarray], n: int, z_td_des_m: float) -> list[dict[str, Any]]:
+    """metrics.steps_from_log plus placement and touch-down height errors per step (per hop when
+    the log's gait channel says hopping at the touch-down: module docstring)."""
+    t = data["t"][:, 0]
+    hopping = "gait" in data and data["gait"].size > 0 and bool(np.any(data["gait"][:, 0] == GAIT_HOPPING))
+    steps = metrics.steps_from_log(data, n, "hopping" if hopping else "running")
+    stance = data["subphase"][:, 0] > 0.5
+    ends = []
+    for s in steps:  # the last stance tick of each step
+        end = int(np.searchsorted(t, s["t_td_s"] - 1e-9))
+        while end + 1 < stance.size and stance[end + 1]:
+            end += 1
+        ends.append(end)
+    starts = [int(np.searchsorted(t, s["t_td_s"] - 1e-9)) for s in steps]
+    half = max([1] + [(e - b + 1) // 2 for b, e in zip(starts, ends)])
+    for s, end in zip(steps, ends):
         k = int(np.searchsorted(t, s["t_td_s"] - 1e-9))
-        foot = 1 if s["foot"] == "right" else 0
-        measured = data["foot_pos"][k, 3 * foot: 3 * foot + 2]
+        feet = data["foot_pos"][k].reshape(2, 3)
+        if hopping:
+            measured = feet[:, :2].mean(axis=0)
+            s["measured_feet_m"] = feet[:, :2].tolist()
+            s["measured_foot_z_m"] = float(feet[:, 2].max())
+        else:
+            foot = 1 if s["foot"] == "right" else 0
+            measured = feet[foot, :2]
+            s["measured_foot_z_m"] = float(feet[foot, 2])
         s["measured_foot_m"] = [float(v) for v in measured]
-        s["measured_foot_z_m"] = float(data["foot_pos"][k, 3 * foot + 2])
         if k > 0:
             tgt = np.array([data["footstep_target"][k - 1, 0], data["footstep_target"][k - 1, n]])
             s["target_before_m"] = [float(v) for v in tgt]
@@ -62,7 +119,22 @@ def robot_steps(data: dict[str, np.ndarray], n: int, z_td_des_m: float) -> list[
             s["placement_error_m"] = None
         s["com_z_td_m"] = float(data["com_pos"][k, 2])
         s["td_height_error_m"] = float(data["com_pos"][k, 2] - z_td_des_m) if k > 0 else None
+        if hopping:
+            s.update(_hop_timing(data, k, end, half))
     return steps
+
+
+def hop_summary(steps: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """Maxima of the hops' landing and take-off spreads (None for a run without hops)."""
+    hops = [s for s in steps if s["foot"] == "both"]
+    if not hops:
+        return None
+    land = [s["landing_spread_s"] for s in hops[1:] if s["landing_spread_s"] is not None]  # hop 0: the standstill
+    lift = [s["takeoff_spread_s"] for s in hops if s["takeoff_spread_s"] is not None]
+    return {"hops": len(hops),
+            "landings_measured": len(land),
+            "landing_spread_max_ms": float(1e3 * max(land)) if land else None,
+            "takeoff_spread_max_ms": float(1e3 * max(lift)) if lift else None}
 
 
 def gait_results(data: dict[str, np.ndarray], dt: float) -> dict[str, Any]:
@@ -107,6 +179,8 @@ def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_tim
     rows = data["t"].shape[0]
     t = data["t"][:, 0]
     v_ref = np.asarray(attrs["v_ref_mps"], dtype=float)[:2]
+    if "v_cmd" in data and rows:  # the controller's command at the end (a [schedule] replaces v_ref_mps)
+        v_ref = np.asarray(data["v_cmd"][-1, :2], dtype=float)
     gaits = gait_results(data, dt)
     if "gait" in data and rows:
         # the running step metrics count the running (and hopping) ticks only: walking has a foot
@@ -133,8 +207,10 @@ def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_tim
         "simulated_s": float(rows * dt),
         "torque_limits": attrs.get("torque_limits"),
         "v_ref_mps": list(attrs["v_ref_mps"]),
+        "v_cmd_end_mps": [float(v) for v in v_ref],
         "z_td_des_m": float(attrs["z_td_des_m"]),
         "steps": len(steps),
+        "hopping": hop_summary(steps),
         **conv,
         "adjustment_per_step_mm": [round(1e3 * s["adjustment_m"], 3) for s in steps],
         "placement_error_per_step_mm": [None if s["placement_error_m"] is None else round(1e3 * s["placement_error_m"], 3)
