@@ -11,7 +11,7 @@ Jobs:
     transition  walk to run: walk to 0.4 m/s, hand over at a left stance, run up to 1.0 m/s
                 (thesis Fig. 7.10; config mujoco_walk_run)
     stop        run to walk to stop: run at 1.0 m/s, slow down, walk, stand (config mujoco_run_stop)
-    hop         hopping (thesis 4.3) from a standstill, in place (config mujoco_hop; --speed sets it;
+    hop         hopping (thesis 4.3) from a standstill at 0.3 m/s (config mujoco_hop; --speed sets it;
                 results.json "hopping": both feet's landing and take-off spreads)
             The gait jobs are the run job with a [schedule] (docs/gaits.md); their plots add
             robot_snapshots.png (a time series of snapshots, Fig. 7.10)

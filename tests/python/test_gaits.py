@@ -190,8 +190,8 @@ def test_walking_section_covers_every_cxx_field_and_reaches_the_controller():
 
 
 @pytest.mark.slow
-def test_hopping_in_place_lands_both_feet_together_without_falling():
-    """The shipped hopping config (`runsim mujoco hop`, thesis 4.3) for 3 s from a standstill: no
+def test_hopping_lands_both_feet_together_without_falling():
+    """The shipped hopping config (`runsim mujoco hop`, thesis 4.3: 0.3 m/s) for 3 s from a standstill: no
     fall; at every planned touch-down both feet's targets share x and z and lie W_nom apart in y;
     both soles touch down and lift off within a few ticks of each other in every hop; the
     planner's CoP stays in the box spanned by both feet (the hopping support polygon)."""
