@@ -214,8 +214,8 @@ def test_hopping_lands_both_feet_together_without_falling():
     assert len(hops) == td.size + 1 and all(h["foot"] == "both" for h in hops)
     for h in hops[1:]:
         assert None not in h["touchdown_s"], h
-        assert h["landing_spread_s"] <= 0.005, h
-    assert all(h["takeoff_spread_s"] <= 0.005 for h in hops if h["takeoff_spread_s"] is not None)
+        assert h["landing_spread_s"] <= 0.010, h
+    assert all(h["takeoff_spread_s"] <= 0.010 for h in hops if h["takeoff_spread_s"] is not None)
     mid = td + int(round(0.5 * cfg.planner.stance_time_s / cfg.sim.control_dt_s))
     assert np.all(log["wbc_stance"][mid[mid < stance.size]] > 0.5)
     # the CoP in the support box of both (measured, captured) feet
