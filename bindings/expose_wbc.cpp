@@ -127,6 +127,8 @@ void expose_wbc(py::module_& parent) {
       .def_readwrite("w_reg_force", &WbcSettings::w_reg_force, field_doc("w_reg_force"))
       .def_readwrite("w_reg_link", &WbcSettings::w_reg_link, field_doc("w_reg_link"))
       .def_readwrite("mu", &WbcSettings::mu, field_doc("mu"))
+      .def_readwrite("friction_margin", &WbcSettings::friction_margin, field_doc("friction_margin"))
+      .def_property_readonly("mu_qp", &WbcSettings::mu_qp, "the friction pyramid's coefficient, friction_margin * mu")
       .def_readwrite("fz_max", &WbcSettings::fz_max, field_doc("fz_max"))
       .def_readwrite("fz_min", &WbcSettings::fz_min, field_doc("fz_min"))
       .def_readwrite("ramp_time", &WbcSettings::ramp_time, field_doc("ramp_time"))

@@ -17,6 +17,7 @@ from runsim.analysis import metrics
 from runsim.sim import mujoco_run
 from runsim.sim import robot  # noqa: E402
 from runsim.config.base import ConfigError, from_dict, load_config  # noqa: E402
+from runsim.config.wbc import pyramid_mu  # noqa: E402
 from runsim.record.log import load_log  # noqa: E402
 from runsim.analysis.robot_metrics import robot_steps, run_results  # noqa: E402
 
@@ -65,7 +66,7 @@ def test_friction_and_unilateral_every_tick(run3):
     cfg, _, data, _ = run3
     f = data["contact_forces"].reshape(-1, 8, 3)
     fz = f[..., 2]
-    excess = np.maximum(np.abs(f[..., 0]), np.abs(f[..., 1])) - cfg.wbc.mu * fz
+    excess = np.abs(f[..., 0]) + np.abs(f[..., 1]) - pyramid_mu(cfg) * fz
     assert fz.min() >= -LIMIT_TOL, f"negative normal force {fz.min()}"
     assert excess.max() <= LIMIT_TOL, f"friction pyramid violated by {excess.max()} N"
     # a foot whose contact scale is 0 (swing) carries no force at all
@@ -151,7 +152,7 @@ def test_log_format_matches_pointmass_channels(run3):
 
 def test_results_file(run3):
     cfg, out, data, schema = run3
-    r = run_results(data, schema["attrs"], phase_time_s=cfg.planner.phase_time_s, mu=cfg.wbc.mu,
+    r = run_results(data, schema["attrs"], phase_time_s=cfg.planner.phase_time_s, mu=pyramid_mu(cfg),
                     tau_max=out.tau_max, fell=out.fell, fell_at_s=out.fell_at_s, reason=out.reason, wall_s=1.0)
     assert r["fell"] is False and r["outcome"] == "completed"
     assert r["torque_limits"] == "robot"
@@ -306,7 +307,7 @@ def test_controller_step_from_python_equals_the_cpp_loop():
     from runsim.config.wbc import to_settings
 
     args = robot.wbc_model_arguments(m)
-    ctrl = _core.control.RunningController(_core.wbc.WbcModel(**args), params, to_settings(cfg.wbc, dt),
+    ctrl = _core.control.RunningController(_core.wbc.WbcModel(**args), params, to_settings(cfg.wbc, cfg.sim),
                                            mujoco_run.controller_settings(cfg))
     meas = _core.control.Measurement(m.nv, args["n_links"])
     g = robot.DynamicsGatherer(m, d)

@@ -13,7 +13,7 @@ from runsim.config.base import ConfigError, from_dict, load_config
 from runsim.config.cxx import config_key
 from runsim.config.planner import PlannerConfig, PointMassConfig, make_planner_params
 from runsim.config.walking import WalkingConfig
-from runsim.config.wbc import StandConfig, WbcConfig, to_settings
+from runsim.config.wbc import SimConfig, StandConfig, WbcConfig, to_settings
 from runsim.sim.mujoco_run import (ComEstimatorConfig, ContactConfig, MujocoRunConfig, PlannerSwitchConfig,
                                    controller_settings)
 
@@ -78,7 +78,7 @@ def test_config_defaults_are_the_cxx_defaults():
         else:
             assert a == b, f["name"]
     assert PlannerConfig().footstep_mode == "optimal" and default.footstep_mode == P.FootstepMode.OPTIMAL
-    settings = to_settings(WbcConfig(), dt_s=0.001)
+    settings = to_settings(WbcConfig(), SimConfig())
     for f in W.WbcSettings.fields():
         a, b = getattr(settings, f["name"]), getattr(W.WbcSettings(), f["name"])
         assert (tuple(a) == tuple(b)) if f["type"] == "vector" else a == b, f["name"]

@@ -51,13 +51,15 @@ def test_mass_scale_and_torso_com_offset():
 
 
 def test_floor_friction_reaches_the_sole_contacts():
-    m = robot.load_model()
-    apply_model_perturbation(m, from_dict(PerturbConfig, {"floor_friction": 0.55}))
-    _, d = _com(m)
-    soles = {m.geom("sole_l").id, m.geom("sole_r").id}
-    mujoco.mj_forward(m, d)
-    mus = [d.contact[i].friction[0] for i in range(d.ncon) if {d.contact[i].geom1, d.contact[i].geom2} & soles]
-    assert mus and np.allclose(mus, 0.55)
+    # the perturbation is a factor on the configured floor friction (sim.floor_friction)
+    for base, factor in ((None, 0.55), (0.8, 0.55), (0.5, 1.0)):
+        m = robot.load_model(floor_friction=base)
+        apply_model_perturbation(m, from_dict(PerturbConfig, {"floor_friction": factor}))
+        _, d = _com(m)
+        soles = {m.geom("sole_l").id, m.geom("sole_r").id}
+        mujoco.mj_forward(m, d)
+        mus = [d.contact[i].friction[0] for i in range(d.ncon) if {d.contact[i].geom1, d.contact[i].geom2} & soles]
+        assert mus and np.allclose(mus, (1.0 if base is None else base) * factor), (base, factor, mus)
 
 
 def test_sensing_noise_statistics_and_seed():

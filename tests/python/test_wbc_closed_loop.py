@@ -14,7 +14,7 @@ _core = pytest.importorskip("runsim._core")
 from runsim.sim import robot
 from runsim.record import video
 from runsim.sim import wbc_sim  # noqa: E402
-from runsim.config.wbc import StandConfig, SwingConfig, WbcConfig  # noqa: E402
+from runsim.config.wbc import StandConfig, SwingConfig, WbcConfig, pyramid_mu  # noqa: E402
 
 # constraint tolerance of the QP (feasibility 1e-9 on forces of ~100 N, plus round-off)
 LIMIT_TOL = 1e-6
@@ -22,7 +22,7 @@ LIMIT_TOL = 1e-6
 
 def _assert_limits(res: wbc_sim.RunResult, mu: float) -> None:
     m = res.metrics
-    # friction pyramid |f_t| <= mu f_z and torque limits in every tick (ratios <= 1)
+    # friction pyramid |f_x| + |f_y| <= mu_qp f_z and torque limits in every tick (ratios <= 1)
     assert m["max_torque_ratio"] <= 1.0 + LIMIT_TOL, m["max_torque_ratio"]
     assert m["max_friction_ratio"] <= 1.0 + LIMIT_TOL, m["max_friction_ratio"]
     assert m["min_fz_n"] >= -LIMIT_TOL, m["min_fz_n"]
@@ -57,7 +57,7 @@ def test_stands_10_s_and_survives_push(stand_push):
 
 
 def test_limits_hold_every_tick_stand(stand_push):
-    _assert_limits(stand_push, StandConfig().wbc.mu)
+    _assert_limits(stand_push, pyramid_mu(StandConfig()))
 
 
 @pytest.fixture(scope="module")
@@ -96,7 +96,7 @@ def test_swing_foot_tracks_quintic(swing):
 
 
 def test_limits_hold_every_tick_swing(swing):
-    _assert_limits(swing, SwingConfig().wbc.mu)
+    _assert_limits(swing, pyramid_mu(SwingConfig()))
 
 
 def test_thesis_torque_limits_configuration():

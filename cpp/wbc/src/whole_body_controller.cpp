@@ -102,7 +102,14 @@ const std::vector<FieldInfo<WbcSettings>>& WbcSettings::fields() {
                  "lambda that the planar linkage's redundant connect rows leave without effect: 1e-6 made "
                  "the QP's Hessian fail Cholesky once w_stance >= 1500)")
         .gt(0.0);
-    RUNSIM_FIELD(t, mu, "", "friction coefficient of the pyramid (our choice; the floor has 1)").gt(0.0).max(2.0);
+    RUNSIM_FIELD(t, mu, "",
+                 "friction coefficient of the floor as the controller knows it (the model's floor: 1); the "
+                 "pyramid |f_x| + |f_y| <= friction_margin mu f_z is MuJoCo's pyramidal cone")
+        .gt(0.0).max(5.0);
+    RUNSIM_FIELD(t, friction_margin, "",
+                 "fraction of mu the planned corner forces may use (ours; keeps them off MuJoCo's cone, "
+                 "where its soft contact creeps; docs/mujoco_run.md, Friction)")
+        .gt(0.0).max(1.0);
     RUNSIM_FIELD(t, fz_max, "N", "max normal force per contact point (our choice)").gt(0.0);
     RUNSIM_FIELD(t, fz_min, "N",
                  "min normal force per contact point in stance (thesis: 0; ours keeps the CoP off the "
@@ -253,18 +260,19 @@ void WholeBodyController::select_free_variables() {
   for (int i = 0; i < n_link_rows_; ++i) free_(n++) = off_l_ + i;
   nr_ = n;
   nr_in_ = kFrictionRowsPerContact * blocks;
-  // friction pyramid rows (6.7) of the loaded contacts: +-f_a - mu f_z <= 0, a in {x, y}
+  // friction pyramid rows of the loaded contacts (header: MuJoCo's pyramidal cone, the diamond):
+  // s_x f_x + s_y f_y - mu_qp f_z <= 0 for the four sign pairs
   A_in_.setZero();
+  const double mu_qp = settings_.mu_qp();
   for (int b = 0; b < blocks; ++b) {
     const int c = row_contact_[b];
     const int k = c / kCornersPerFoot;
     const int fx = foot_off_r_[k] + 3 * (c % kCornersPerFoot);
-    for (int a = 0; a < 2; ++a) {
-      const int r = kFrictionRowsPerContact * b + 2 * a;
-      A_in_(r, fx + a) = 1.0;
-      A_in_(r, fx + 2) = -settings_.mu;
-      A_in_(r + 1, fx + a) = -1.0;
-      A_in_(r + 1, fx + 2) = -settings_.mu;
+    for (int e = 0; e < kFrictionRowsPerContact; ++e) {
+      const int r = kFrictionRowsPerContact * b + e;
+      A_in_(r, fx) = friction_row_sign(e, 0);
+      A_in_(r, fx + 1) = friction_row_sign(e, 1);
+      A_in_(r, fx + 2) = -mu_qp;
     }
   }
   l_in_.setConstant(-kInf);
@@ -565,7 +573,7 @@ void WholeBodyController::translate_conflicts() {
     } else if (id.kind == qp::ConstraintKind::kInequality) {
       c.kind = WbcConflict::Kind::kFriction;
       c.index = row_contact_[static_cast<std::size_t>(id.index / kFrictionRowsPerContact)];
-      c.axis = (id.index % kFrictionRowsPerContact) / 2;
+      c.axis = id.index % kFrictionRowsPerContact;  // the edge (WbcConflict::axis)
     } else {
       continue;  // no equality rows in this QP
     }
@@ -591,7 +599,8 @@ std::string WholeBodyController::describe_conflicts() const {
         os << "tangential force " << kAxis[c.axis] << " of contact " << c.index << " (" << side << ")";
         break;
       case WbcConflict::Kind::kFriction:
-        os << "friction pyramid " << kAxis[c.axis] << " of contact " << c.index;
+        os << "friction pyramid edge (" << (friction_row_sign(c.axis, 0) > 0 ? "+" : "-") << "x, "
+           << (friction_row_sign(c.axis, 1) > 0 ? "+" : "-") << "y) of contact " << c.index;
         break;
     }
   }

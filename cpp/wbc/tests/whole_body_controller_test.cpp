@@ -5,6 +5,7 @@
 /// contact ramps and the fallback on bad input.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -273,8 +274,8 @@ TEST(WholeBodyController, SolutionSatisfiesConstraintsAndKkt) {
       const Vec3 f = u.segment<3>(kOffF + 3 * ct);
       EXPECT_GE(f.z(), -tol);
       EXPECT_LE(f.z(), s.fz_max + tol);
-      EXPECT_LE(std::abs(f.x()), s.mu * f.z() + tol) << "contact " << ct;
-      EXPECT_LE(std::abs(f.y()), s.mu * f.z() + tol) << "contact " << ct;
+      // MuJoCo's pyramidal cone (the diamond): |f_x| + |f_y| <= mu_qp f_z
+      EXPECT_LE(std::abs(f.x()) + std::abs(f.y()), s.mu_qp() * f.z() + tol) << "contact " << ct;
       if (ct >= 4 && (seed % 2)) {
         EXPECT_EQ(f.norm(), 0.0) << "swing force not zero";
       }
@@ -298,6 +299,104 @@ TEST(WholeBodyController, SolutionSatisfiesConstraintsAndKkt) {
         EXPECT_NEAR((c.inequality_matrix().row(r) * ur)(0), A_u(r), 1e-7);
       }
     }
+  }
+}
+
+// MuJoCo's pyramidal friction cone of a condim-3 contact with normal n, tangents t1, t2 and
+// coefficient mu is the set of nonnegative combinations of its 4 edges n +- mu t1, n +- mu t2
+// (MuJoCo's "Contact" computation chapter). For the floor plane MuJoCo's contact frame is
+// n = z, t1 = y, t2 = -x (tests/python/test_friction.py checks this on the model).
+std::array<Vec3, 4> mujoco_pyramid_edges(double mu) {
+  const Vec3 n(0, 0, 1), t1(0, 1, 0), t2(-1, 0, 0);
+  return {Vec3(n + mu * t1), Vec3(n - mu * t1), Vec3(n + mu * t2), Vec3(n - mu * t2)};
+}
+
+TEST(WholeBodyController, FrictionRowsAreMujocosPyramidalCone) {
+  // the 4 rows of every loaded contact describe exactly the cone MuJoCo builds from its edges:
+  // every edge is feasible with exactly two rows active (it is an edge of the QP's pyramid), and
+  // a point just outside any face of MuJoCo's cone violates a row; the square pyramid's corner
+  // (mu, mu, 1) lies outside both
+  const WbcModel model = kangaroo_like_model();
+  WbcSettings s;
+  s.mu = 0.5;
+  s.friction_margin = 0.8;
+  WholeBodyController c(model, s);
+  Refs().apply(c);
+  const TickData t = random_tick(3);
+  ASSERT_EQ(t.run(c), WbcStatus::kOk);
+  ASSERT_EQ(c.qp_n_in(), kFrictionRowsPerContact * 8);
+  const Mat A = c.inequality_matrix();
+  const double mu = s.mu_qp();
+  EXPECT_DOUBLE_EQ(mu, 0.4);
+  const auto edges = mujoco_pyramid_edges(mu);
+  for (int ct = 0; ct < 8; ++ct) {
+    const int col = kAct + 3 * ct;  // both feet loaded: the QP's forces start after the torques
+    const Eigen::Matrix<double, 4, 3> rows = A.block(4 * ct, col, 4, 3);
+    // the rows touch no other variable
+    EXPECT_DOUBLE_EQ(A.middleRows(4 * ct, 4).cwiseAbs().sum(), rows.cwiseAbs().sum()) << ct;
+    EXPECT_TRUE((c.inequality_upper().segment(4 * ct, 4).array() == 0.0).all());
+    for (const Vec3& e : edges) {
+      const Eigen::Vector4d g = rows * e;
+      EXPECT_LE(g.maxCoeff(), 1e-15) << "edge outside the QP's pyramid, contact " << ct;
+      EXPECT_EQ((g.array().abs() < 1e-15).count(), 2) << "edge not on two faces, contact " << ct;
+    }
+    // each face of MuJoCo's cone through two neighbouring edges e_a, e_b (outward normal
+    // (e_a x e_b) oriented away from the axis): a point beyond it violates some row
+    for (int a = 0; a < 2; ++a) {
+      for (int b = 2; b < 4; ++b) {
+        Vec3 normal = edges[a].cross(edges[b]);
+        if (normal.dot(Vec3(0, 0, 1)) > 0) normal = -normal;
+        const Vec3 mid = 0.5 * (edges[a] + edges[b]);
+        EXPECT_GT((rows * Vec3(mid + 1e-6 * normal)).maxCoeff(), 0.0) << "face " << a << b;
+        EXPECT_LE((rows * Vec3(mid - 1e-6 * normal)).maxCoeff(), 0.0) << "face " << a << b;
+      }
+    }
+    EXPECT_GT((rows * Vec3(mu, mu, 1.0)).maxCoeff(), 0.0) << "square corner accepted";
+  }
+}
+
+TEST(WholeBodyController, FrictionLimitBindsAtTheDiamond) {
+  // a horizontal CoM demand far beyond the friction cone: the total tangential force saturates
+  // at the pyramid, mu_qp sum f_z along an axis and mu_qp sum f_z / sqrt(2) along a diagonal
+  // (the square pyramid would allow mu_qp sum f_z there), every corner's rows hold, the active
+  // rows carry nonnegative multipliers and the stationarity residual vanishes (KKT)
+  const WbcModel model = kangaroo_like_model();
+  WbcSettings s;
+  s.mu = 0.5;
+  s.friction_margin = 0.9;
+  s.w_com = Vec3(1e4, 1e4, 1e4);
+  const double mu = s.mu_qp();
+  for (int dir = 0; dir < 2; ++dir) {
+    WholeBodyController c(model, s);
+    Refs ref;
+    const Vec3 h = dir == 0 ? Vec3(1, 0, 0) : Vec3(1, 1, 0).normalized();
+    ref.com_acc = 30.0 * h;
+    ref.apply(c);
+    const TickData t = random_tick(7);
+    ASSERT_EQ(t.run(c), WbcStatus::kOk) << dir;
+    Vec3 F = Vec3::Zero();
+    for (int ct = 0; ct < 8; ++ct) {
+      const Vec3 f = c.contact_forces().segment<3>(3 * ct);
+      EXPECT_LE(std::abs(f.x()) + std::abs(f.y()), mu * f.z() + 1e-8) << ct;
+      F += f;
+    }
+    const double bound = (dir == 0 ? 1.0 : 1.0 / std::sqrt(2.0)) * mu * F.z();
+    EXPECT_LE(F.dot(h), bound + 1e-6) << dir;
+    EXPECT_GT(F.dot(h), 0.99 * bound) << "friction not binding, direction " << dir;
+    int active = 0;
+    for (int r = 0; r < c.qp_n_in(); ++r) {
+      const double z = c.solver().z_in()(r);
+      EXPECT_GE(z, -1e-9);
+      active += z > 1e-9;
+    }
+    EXPECT_GE(active, 4) << dir;
+    const auto fv = c.free_variables();
+    Vec ur(c.qp_n());
+    for (int i = 0; i < c.qp_n(); ++i) ur(i) = c.u()(fv(i));
+    const Vec grad = c.hessian() * ur + c.gradient() +
+                     c.inequality_matrix().transpose() * c.solver().z_in() + c.solver().z_box();
+    const double scale = 1.0 + c.hessian().lpNorm<Eigen::Infinity>() * ur.lpNorm<Eigen::Infinity>();
+    EXPECT_LT(grad.lpNorm<Eigen::Infinity>(), 1e-9 * scale) << dir;
   }
 }
 

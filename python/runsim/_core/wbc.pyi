@@ -216,6 +216,14 @@ class WbcSettings:
     def fallback_decay(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def friction_margin(self) -> float:
+        """
+        fraction of mu the planned corner forces may use (ours; keeps them off MuJoCo's cone, where its soft contact creeps; docs/mujoco_run.md, Friction)
+        """
+    @friction_margin.setter
+    def friction_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def fz_max(self) -> float:
         """
         max normal force per contact point (our choice), N
@@ -298,11 +306,16 @@ class WbcSettings:
     @property
     def mu(self) -> float:
         """
-        friction coefficient of the pyramid (our choice; the floor has 1)
+        friction coefficient of the floor as the controller knows it (the model's floor: 1); the pyramid |f_x| + |f_y| <= friction_margin mu f_z is MuJoCo's pyramidal cone
         """
     @mu.setter
     def mu(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    @property
+    def mu_qp(self) -> float:
+        """
+        the friction pyramid's coefficient, friction_margin * mu
+        """
     @property
     def qp_max_iterations(self) -> int:
         """

@@ -9,7 +9,14 @@ to converge) and adds the robot's own (docs/metrics.md, "MuJoCo running runs"):
 * **touch-down height error** of a step: measured CoM height at the touch-down tick minus
   z_TD,des (thesis ch. 7: mean 5 mm); the initial standstill "step" at t = 0 is excluded;
 * **peak torques** per actuator against its limit; **friction ratio** of the controller's corner
-  forces, max(|f_x|, |f_y|) / (mu f_z) over loaded corners (<= 1 by the QP's constraints);
+  forces, (|f_x| + |f_y|) / (mu f_z) over loaded corners with mu the WBC's pyramid coefficient
+  (friction_margin times the floor's; <= 1 by the QP's constraints);
+* **slip per stance** (:func:`stance_slip`): the horizontal travel of a stance foot's point, distance
+  between its position at the first tick of full contact (touch-down plus the WBC's ramp,
+  contact scale 1) and at the last one before lift-off (the scale leaves 1), and the foot's yaw
+  change over the same ticks (from the logged qpos by forward kinematics); only stances that
+  begin with a touch-down ramp and end with a lift-off inside the log count (not the standstill
+  start, not a stance cut by the end of the run or a fall);
 * **mean speed**: mean measured horizontal CoM velocity over the last ``MEAN_SPEED_WINDOW_S``
   of the run (a whole number of strides), and over the last stride;
 * **gaits** (docs/gaits.md): the segments of each gait actually run (from the log's ``gait``
@@ -37,7 +44,7 @@ import numpy as np
 from runsim.analysis import metrics
 from runsim.record.interrupt import INTERRUPTED
 
-__all__ = ["MEAN_SPEED_WINDOW_S", "ACTUATORS", "GAIT_NAMES", "GAIT_HOPPING", "robot_steps", "hop_summary",
+__all__ = ["MEAN_SPEED_WINDOW_S", "ACTUATORS", "GAIT_NAMES", "GAIT_HOPPING", "robot_steps", "stance_slip", "hop_summary",
            "gait_results", "run_results"]
 
 #: runsim._core.control.GaitKind values in the log's ``gait`` channel.
@@ -170,6 +177,60 @@ def gait_results(data: dict[str, np.ndarray], dt: float) -> dict[str, Any]:
                                     and both_down)}
 
 
+def _foot_yaws(qpos: np.ndarray, feet: np.ndarray) -> np.ndarray:
+    """Yaw (rad, about world z) of the foot body ``feet[i]`` (0 left, 1 right) at qpos row i."""
+    import mujoco
+
+    from runsim.sim import robot
+
+    m = robot.load_model()
+    d = mujoco.MjData(m)
+    ids = robot.KangarooIndices.of(m).foot_bodies
+    out = np.empty(len(qpos))
+    for i, (q, k) in enumerate(zip(qpos, feet)):
+        d.qpos[:] = q
+        mujoco.mj_kinematics(m, d)
+        r = d.xmat[ids[int(k)]].reshape(3, 3)
+        out[i] = math.atan2(r[1, 0], r[0, 0])
+    return out
+
+
+def stance_slip(data: dict[str, np.ndarray], *, yaw: bool = True) -> list[dict[str, Any]]:
+    """Slip of every complete stance (module docstring), in time order: ``foot``, ``t_start_s``,
+    ``t_end_s`` (first and last tick at contact scale 1), ``slip_m`` (horizontal distance of the
+    foot point between them), ``path_m`` (its horizontal path length) and ``yaw_change_deg``
+    (None with ``yaw=False``)."""
+    t = data["t"][:, 0]
+    scale = data["contact_scale"]
+    pos = data["foot_pos"]
+    out: list[dict[str, Any]] = []
+    for k in range(2):
+        full = scale[:, k] >= 1.0
+        edges = np.diff(full.astype(np.int8))
+        starts = np.flatnonzero(edges == 1) + 1  # first full tick after a ramp (not the standstill start)
+        for a in starts:
+            rest = np.flatnonzero(~full[a:])
+            if not rest.size:
+                continue  # still in stance at the end of the log
+            b = a + int(rest[0]) - 1  # last full tick before the lift-off ramp
+            xy = pos[a: b + 1, 3 * k: 3 * k + 2]
+            out.append({"foot": ("left", "right")[k], "t_start_s": float(t[a]), "t_end_s": float(t[b]),
+                        "_ticks": (int(a), int(b)),
+                        "slip_m": float(np.linalg.norm(xy[-1] - xy[0])),
+                        "path_m": float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1))),
+                        "yaw_change_deg": None})
+    out.sort(key=lambda s: s["t_start_s"])
+    if yaw and out:
+        rows = np.array([s["_ticks"] for s in out]).ravel()
+        feet = np.repeat([0 if s["foot"] == "left" else 1 for s in out], 2)
+        yw = _foot_yaws(data["qpos"][rows], feet).reshape(-1, 2)
+        for s, (y0, y1) in zip(out, yw):
+            s["yaw_change_deg"] = float(np.degrees(math.remainder(y1 - y0, 2.0 * math.pi)))
+    for s in out:
+        del s["_ticks"]
+    return out
+
+
 def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_time_s: float, mu: float,
                 tau_max: np.ndarray, fell: bool, fell_at_s: float | None, reason: str,
                 wall_s: float, extra: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -194,9 +255,12 @@ def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_tim
     tau = data["torques"]
     peak = np.max(np.abs(tau), axis=0) if rows else np.zeros(len(tau_max))
     f = data["contact_forces"].reshape(rows, 8, 3)
-    fz, ft = f[..., 2], np.maximum(np.abs(f[..., 0]), np.abs(f[..., 1]))
+    fz, ft = f[..., 2], np.abs(f[..., 0]) + np.abs(f[..., 1])  # the WBC's pyramid (MuJoCo's cone)
     loaded = fz > 1e-6
     ratio = np.where(loaded, ft / np.where(loaded, mu * fz, 1.0), 0.0)
+    slip = stance_slip(data) if rows else []
+    slip_mm = np.array([1e3 * s["slip_m"] for s in slip])
+    yaw_deg = np.array([abs(s["yaw_change_deg"]) for s in slip])
     win = t > t[-1] - MEAN_SPEED_WINDOW_S if rows else np.zeros(0, dtype=bool)
     mean_v = np.mean(data["com_vel"][win, :2], axis=0) if rows else np.full(2, math.nan)
     out: dict[str, Any] = {
@@ -230,6 +294,13 @@ def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_tim
         "peak_planned_leg_force_z_n": float(np.max(data["leg_force"][:, 2])) if rows else None,
         "max_friction_ratio": float(np.max(ratio)) if rows else None,
         "min_corner_fz_n": float(np.min(fz)) if rows else None,
+        "stances": len(slip),
+        "slip_per_stance_mm": [round(v, 3) for v in slip_mm],
+        "max_slip_per_stance_mm": float(slip_mm.max()) if slip else None,
+        "mean_slip_per_stance_mm": float(slip_mm.mean()) if slip else None,
+        "foot_yaw_change_per_stance_deg": [round(s["yaw_change_deg"], 3) for s in slip],
+        "max_foot_yaw_change_deg": float(yaw_deg.max()) if slip else None,
+        "mean_foot_yaw_change_deg": float(yaw_deg.mean()) if slip else None,
         "wbc_not_ok_ticks": int(np.sum(data["wbc_status"][:, 0] != 0)),
         "planner_not_ok_ticks": int(np.sum(data["status"][:, 0] != 0)),
         "max_torso_tilt_deg": float(np.degrees(np.max(data["torso_tilt"][:, 0]))) if rows else None,

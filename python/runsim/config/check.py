@@ -65,7 +65,7 @@ def preflight(cfg: Any) -> None:
         if wbc is not None:
             from runsim.config.wbc import to_settings
 
-            to_settings(wbc, cfg.sim.control_dt_s)
+            to_settings(wbc, cfg.sim)
     except ValueError as exc:
         err = cxx_config_error(exc)
         if err is None:

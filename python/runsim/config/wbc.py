@@ -16,13 +16,15 @@ from runsim._core import wbc as _wbc_core
 from runsim.config.base import spec
 from runsim.config.cxx import cxx_section, to_params
 
-__all__ = ["WbcConfig", "WBC_DERIVED", "SimConfig", "StandConfig", "SwingConfig", "to_settings"]
+__all__ = ["WbcConfig", "WBC_DERIVED", "SimConfig", "StandConfig", "SwingConfig", "to_settings", "pyramid_mu"]
 
 Vec3 = tuple[float, float, float]
 
 
-#: WbcSettings fields that are not config keys -> the key they are derived from (the control period).
-WBC_DERIVED = {"dt": "sim.control_dt_s"}
+#: WbcSettings fields that are not config keys -> the key they are derived from: the control period,
+#: and the floor's friction coefficient that the controller knows (its pyramid uses
+#: wbc.friction_margin times it; docs/mujoco_run.md, "Friction").
+WBC_DERIVED = {"dt": "sim.control_dt_s", "mu": "sim.floor_friction"}
 
 #: Weights, gains and limits of ``runsim._core.wbc.WbcSettings``: one key per C++ field (same
 #: name, default, range and doc, from ``WbcSettings.fields()``; Table A.5 defaults) plus
@@ -45,6 +47,9 @@ class SimConfig:
     model: str = spec("kangaroo", choices=("kangaroo",), doc="shipped model name")
     control_dt_s: float = spec(0.001, gt=0.0, max=0.01, doc="controller period (thesis: 1 kHz)")
     substeps: int = spec(1, min=1, max=10, doc="MuJoCo steps per control tick (2 = PAL's 0.5 ms)")
+    floor_friction: float = spec(1.0, gt=0.0, max=5.0,
+                                 doc="sliding friction coefficient of the floor and both soles (the MJCF: 1); "
+                                     "the WBC knows it (WbcSettings.mu) and plans within wbc.friction_margin of it")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -82,9 +87,17 @@ class SwingConfig:
     sim: SimConfig = spec(SimConfig())
 
 
-def to_settings(cfg: Any, dt_s: float) -> Any:
-    """``runsim._core.wbc.WbcSettings`` from a :data:`WbcConfig` (validated by the C++ side)."""
+def to_settings(cfg: Any, sim: SimConfig) -> Any:
+    """``runsim._core.wbc.WbcSettings`` from a :data:`WbcConfig` and the run's :class:`SimConfig`,
+    which gives the derived fields (:data:`WBC_DERIVED`); validated by the C++ side."""
     s = to_params(cfg, _wbc_core.WbcSettings())
-    s.dt = dt_s
+    s.dt = sim.control_dt_s
+    s.mu = sim.floor_friction
     s.validate()
     return s
+
+
+def pyramid_mu(cfg: Any) -> float:
+    """The WBC's friction-pyramid coefficient of a job config with ``wbc`` and ``sim`` sections:
+    wbc.friction_margin * sim.floor_friction (WbcSettings.mu_qp)."""
+    return cfg.wbc.friction_margin * cfg.sim.floor_friction

@@ -44,7 +44,7 @@ import numpy as np
 from runsim.config.base import spec
 from runsim.config.cxx import cxx_section
 from runsim.config.planner import PlannerConfig, make_planner_params
-from runsim.config.wbc import SimConfig, WbcConfig
+from runsim.config.wbc import SimConfig, WbcConfig, pyramid_mu
 from runsim.sim.perturb import PerturbConfig
 from runsim.record.interrupt import INTERRUPTED, poll
 
@@ -254,8 +254,11 @@ class MujocoRunConfig:
     # w_swing_max 1000 instead of Table A.5's 400 (ours, docs/mujoco_run.md "Swing-foot reference"): with the
     # blended swing reference the landing foot otherwise overshoots its target in the last flight
     # (placement 21 mm, touch-downs 8.5 ms late); a [wbc] table in a TOML file rebuilds WbcConfig from its
-    # own defaults, so the shipped mujoco_run*.toml files state it too
-    wbc: WbcConfig = spec(WbcConfig(w_swing_max=1000.0))
+    # own defaults, so the shipped mujoco_run*.toml files state it too. Torso yaw stiffness 50 instead of
+    # Table A.5's 200 (ours, docs/mujoco_run.md "Friction"): with 200 the stance foot is asked for up to
+    # ~45 N m of yaw moment after each touch-down to stop the torso's yaw swing, which a floor of mu = 0.5
+    # cannot carry (the robot fell at 2.3 s); 50 lets the torso absorb it
+    wbc: WbcConfig = spec(WbcConfig(w_swing_max=1000.0, kp_torso=(500.0, 800.0, 50.0)))
     sim: SimConfig = spec(SimConfig())
 
 
@@ -364,7 +367,7 @@ def initial_state(cfg: MujocoRunConfig, *, perturbed: bool = False) -> tuple[Any
     from runsim.sim.perturb import apply_model_perturbation
 
     m = robot.load_model(cfg.sim.model, timestep_s=cfg.sim.control_dt_s / cfg.sim.substeps,
-                         torque_limits=cfg.wbc.torque_limits)
+                         torque_limits=cfg.wbc.torque_limits, floor_friction=cfg.sim.floor_friction)
     # a non-finite state stays non-finite (the loop's fall test reports it) instead of MuJoCo's
     # silent reset to qpos0
     m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
@@ -395,7 +398,7 @@ def build_loop(cfg: MujocoRunConfig, capacity: int | None = None) -> tuple[Any, 
     dt = cfg.sim.control_dt_s
     params = make_planner_params(cfg.planner, dt)  # every planner key, z_floor_m and min_replan_stance_s too
     n = int(round(cfg.duration_s / dt)) if capacity is None else capacity
-    loop = cmj.ClosedLoop(m, d, params, to_settings(cfg.wbc, dt), controller_settings(cfg), loop_settings(cfg), n,
+    loop = cmj.ClosedLoop(m, d, params, to_settings(cfg.wbc, cfg.sim), controller_settings(cfg), loop_settings(cfg), n,
                           nominal)
     return loop, m, d
 
@@ -654,7 +657,7 @@ def run_main(run_dir: Path, cfg: MujocoRunConfig, *, video: bool = False) -> dic
                                              "push_stance_foot", "push_start_s", "push_end_s", "planner_switch_s",
                                              "cop_adaptation_after_switch")},
     }
-    results = run_results(data, out.log.attrs, phase_time_s=cfg.planner.phase_time_s, mu=cfg.wbc.mu,
+    results = run_results(data, out.log.attrs, phase_time_s=cfg.planner.phase_time_s, mu=pyramid_mu(cfg),
                           tau_max=out.tau_max, fell=out.fell, fell_at_s=out.fell_at_s, reason=out.reason,
                           wall_s=out.wall_s, extra=extra)
     write_results(run_dir, results, title=f"{cfg.name}: MuJoCo run ({cfg.wbc.torque_limits} torque limits)")

@@ -6,8 +6,9 @@ nothing. Three hooks apply it; each has one job and is the reference for the C++
 * :func:`apply_model_perturbation` (``m``, cfg) edits the **simulated** robot's MjModel right
   after it is loaded and before its MjData is made: every body's mass and inertia times
   ``mass_scale``, the torso (base body) CoM moved by ``torso_com_offset_m`` (in the body frame),
-  the sliding friction of the floor and of both soles set to ``floor_friction`` (MuJoCo takes
-  the larger of two geoms' coefficients, so both sides are set), then ``mj_setConst`` so that
+  the sliding friction of the floor and of both soles times ``floor_friction`` (a factor on
+  ``sim.floor_friction``, which the controller knows; MuJoCo takes the larger of two geoms'
+  coefficients, so both sides are scaled), then ``mj_setConst`` so that
   the subtree masses agree. The controller must not see this model: its WbcModel mass, mass
   matrix, bias forces, Jacobians and CoM estimate come from the nominal model (an unperturbed
   copy stepped to the same qpos/qvel), which is what "unknown to the controller" means.
@@ -41,7 +42,8 @@ class PerturbConfig:
     torso_com_offset_m: tuple[float, ...] = spec((0.0, 0.0, 0.0), length=3, min=-0.5, max=0.5,
                                                  doc="torso (base body) CoM shift in its own frame, m")
     floor_friction: float = spec(1.0, gt=0.0, max=5.0,
-                                 doc="sliding friction of the floor and both soles (model: 1)")
+                                 doc="factor on the sliding friction of the floor and both soles (sim.floor_friction, "
+                                     "which the WBC knows; 1 = none)")
     com_noise_m: float = spec(0.0, min=0.0, max=1.0,
                               doc="std of white noise on the measured CoM position, per axis, m (applied by the closed loop)")
     com_vel_noise_mps: float = spec(0.0, min=0.0, max=10.0,
@@ -81,7 +83,7 @@ def apply_model_perturbation(m: Any, cfg: PerturbConfig) -> dict[str, Any]:
         m.body_ipos[base] += np.asarray(cfg.torso_com_offset_m, dtype=float)
     if cfg.floor_friction != 1.0:
         for g in (floor, *soles):
-            m.geom_friction[g, 0] = cfg.floor_friction
+            m.geom_friction[g, 0] *= cfg.floor_friction
     if cfg.model_changed():
         mujoco.mj_setConst(m, mujoco.MjData(m))  # body_subtreemass etc. from the new masses
     return {"mass_kg": [nominal, float(np.sum(m.body_mass))], "torso_com_offset_m": list(cfg.torso_com_offset_m),

@@ -62,7 +62,8 @@ def model_path(name: str = "kangaroo") -> Path:
 
 
 def load_model(
-    name: str = "kangaroo", *, timestep_s: float | None = None, torque_limits: str = "robot"
+    name: str = "kangaroo", *, timestep_s: float | None = None, torque_limits: str = "robot",
+    floor_friction: float | None = None,
 ) -> "mujoco.MjModel":
     """Load a shipped model by name.
 
@@ -70,6 +71,9 @@ def load_model(
         name: key of :data:`MODELS`.
         timestep_s: simulator timestep (default: the MJCF's 1 ms).
         torque_limits: "robot" (the actuators' own ranges) or "thesis" (1000 N m / N everywhere).
+        floor_friction: sliding friction coefficient of the geoms "floor", "sole_l" and "sole_r"
+            (default: the MJCF's 1). MuJoCo takes the larger of two geoms' coefficients, so all
+            three are set.
     """
     import mujoco
 
@@ -80,6 +84,11 @@ def load_model(
         if not (0.0 < timestep_s <= 0.01):
             raise ValueError(f"timestep_s: must be in (0, 0.01] s, got {timestep_s!r}")
         m.opt.timestep = timestep_s
+    if floor_friction is not None:
+        if not (0.0 < floor_friction <= 5.0):
+            raise ValueError(f"floor_friction: must be in (0, 5], got {floor_friction!r}")
+        for g in ("floor", "sole_l", "sole_r"):
+            m.geom(g).friction[0] = floor_friction
     if torque_limits == "thesis":
         m.actuator_ctrlrange[:, 0] = -THESIS_TORQUE_LIMIT
         m.actuator_ctrlrange[:, 1] = THESIS_TORQUE_LIMIT

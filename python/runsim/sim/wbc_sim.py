@@ -28,7 +28,7 @@ from typing import Any, Callable
 import numpy as np
 
 from runsim.sim import robot
-from runsim.config.wbc import SimConfig, StandConfig, SwingConfig, WbcConfig, to_settings
+from runsim.config.wbc import SimConfig, StandConfig, SwingConfig, WbcConfig, pyramid_mu, to_settings
 from runsim.record.interrupt import INTERRUPTED, poll
 
 __all__ = ["ClosedLoop", "RunResult", "run_stand", "run_swing", "stand_main", "swing_main", "quintic", "plot_result",
@@ -64,14 +64,15 @@ class ClosedLoop:
         self._mj = mujoco
         self.core = _core.wbc  # the whole-body controller submodule
         self.sim = sim
-        self.m = robot.load_model(sim.model, timestep_s=sim.control_dt_s / sim.substeps, torque_limits=wbc.torque_limits)
+        self.m = robot.load_model(sim.model, timestep_s=sim.control_dt_s / sim.substeps, torque_limits=wbc.torque_limits,
+                                 floor_friction=sim.floor_friction)
         self.d = mujoco.MjData(self.m)
         self.d.qpos[:] = robot.standing_qpos(self.m, leg_length_m=leg_length_m)
         mujoco.mj_forward(self.m, self.d)
         self.gather = robot.DynamicsGatherer(self.m, self.d)
         self.gather.gather()
         self.model_args = robot.wbc_model_arguments(self.m)
-        self.ctrl = _core.wbc.WholeBodyController(_core.wbc.WbcModel(**self.model_args), to_settings(wbc, sim.control_dt_s))
+        self.ctrl = _core.wbc.WholeBodyController(_core.wbc.WbcModel(**self.model_args), to_settings(wbc, sim))
         self.base_id = self.gather.idx.base_body
         self.feet = (_core.wbc.Foot.LEFT, _core.wbc.Foot.RIGHT)
         self.foot0 = self.gather.foot_pos.copy()
@@ -174,7 +175,7 @@ def _record(log: dict[str, np.ndarray], i: int, loop: ClosedLoop, t: float, com_
 def _limit_metrics(log: dict[str, np.ndarray], tau_max: np.ndarray, mu: float) -> dict[str, float]:
     f = log["f_ctrl"].reshape(len(log["t"]), 8, 3)
     fz = f[..., 2]
-    ft = np.maximum(np.abs(f[..., 0]), np.abs(f[..., 1]))
+    ft = np.abs(f[..., 0]) + np.abs(f[..., 1])  # the WBC's pyramid (MuJoCo's pyramidal cone)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(fz > 1e-9, ft / (mu * fz), 0.0)
     return {
@@ -225,7 +226,7 @@ def run_stand(cfg: StandConfig = StandConfig(), *, contacts: bool = True, name: 
             break
     wall = time.perf_counter() - t0
     stopped = len(log["t"]) < n
-    metrics = _limit_metrics(log, loop.tau_max, cfg.wbc.mu)
+    metrics = _limit_metrics(log, loop.tau_max, pyramid_mu(cfg))
     err = log["com"][:, :2] - com_ref[:2]
     metrics.update({
         "fell_at_s": fell_at,
@@ -317,7 +318,7 @@ def run_swing(cfg: SwingConfig = SwingConfig(), *, contacts: bool = True) -> Run
             break
     wall = time.perf_counter() - t0
     stopped = len(log["t"]) < n
-    metrics = _limit_metrics(log, loop.tau_max, cfg.wbc.mu)
+    metrics = _limit_metrics(log, loop.tau_max, pyramid_mu(cfg))
     tt = log["t"]
     swing = (tt >= t_lift + cfg.wbc.ramp_time) & (tt < t_td)
     ferr = np.linalg.norm(log["foot_pos"][:, 1] - log["foot_ref"][:, 1], axis=1)

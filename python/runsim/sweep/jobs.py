@@ -94,6 +94,7 @@ def mujoco_run_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     import numpy as np
 
     from runsim.analysis.robot_metrics import run_results
+    from runsim.config.wbc import pyramid_mu
     from runsim.sim.mujoco_run import MujocoRunConfig, simulate
 
     data = json.loads(json.dumps(config))
@@ -102,7 +103,7 @@ def mujoco_run_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     cfg = from_dict(MujocoRunConfig, data)
     out = simulate(cfg, record_frames=False)
     logd = {k: v[: out.log.rows] for k, v in out.log.data.items()}
-    results = run_results(logd, out.log.attrs, phase_time_s=cfg.planner.phase_time_s, mu=cfg.wbc.mu,
+    results = run_results(logd, out.log.attrs, phase_time_s=cfg.planner.phase_time_s, mu=pyramid_mu(cfg),
                           tau_max=np.asarray(out.tau_max), fell=out.fell, fell_at_s=out.fell_at_s, reason=out.reason,
                           wall_s=out.wall_s)
     return flat_results(results)

@@ -16,7 +16,8 @@
 /// swing foot (task-space PD, 6.11-6.14, time-varying weight), torso orientation, closed
 /// linkage (zero constraint acceleration), and small regularisation of u.
 /// Constraints (6.16): |tau| <= tau_max; per contact point the friction pyramid
-/// |f_x| <= mu f_z, |f_y| <= mu f_z and s_k f_z,min <= f_z <= s_k f_z,max (thesis: f_z,min = 0), where s_k in [0, 1] is the
+/// |f_x| + |f_y| <= mu_qp f_z (the "diamond", mu_qp = friction_margin mu; see below) and
+/// s_k f_z,min <= f_z <= s_k f_z,max (thesis: f_z,min = 0), where s_k in [0, 1] is the
 /// foot's contact scale that ramps linearly at touch-down and lift-off; swing-foot forces are
 /// fixed to zero (s_k = 0).
 ///
@@ -36,6 +37,19 @@
 /// 3 n_links (42 in double stance, 30 in single stance, 18 in flight), with the 16 pyramid
 /// rows of each loaded foot; u() is scattered back to the full layout with zeros. The warm
 /// start is reset when the set of free variables changes.
+///
+/// Friction pyramid (ours; the thesis's 6.7 is the square |f_x|, |f_y| <= mu f_z): the four rows
+/// +-f_x +-f_y - mu_qp f_z <= 0 are MuJoCo's pyramidal cone (the model's cone="pyramidal"). For
+/// condim 3 MuJoCo writes a contact force as nonnegative weights on the 4 edges n +- mu t_1,
+/// n +- mu t_2, so |f_t1| + |f_t2| <= mu f_n in the contact frame; a sole-plane contact's frame is
+/// the plane's (normal z, tangents world y and -x, whatever the foot's yaw), so on the level floor
+/// this is |f_x| + |f_y| <= mu f_z in world axes (tests/python/test_friction.py checks the frame and
+/// that every logged corner force lies in MuJoCo's cone). The square pyramid's corners reach
+/// sqrt(2) mu, outside MuJoCo's cone: with the square the QP planned forces the floor could not
+/// carry and the feet slid and spun. The same 4 rows per contact, so the QP's size is unchanged.
+/// mu is the floor's friction coefficient as the controller knows it (the run config derives it
+/// from sim.floor_friction) and friction_margin < 1 keeps the planned forces off the cone's edge,
+/// where MuJoCo's soft contact already creeps.
 ///
 /// Assembly (ours): with M = L L', the tasks are stacked (torso, feet, linkage: n_t rows J)
 /// and one forward substitution gives B = L^-1 A_u, Jt = L^-1 J' and h_L = L^-1 h, so that
@@ -64,9 +78,14 @@ namespace runsim::wbc {
 inline constexpr int kNumFeet = 2;
 inline constexpr int kCornersPerFoot = 4;
 inline constexpr int kNumContacts = kNumFeet * kCornersPerFoot;
-/// Friction-pyramid rows per contact point: f_x - mu f_z <= 0, -f_x - mu f_z <= 0, and the same
-/// for f_y (row 4c + 2a + s for contact c, axis a in {x, y}, s = 0 for +f_a, 1 for -f_a).
+/// Friction-pyramid rows per contact point: s_x f_x + s_y f_y - mu_qp f_z <= 0 for the four sign
+/// pairs (row 4c + e for contact c and edge e = 2 i_y + i_x, s_x = 1 - 2 i_x, s_y = 1 - 2 i_y:
+/// e = 0 (+x, +y), 1 (-x, +y), 2 (+x, -y), 3 (-x, -y)).
 inline constexpr int kFrictionRowsPerContact = 4;
+/// Sign of f_x (axis 0) or f_y (axis 1) in friction row e of a contact (kFrictionRowsPerContact).
+constexpr double friction_row_sign(int edge, int axis) {
+  return ((axis == 0 ? edge : edge >> 1) & 1) ? -1.0 : 1.0;
+}
 /// Number of task-error entries reported by task_errors().
 inline constexpr int kNumTaskErrors = 5;
 
@@ -141,7 +160,12 @@ struct WbcSettings {
   /// as soon as w_stance was raised from 1000 to 1500; 1e-4 keeps it at ~1e11 and changes the
   /// forces that matter (J_link' lambda) by less than the other regularisation terms do.
   double w_reg_link = 1e-4;
-  double mu = 0.6;                     ///< friction coefficient of the pyramid (floor: 1)
+  /// Friction coefficient of the floor as the controller knows it (the model's floor: 1; the run
+  /// config derives it from sim.floor_friction). The pyramid uses mu_qp() = friction_margin mu.
+  double mu = 1.0;
+  /// Fraction of mu that the planned corner forces may use (ours): 1 puts them on MuJoCo's cone,
+  /// where its soft contact creeps; see docs/mujoco_run.md, "Friction".
+  double friction_margin = 0.8;
   double fz_max = 1000.0;              ///< max normal force per contact point, N
   /// Min normal force per contact point in stance, N (scaled by s_k like fz_max). The thesis
   /// has 0; a small positive floor keeps the CoP strictly inside the sole, so that the soft,
@@ -153,6 +177,9 @@ struct WbcSettings {
   double dt = 0.001;                   ///< control period (advances the ramp), s
   double fallback_decay = 0.9;         ///< fallback torque = decay * previous torque
   int qp_max_iterations = 200;         ///< active-set iteration limit per tick
+
+  /// The friction pyramid's coefficient, friction_margin mu.
+  double mu_qp() const { return friction_margin * mu; }
 
   /// Every member: name, unit, range, doc (built once, at first use; allocates). The defaults
   /// are the initialisers above.
@@ -168,7 +195,7 @@ struct WbcConflict {
   enum class Kind : int { kTorqueLimit = 0, kNormalForce = 1, kTangentForce = 2, kFriction = 3 };
   Kind kind;
   int index;   ///< actuated joint (kTorqueLimit) or contact point 0..7 (others)
-  int axis;    ///< 0 = x, 1 = y, 2 = z (forces), -1 otherwise
+  int axis;    ///< 0 = x, 1 = y, 2 = z (forces); kFriction: the row's edge 0..3; -1 otherwise
   int side;    ///< -1 lower, +1 upper, 0 both
 };
 
