@@ -11,6 +11,7 @@ import pytest
 pytest.importorskip("mujoco")
 
 from runsim.config.base import ConfigError, dump_toml, from_dict, load_config  # noqa: E402
+from runsim.config.wbc import pyramid_mu  # noqa: E402
 from runsim.sim import mujoco_run  # noqa: E402
 
 
@@ -109,9 +110,9 @@ def test_walking_from_a_standstill_within_friction_and_torque_limits():
     ds = planned[:, 0] & planned[:, 1] & (log["contact_scale"].min(axis=1) > 0.999)
     assert ds.sum() > 200, "double-support ticks"
     fz = f[ds, :, 2]
-    ft = np.maximum(np.abs(f[ds, :, 0]), np.abs(f[ds, :, 1]))
+    ft = np.abs(f[ds, :, 0]) + np.abs(f[ds, :, 1])  # the WBC's pyramid, MuJoCo's cone (test_friction.py)
     assert np.all(fz >= -1e-6)
-    assert np.all(ft <= cfg.wbc.mu * fz + 1e-6)
+    assert np.all(ft <= pyramid_mu(cfg) * fz + 1e-6)
     # both feet carry load in double support (a shared distribution, not one foot only)
     per_foot = fz.reshape(-1, 2, 4).sum(axis=2)
     assert np.median(per_foot.min(axis=1)) > 20.0
