@@ -154,6 +154,7 @@ void expose_walking(py::module_& pm) {
       RW(step_adjust_max_m)
       RW(step_adjust_window)
       RW(step_width_min_m)
+      RW(dcm_error_max_m)
       RW(stand_dcm_tol_m)
       RW(stand_vel_tol_mps);
 #undef RW
@@ -186,8 +187,8 @@ void expose_walking(py::module_& pm) {
       .def_readonly("phase", &O::phase, "WalkPhase at t + dt")
       .def_readonly("stance_foot", &O::stance_foot,
                     "single-support foot at t + dt (double support: the foot that stays)")
-      .def_readonly("step_count", &O::step_count, "touch-downs since reset, at t + dt")
-      .def_readonly("phase_time_s", &O::phase_time_s, "time since the start of the phase at t + dt, s")
+      .def_readonly("step_count", &O::step_count, "touch-downs since reset, at t")
+      .def_readonly("phase_time_s", &O::phase_time_s, "time since the start of tick t's phase (0 on its first tick), s")
       .def_readonly("tick", &O::tick, "tick of time t: round(t / dt)")
       .def_property_readonly("v_cmd", vec_view(&O::v_cmd), "ramped command at t (2,), m/s")
       .def_readonly("omega", &O::omega, "sqrt(g / com_height_m), 1/s")
@@ -278,7 +279,8 @@ void expose_planner(py::module_& m) {
       .value("OK", planner::PlannerStatus::kOk)
       .value("INVALID_INPUT", planner::PlannerStatus::kInvalidInput)
       .value("SINGULAR", planner::PlannerStatus::kSingular)
-      .value("QP_FAILED", planner::PlannerStatus::kQpFailed);
+      .value("QP_FAILED", planner::PlannerStatus::kQpFailed)
+      .value("DIVERGED", planner::PlannerStatus::kDiverged, "walking: the DCM error exceeds dcm_error_max_m");
   pm.def("to_string", py::overload_cast<planner::PlannerStatus>(&planner::to_string), py::arg("status"),
          "Name of a PlannerStatus.");
   pm.attr("MAX_PREVIEW") = planner::kMaxPreview;

@@ -21,6 +21,7 @@ const char* to_string(PlannerStatus status) {
     case PlannerStatus::kInvalidInput: return "invalid_input";
     case PlannerStatus::kSingular: return "singular";
     case PlannerStatus::kQpFailed: return "qp_failed";
+    case PlannerStatus::kDiverged: return "diverged";
   }
   return "unknown";
 }

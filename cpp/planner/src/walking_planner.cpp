@@ -78,6 +78,7 @@ const std::vector<FieldInfo<WalkingParams>>& WalkingParams::fields() {
         .range(0.0, 1.0);
     RUNSIM_FIELD(t, step_width_min_m, "m", "an adjusted footstep stays this far lateral of the stance foot")
         .range(0.0, 1.0);
+    RUNSIM_FIELD(t, dcm_error_max_m, "m", "status diverged while the DCM error exceeds this").gt(0.0);
     RUNSIM_FIELD(t, stand_dcm_tol_m, "m", "standing once the DCM error is below this ...").gt(0.0);
     RUNSIM_FIELD(t, stand_vel_tol_mps, "m/s", "... and the horizontal CoM speed below this").gt(0.0);
     return t.take();
@@ -770,8 +771,8 @@ PlannerStatus WalkingPlanner::update(double t, const PlannerInput& state) {
                                     : WalkPhase::kDoubleSupport;
   o.stance_foot = (m1 == Mode::kDouble || m1 == Mode::kFinal) ? other(stance1) : stance1;
   o.foot_contact = {contact(m1, stance1, 0), contact(m1, stance1, 1)};
-  o.step_count = steps1;
-  o.phase_time_s = static_cast<double>(k + 1 - start1) * dt;
+  o.step_count = step_count_;
+  o.phase_time_s = static_cast<double>(k - phase_start_) * dt;
   o.tick = k;
   o.v_cmd = command_at(tk);
   o.omega = w;
@@ -784,7 +785,7 @@ PlannerStatus WalkingPlanner::update(double t, const PlannerInput& state) {
     standing_ = (xi - xi_ref).norm() < params_.stand_dcm_tol_m && xd.norm() < params_.stand_vel_tol_mps;
   }
   o.standing = mode_ == Mode::kStanding && standing_;
-  o.status = PlannerStatus::kOk;
+  o.status = (xi - xi_ref).norm() > params_.dcm_error_max_m ? PlannerStatus::kDiverged : PlannerStatus::kOk;
   return o.status;
 }
 

@@ -214,7 +214,7 @@ TEST(WalkingPlanner, DcmReferenceSolvesTheDcmOdeAndMeetsTheEndOfStepCondition) {
   // 2) end-of-step condition: at the start of each later single support the reference DCM equals
   //    F_j + o_j from the recursion o_j = b k (F_{j+1} - F_j) + b g o_{j+1} over the plan's own
   //    footsteps, ended at F_N by the offset of the periodic pattern (steps of 0.4 m/s x T) beyond
-  const double tp = o.phase_time_s - dt;  // phase time at t
+  const double tp = o.phase_time_s;  // phase time at t
   const double bb = std::exp(-w * p.single_support_s), gg = std::exp(-w * p.double_support_s);
   const double kk = (1.0 - gg) / (w * p.double_support_s);
   const int N = o.n_steps - 1;
@@ -370,6 +370,7 @@ struct PushResult {
   double err_end = 0.0;  ///< largest |xi - xi_ref| over the last 2 s (10-12 s after the push)
   double speed = 0.0;    ///< mean forward speed over the 12 s after the push
   bool diverged = false;
+  bool status_diverged = false;  ///< update() reported kDiverged
 };
 PushResult push_run(const WalkingParams& p, const Vec2& kick) {
   WalkingPlanner wp(p);
@@ -385,7 +386,9 @@ PushResult push_run(const WalkingParams& p, const Vec2& kick) {
       lipm.v.head<2>() += kick;
       x_push = lipm.x.x();
     }
-    if (wp.update(k * dt, lipm.input(wp.output())) != PlannerStatus::kOk) res.diverged = true;
+    const PlannerStatus st = wp.update(k * dt, lipm.input(wp.output()));
+    if (st != PlannerStatus::kOk) res.diverged = true;
+    if (st == PlannerStatus::kDiverged) res.status_diverged = true;
     const WalkingOutput& o = wp.output();
     res.outside += !cmp_in_support(prev, o, p);
     const double err = (o.dcm - o.dcm_ref).head<2>().norm();
@@ -419,6 +422,7 @@ TEST(WalkingPlanner, PushedLipmRecovers) {
   for (const Vec2& kick : {Vec2(0.6, 0.0), Vec2(0.0, 0.4)}) {
     const PushResult r = push_run(off, kick);
     EXPECT_TRUE(r.diverged || r.err_end > 1e-3) << kick.transpose();
+    EXPECT_TRUE(r.status_diverged) << "a runaway DCM is reported, not silent";
   }
 }
 

@@ -254,7 +254,10 @@ class PlannerStatus:
       SINGULAR
     
       QP_FAILED
+    
+      DIVERGED : walking: the DCM error exceeds dcm_error_max_m
     """
+    DIVERGED: typing.ClassVar[PlannerStatus]
     INVALID_INPUT: typing.ClassVar[PlannerStatus]
     OK: typing.ClassVar[PlannerStatus]
     QP_FAILED: typing.ClassVar[PlannerStatus]
@@ -837,6 +840,14 @@ class WalkingParams:
     def com_height_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def dcm_error_max_m(self) -> float:
+        """
+        status diverged while the DCM error exceeds this, m
+        """
+    @dcm_error_max_m.setter
+    def dcm_error_max_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def double_support_s(self) -> float:
         """
         double-support time T_ds (whole ticks), s
@@ -1133,7 +1144,7 @@ class WalkingOutput:
     @property
     def phase_time_s(self) -> float:
         """
-        time since the start of the phase at t + dt, s
+        time since the start of tick t's phase (0 on its first tick), s
         """
     @property
     def stance_foot(self) -> Foot:
@@ -1158,7 +1169,7 @@ class WalkingOutput:
     @property
     def step_count(self) -> int:
         """
-        touch-downs since reset, at t + dt
+        touch-downs since reset, at t
         """
     @property
     def stopping(self) -> bool:

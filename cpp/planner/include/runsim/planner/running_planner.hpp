@@ -61,6 +61,7 @@ enum class PlannerStatus : int {
   kInvalidInput = 1,   ///< NaN/Inf in the measured state, or time before the last update
   kSingular = 2,       ///< a per-phase boundary-value matrix was singular (e.g. zero stance time)
   kQpFailed = 3,       ///< footstep QP did not return kOptimal (the analytic targets are used)
+  kDiverged = 4,       ///< walking planner: |DCM - reference| > dcm_error_max_m (outputs still computed)
 };
 
 const char* to_string(PlannerStatus status);

@@ -101,6 +101,7 @@ struct WalkingParams {
   double step_adjust_max_m = 0.15;
   double step_adjust_window = 0.75; ///< share of the single support in which the target may move
   double step_width_min_m = 0.12;   ///< an adjusted footstep stays this far lateral of the stance foot
+  double dcm_error_max_m = 0.5;     ///< status kDiverged while |xi - xi_ref| exceeds this
   double stand_dcm_tol_m = 0.005;   ///< standing once |xi - xi_ref| below this ...
   double stand_vel_tol_mps = 0.01;  ///< ... and |x'| below this (xy)
 
@@ -111,7 +112,9 @@ struct WalkingParams {
 };
 
 /// Output of one tick. CoM and foot references are at t + dt; the DCM/CMP quantities are those of
-/// the control law at the measured time t. The phase fields describe the plan at t + dt.
+/// the control law at the measured time t. phase, stance_foot and foot_contact describe the plan at
+/// t + dt; step_count and phase_time_s are those of time t (as PlannerOutput's phase_time_s: the
+/// first tick of a phase has phase_time_s = 0).
 struct WalkingOutput {
   Vec3 com_pos = Vec3::Zero();      ///< CoM reference at t + dt: measured state advanced by com_acc
   Vec3 com_vel = Vec3::Zero();      ///< CoM velocity reference at t + dt
@@ -130,8 +133,8 @@ struct WalkingOutput {
   std::array<bool, 2> foot_contact{true, true};  ///< planned contact of each foot at t + dt
   WalkPhase phase = WalkPhase::kStanding;        ///< phase at t + dt
   Foot stance_foot = Foot::kLeft;   ///< at t + dt: single-support foot (double support: the foot that stays)
-  int step_count = 0;               ///< touch-downs since reset, at t + dt
-  double phase_time_s = 0.0;        ///< time since the start of the phase at t + dt
+  int step_count = 0;               ///< touch-downs since reset, at t
+  double phase_time_s = 0.0;        ///< time since the start of tick t's phase (0 on its first tick)
   std::int64_t tick = 0;            ///< tick of t
   Vec2 v_cmd = Vec2::Zero();        ///< ramped command at t
   double omega = 0.0;               ///< sqrt(g / com_height_m), 1/s
@@ -167,7 +170,8 @@ class WalkingPlanner {
   /// com_height_m on a quintic. Runs update(t0, state). The target speed persists (see reset).
   PlannerStatus reset_single_support(double t0, const PlannerInput& state, Foot stance_foot,
                                      const Vec3& swing_foot_vel);
-  /// One tick from the measured state at time t. On kInvalidInput the previous output is kept.
+  /// One tick from the measured state at time t. On kInvalidInput the previous output is kept;
+  /// kDiverged: the DCM error exceeds dcm_error_max_m (the outputs are computed as usual).
   PlannerStatus update(double t, const PlannerInput& state);
   /// New target speed (z ignored), applied at the next update and ramped by acc_max_mps2. Cancels
   /// a stop whose last foot has not landed yet.
