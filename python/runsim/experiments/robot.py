@@ -539,7 +539,7 @@ def top_speed(out: Path | None = None, quick: bool = False) -> int:
                                "diagnosis": _diagnose(first_fail) if ok_fail else None,
                                "held_speeds": [v for v in speeds if by[(lim, v)].get("held")]}
         lines.append(f"- **{lim} limits**: top speed {top if top is not None else '-'} m/s (thesis {THESIS_TOP_SPEED_MPS} m/s)"
-                     + (f"; the first failing run, {first_fail['cfg.speed_mps']:.1f} m/s: "
+                     + (f"; the first failing run, {first_fail['cfg.speed_mps']:.2f} m/s: "
                         + (_diagnose(first_fail) if ok_fail else f"trial {first_fail['status']}: {first_fail['error']}")
                         if first_fail else "; every run of the grid was held"))
     lines += ["", f"{len(trials)} runs in {wall:.0f} s wall on {workers} workers. Table: speed_trials.parquet. "
