@@ -103,12 +103,14 @@ void expose_control(py::module_& parent) {
   contact_cls.def(py::init<>())
       .def_readwrite("early_touchdown", &ContactSettings::early_touchdown)
       .def_readwrite("early_fraction", &ContactSettings::early_fraction)
-      .def_readwrite("late_timeout_s", &ContactSettings::late_timeout_s);
+      .def_readwrite("late_timeout_s", &ContactSettings::late_timeout_s)
+      .def_readwrite("unload_lead_s", &ContactSettings::unload_lead_s);
   bind_field_table(contact_cls);
   py::class_<SwingSettings> swing_cls(m, "SwingSettings", "Swing-foot reference on top of the planner's spline");
   swing_cls.def(py::init<>())
       .def_readwrite("landing_velocity_mps", &SwingSettings::landing_velocity_mps)
       .def_readwrite("late_descent_mps", &SwingSettings::late_descent_mps)
+      .def_readwrite("lift_velocity_mps", &SwingSettings::lift_velocity_mps)
       .def_readwrite("swing_xy", &SwingSettings::swing_xy)
       .def_readwrite("swing_xy_lead_s", &SwingSettings::swing_xy_lead_s);
   bind_field_table(swing_cls);

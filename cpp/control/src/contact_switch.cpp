@@ -1,6 +1,7 @@
 #include "runsim/control/contact_switch.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -16,6 +17,10 @@ const std::vector<FieldInfo<ContactSettings>>& ContactSettings::fields() {
     RUNSIM_FIELD(t, late_timeout_s, "s",
                  "a foot still in the air this long after the planned touch-down is switched to stance (ours)")
         .range(0.0, 0.5);
+    RUNSIM_FIELD(t, unload_lead_s, "s",
+                 "the WBC's contact-scale ramp of a lifting foot starts this long before its planned take-off "
+                 "(ours): wbc.ramp_time (0.03) = no force at the take-off tick; 0 = the ramp starts at take-off")
+        .range(0.0, 0.1);
     return t.take();
   }();
   return table;
@@ -25,9 +30,19 @@ void ContactSettings::validate() const { validate_fields(*this, fields(), "Conta
 
 void ContactSwitch::lift(double t, double swing_time) {
   stance_ = false;
+  unloading_ = false;
   t_lo_ = t;
   swing_time_ = swing_time;
   t_td_planned_ = t + swing_time;
+}
+
+bool ContactSwitch::begin_unload(double t, double t_lift) {
+  const double n = std::round(settings_.unload_lead_s / dt_);
+  if (n < 1.0 || !stance_ || unloading_) return false;
+  // the ramp steps once per tick from the tick it starts: its n-th step is at t_lift
+  if (t < t_lift - (n - 1.0) * dt_ - 0.5 * dt_) return false;
+  unloading_ = true;
+  return true;
 }
 
 bool ContactSwitch::step(double t, bool planned, bool measured) {

@@ -294,6 +294,18 @@ const Command& RunningController::step(const Measurement& meas) {
     const std::size_t fi = static_cast<std::size_t>(f);
     const bool planned = ref_.foot_contact[fi];
     ContactSwitch& sw = sw_[fi];
+    if (!walking && sw.stance() && planned && planner_->output().subphase == planner::Subphase::kStance) {
+      // running/hopping: the contact ramp ends at the take-off tick, the end of the phase (contact_switch.hpp)
+      const planner::PlannerParams& pp = planner_->params();
+      const int left = pp.flight_ticks() + pp.stance_ticks() - 1 - planner_->output().phase_tick;
+      if (sw.begin_unload(t, t + left * dt_)) wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kSwing);
+    }
+    if (walking && sw.unloading()) {  // a hand-over to walking mid-ramp: the foot stays loaded
+      sw.cancel_unload();
+      wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kStance);
+    }
+    if (sw.unloading())  // the swing task of the ramp holds the planted foot
+      wbc_.set_foot_reference(kFeet[f], ref_.foot_pos[fi], Vec3::Zero(), Vec3::Zero(), Mat3::Identity(), 0.0);
     if (sw.stance() && planned_prev_[fi] && !planned) {  // planned take-off
       sw.lift(t, swing_time());
       wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kSwing);

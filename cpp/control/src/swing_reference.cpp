@@ -15,6 +15,11 @@ const std::vector<FieldInfo<SwingSettings>>& SwingSettings::fields() {
                  "downward foot speed at the planned touch-down: the descending half of the swing's z reference "
                  "ends at the floor with this speed (0: the planner's quintic, which ends at rest and creeps in; ours)")
         .range(0.0, 2.0);
+    RUNSIM_FIELD(t, lift_velocity_mps, "m/s",
+                 "upward foot speed at the planned take-off: the rising half of the swing's z reference is the "
+                 "planner's quintic plus an offset that starts at this speed and ends at rest at the apex "
+                 "(0: the planner's quintic, which starts at rest and leaves the foot on the floor; ours)")
+        .range(0.0, 2.0);
     RUNSIM_FIELD(t, late_descent_mps, "m/s", "a late foot keeps descending at least this fast (ours)").range(0.0, 5.0);
     RUNSIM_FIELD(t, swing_xy, "",
                  "horizontal swing reference (cpp/control/swing_reference.hpp): planner = the planner's quintic; "
@@ -39,6 +44,7 @@ SwingReference::SwingReference(const SwingSettings& s, int foot, double dt_s, do
 void SwingReference::update(double t, const ContactSwitch& sw, const planner::PlannerOutput& plan,
                             const Measurement& meas, Vec3& pos, Vec3& vel, Vec3& acc) {
   if (s_.swing_xy != SwingXy::kPlanner) swing_xy(t, sw, plan, meas, pos, vel, acc);
+  if (s_.lift_velocity_mps > 0.0) lift_z(t, sw, pos, vel, acc);
   if (s_.landing_velocity_mps > 0.0) landing_z(t, sw, pos, vel, acc);
   const double late = t - sw.planned_touchdown_time();
   if (late > 0.0) {  // late touch-down: keep descending, x, y held
@@ -46,6 +52,22 @@ void SwingReference::update(double t, const ContactSwitch& sw, const planner::Pl
     vel.z() = -v_late_;
     acc.z() = 0.0;
   }
+}
+
+// The planner's rising half runs over s = te - t_lo,planner in [0, H], H = T_swing / 2, where the
+// planner's lift-off tick is one after the controller's (its contact flag is that of te = t + dt):
+// s = t - lift_off_time(). Adding the quintic (0, v, 0) -> (0, 0, 0) over H gives the reference an
+// upward speed v at the take-off tick and leaves the apex (position, rest) unchanged; the offset
+// v H x (1 - x)^3 (1 + 3 x) is >= 0, so the foot is never sent lower than the planner's reference.
+void SwingReference::lift_z(double t, const ContactSwitch& sw, Vec3& pos, Vec3& vel, Vec3& acc) const {
+  const double H = 0.5 * sw.swing_time();
+  const double s = t - sw.lift_off_time();
+  if (H <= 0.0 || s < 0.0 || s >= H) return;
+  double p, v, a;
+  Quintic::through(0.0, s_.lift_velocity_mps, 0.0, 0.0, 0.0, 0.0, H).eval(s, p, v, a);
+  pos.z() += p;
+  vel.z() += v;
+  acc.z() += a;
 }
 
 // The planner's references are evaluated at te = t + dt and its landing (contact flag on) is the

@@ -43,7 +43,7 @@ TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
   RunningController ctrl(model, pp, ws, cs);
   Measurement meas = test::synthetic_measurement();
   const int n_ticks = 3000;
-  int lifts = 0, landings = 0;
+  int lifts = 0, landings = 0, unloading = 0;
   std::array<bool, 2> stance_prev{true, true};
   Eigen::internal::set_is_malloc_allowed(false);  // from the very first step (start, reset, first solve)
   g_counting = true;
@@ -56,6 +56,7 @@ TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
     for (int f = 0; f < 2; ++f) {
       const bool st = ctrl.contact_switch(f).stance();
       lifts += stance_prev[f] && !st;
+      unloading += ctrl.contact_switch(f).unloading();
       landings += !stance_prev[f] && st;
       stance_prev[f] = st;
       meas.foot_pos.row(f) = ctrl.foot_reference(f).transpose();
@@ -66,6 +67,7 @@ TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
   EXPECT_EQ(g_allocs.load(), 0);
   EXPECT_GE(lifts, 5) << "the run went through lift-offs (one per 0.5 s phase)";
   EXPECT_GE(landings, 4) << "and touch-downs";
+  EXPECT_GE(unloading, 5 * 29) << "and the contact ramps before the take-offs";
   EXPECT_FALSE(std::isnan(ctrl.planner_switch_time())) << "and the planner switch";
   for (int i = 0; i < ctrl.command().tau.size(); ++i) EXPECT_TRUE(std::isfinite(ctrl.command().tau[i]));
 }

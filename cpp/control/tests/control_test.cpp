@@ -187,6 +187,27 @@ TEST(ContactSwitch, Progress) {
   EXPECT_EQ(sw.progress(1.0), 0.0);
 }
 
+TEST(ContactSwitch, UnloadStartsSoThatTheRampsLastStepIsTheTakeOffTick) {
+  ContactSettings s = contact_settings();
+  s.unload_lead_s = 0.03;
+  ContactSwitch sw(s, 0.001);
+  sw.reset_stance();
+  const double t_lift = 1.0;  // the tick of lift(); ramp steps at 0.971, 0.972, ..., 1.000: 30
+  EXPECT_FALSE(sw.begin_unload(0.970, t_lift));
+  EXPECT_FALSE(sw.unloading());
+  EXPECT_TRUE(sw.begin_unload(0.971, t_lift));
+  EXPECT_TRUE(sw.unloading());
+  EXPECT_TRUE(sw.stance()) << "an unloading foot is still in stance";
+  EXPECT_FALSE(sw.begin_unload(0.972, t_lift)) << "true once per stance";
+  sw.lift(t_lift, 0.69);
+  EXPECT_FALSE(sw.unloading());
+  EXPECT_FALSE(sw.begin_unload(1.5, 1.5)) << "a swing foot is not unloaded";
+  s.unload_lead_s = 0.0;
+  ContactSwitch off(s, 0.001);
+  off.reset_stance();
+  EXPECT_FALSE(off.begin_unload(1.0, 1.0)) << "lead 0: the ramp starts at lift()";
+}
+
 TEST(ContactSwitch, BadSettingsNameTheField) {
   ContactSettings s;
   s.early_fraction = 2.0;
@@ -208,6 +229,7 @@ SwingSettings swing_settings(SwingXy mode, double lead, double v_land) {
   s.swing_xy = mode;
   s.swing_xy_lead_s = lead;
   s.landing_velocity_mps = v_land;
+  s.lift_velocity_mps = 0.0;  // each profile on its own
   return s;
 }
 
@@ -256,6 +278,45 @@ TEST_P(LandingProfile, ReachesTheFloorAtThePlanWithItsSpeed) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Speeds, LandingProfile, ::testing::Values(0.3, 0.8));
+
+class LiftProfile : public ::testing::TestWithParam<double> {};
+
+TEST_P(LiftProfile, LeavesTheFloorWithItsSpeedAndEndsAtRestAtTheApex) {
+  const double v = GetParam();
+  SwingSettings s = swing_settings(SwingXy::kPlanner, 0.0, 0.0);
+  s.lift_velocity_mps = v;
+  SwingReference ref(s, 1, kDt, kZLand, kZApex);
+  ContactSwitch sw(contact_settings(), kDt);
+  const double t_lo = 2.0;
+  sw.lift(t_lo, 0.69);
+  const double H = 0.5 * sw.swing_time();
+  // landing() hands in the planner's z = -1 at rest: what comes back is -1 + the lift offset
+  const Vec3 z0 = landing(ref, sw, t_lo);
+  EXPECT_NEAR(z0[0], -1.0, 1e-15) << "the offset starts at the planner's position";
+  EXPECT_NEAR(z0[1], v, 1e-12) << "with the lift-off speed";
+  EXPECT_NEAR(z0[2], 0.0, 1e-9);
+  const Vec3 zH = landing(ref, sw, t_lo + H - 1e-9);
+  EXPECT_NEAR(zH[0], -1.0, 1e-9) << "the apex is the planner's";
+  EXPECT_NEAR(zH[1], 0.0, 1e-7);
+  EXPECT_NEAR(zH[2], 0.0, 1e-5);
+  EXPECT_EQ(landing(ref, sw, t_lo + H + 0.01)[0], -1.0) << "the descending half is untouched";
+  EXPECT_EQ(landing(ref, sw, t_lo - 0.001)[0], -1.0) << "nothing before the take-off tick";
+  const double h = 1e-6;
+  for (double t = t_lo + 1e-3; t < t_lo + H - 1e-3; t += 0.01) {
+    const Vec3 z = landing(ref, sw, t);
+    // b(x) = x (1 - x)^3 (1 + 3 x) >= 0: the foot is never sent below the planner's reference
+    const double x = (t - t_lo) / H;
+    EXPECT_NEAR(z[0] + 1.0, v * H * x * std::pow(1.0 - x, 3) * (1.0 + 3.0 * x), 1e-12) << t;
+    EXPECT_GE(z[0], -1.0);
+    const Vec3 zm = landing(ref, sw, t - h), zp = landing(ref, sw, t + h);
+    EXPECT_NEAR((zp[0] - zm[0]) / (2 * h), z[1], 1e-6);
+    EXPECT_NEAR((zp[1] - zm[1]) / (2 * h), z[2], 1e-4);
+  }
+  // 20 ms after the take-off the reference is about v * 20 ms above the planner's
+  EXPECT_GT(landing(ref, sw, t_lo + 0.02)[0] + 1.0, 0.9 * v * 0.02);
+}
+
+INSTANTIATE_TEST_SUITE_P(Speeds, LiftProfile, ::testing::Values(0.05, 0.5));
 
 /// A smooth made-up planner reference (x, y) at reference time te, and its derivatives.
 void planner_ref(double te, Vec3& p, Vec3& v, Vec3& a) {
@@ -564,6 +625,34 @@ GaitRun ideal_gait_run(RunningController& ctrl, int n) {
   return r;
 }
 
+/// Per tick of an ideal run: the left foot's contact scale after the step, and whether its
+/// contact switch is in stance.
+struct LeftRamp {
+  std::vector<double> scale;
+  std::vector<bool> stance;
+  std::vector<double> fz;  ///< the WBC's summed normal force on the left corners
+};
+
+LeftRamp left_ramp(double unload_lead_s, int n) {
+  ControllerSettings cs;
+  cs.contact.unload_lead_s = unload_lead_s;
+  RunningController ctrl(wbc::test::kangaroo_like_model(), chapter7_params(), wbc::WbcSettings(), cs);
+  Measurement meas = test::synthetic_measurement();
+  LeftRamp r;
+  for (int k = 0; k < n; ++k) {
+    ctrl.step(meas);
+    r.scale.push_back(ctrl.wbc().contact_scale(wbc::Foot::kLeft));
+    r.stance.push_back(ctrl.contact_switch(0).stance());
+    double fz = 0.0;
+    for (int j = 0; j < 4; ++j) fz += ctrl.wbc().contact_forces()(3 * j + 2);
+    r.fz.push_back(fz);
+    meas.com_pos = ctrl.plan().com_pos;
+    meas.com_vel = ctrl.plan().com_vel;
+    meas.sole_contact = ctrl.plan().foot_contact;
+  }
+  return r;
+}
+
 /// The CoM reference is continuous at every change of gait: the position moves by its velocity
 /// over the tick within 1 mm, the velocity jumps by less than 0.05 m/s (issue: every gait).
 void expect_continuous_at_switches(const GaitRun& r, double dt, int expected_switches) {
@@ -610,6 +699,35 @@ TEST(RunningController, RunToWalkToStandEndsStandingContinuously) {
   EXPECT_TRUE(r.standing) << "the walking planner came to a stand";
   EXPECT_LT(r.vel.back().head<2>().norm(), 0.01);
   EXPECT_TRUE(ctrl.contact_switch(0).stance() && ctrl.contact_switch(1).stance()) << "both feet down";
+}
+
+int first_lift(const LeftRamp& r) {
+  for (std::size_t k = 1; k < r.stance.size(); ++k)
+    if (r.stance[k - 1] && !r.stance[k]) return static_cast<int>(k);
+  return -1;
+}
+
+TEST(RunningController, ContactRampEndsAtThePlannedTakeOffTick) {
+  // the left foot, in stance from the start (the planner's left touch-down, t_p = T_f), takes off
+  // at the end of its stance: T_s = 0.31 s after the start, tick 309 (its plan at t + dt is flight)
+  const double ramp = wbc::WbcSettings().ramp_time;  // 0.03 s: 30 steps of 1/30
+  const LeftRamp on = left_ramp(ramp, 400), off = left_ramp(0.0, 400);
+  const int k_lo = first_lift(on);
+  ASSERT_GT(k_lo, 30);
+  EXPECT_EQ(k_lo, first_lift(off)) << "the take-off tick does not move";
+  EXPECT_EQ(k_lo, 309);
+  EXPECT_EQ(on.scale[k_lo - 30], 1.0) << "full contact before the ramp";
+  EXPECT_NEAR(on.scale[k_lo - 29], 29.0 / 30.0, 1e-12) << "the ramp's first step, 30 ticks before";
+  EXPECT_GT(on.scale[k_lo - 1], 0.0);
+  EXPECT_EQ(on.scale[k_lo], 0.0) << "exactly 0 at the take-off tick: the foot's forces leave the QP";
+  EXPECT_EQ(on.fz[k_lo], 0.0);
+  // lead 0: the ramp starts at the take-off tick (the behaviour before) and ends 29 ticks later
+  EXPECT_EQ(off.scale[k_lo - 1], 1.0);
+  EXPECT_NEAR(off.scale[k_lo], 29.0 / 30.0, 1e-12);
+  EXPECT_EQ(off.scale[k_lo + 29], 0.0);
+  // a half lead: half-way down at the take-off
+  const LeftRamp half = left_ramp(0.5 * ramp, 400);
+  EXPECT_NEAR(half.scale[k_lo], 0.5, 1e-12);
 }
 
 }  // namespace

@@ -307,6 +307,9 @@ WbcStatus WholeBodyController::update(
     const double target = (mode_[k] == FootMode::kStance) ? 1.0 : 0.0;
     scale_[k] = (scale_[k] < target) ? std::min(target, scale_[k] + step)
                                      : std::max(target, scale_[k] - step);
+    // n = ramp_time / dt steps of dt / ramp_time land on the target up to rounding: snap, so
+    // that the ramp ends (s_k exactly 0 frees the foot's forces) after exactly n updates
+    if (std::abs(scale_[k] - target) < 1e-9) scale_[k] = target;
   }
 
   // sizes, then NaN/Inf in measurements and references

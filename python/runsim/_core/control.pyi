@@ -87,6 +87,12 @@ class ContactSettings:
     @late_timeout_s.setter
     def late_timeout_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    @property
+    def unload_lead_s(self) -> float:
+        ...
+    @unload_lead_s.setter
+    def unload_lead_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class SwingSettings:
     """
     Swing-foot reference on top of the planner's spline
@@ -114,6 +120,12 @@ class SwingSettings:
         ...
     @late_descent_mps.setter
     def late_descent_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lift_velocity_mps(self) -> float:
+        ...
+    @lift_velocity_mps.setter
+    def lift_velocity_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def swing_xy_lead_s(self) -> float:

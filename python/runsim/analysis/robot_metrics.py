@@ -30,6 +30,9 @@ to converge) and adds the robot's own (docs/metrics.md, "MuJoCo running runs"):
   around the planned touch-down, the first without it around the planned take-off) and their
   spreads ``landing_spread_s`` / ``takeoff_spread_s`` (0: together); the run's
   ``hops`` summary gives their maxima;
+* **flight and lift-off** (:func:`flight_and_liftoff`): the measured flight share of each step (no
+  sole touching the floor) against the planned one, how long and how hard the lifting foot stays on
+  the floor after its planned take-off, and the swing foot's clearance past the stance leg;
 * **fell** (see docs/metrics.md): the run's stop reason from runsim.mujoco_run; a run stopped by
   SIGINT/SIGTERM (runsim.record.interrupt) has ``"outcome": "interrupted"``.
 """
@@ -44,8 +47,8 @@ import numpy as np
 from runsim.analysis import metrics
 from runsim.record.interrupt import INTERRUPTED
 
-__all__ = ["MEAN_SPEED_WINDOW_S", "ACTUATORS", "GAIT_NAMES", "GAIT_HOPPING", "robot_steps", "stance_slip", "hop_summary",
-           "gait_results", "run_results"]
+__all__ = ["MEAN_SPEED_WINDOW_S", "FLIGHT_STEADY_FROM_S", "ACTUATORS", "GAIT_NAMES", "GAIT_HOPPING", "robot_steps",
+           "stance_slip", "hop_summary", "gait_results", "flight_and_liftoff", "run_results"]
 
 #: runsim._core.control.GaitKind values in the log's ``gait`` channel.
 GAIT_NAMES = ("running", "hopping", "walking", "standing")
@@ -56,6 +59,9 @@ STANDING_SPEED_MPS = 0.01
 
 #: Window of the reported mean speed: the last 4 s (8 strides at 2 Hz, 5 at 2.5 Hz).
 MEAN_SPEED_WINDOW_S = 4.0
+#: Flight and lift-off figures count steps and take-offs from this time on (the start-up from a
+#: standstill has converged by 2 s, the issue's bound).
+FLIGHT_STEADY_FROM_S = 2.0
 ACTUATORS = tuple(f"{j}_{s}" for s in ("l", "r") for j in ("hip_yaw", "hip_pitch", "hip_roll", "leg_length",
                                                              "ankle_pitch", "ankle_roll"))
 
@@ -175,6 +181,72 @@ def gait_results(data: dict[str, np.ndarray], dt: float) -> dict[str, Any]:
     return {"segments": segments, "switches": switches, "final_speed_mps": speed_end,
             "standing_at_end": bool(g[-1] == GAIT_NAMES.index("standing") and speed_end < STANDING_SPEED_MPS
                                     and both_down)}
+
+def _edges(x: np.ndarray, rising: bool) -> np.ndarray:
+    """Indices k with x[k] != x[k - 1] going up (rising) or down."""
+    d = np.diff(x.astype(np.int8))
+    return np.flatnonzero(d > 0 if rising else d < 0) + 1
+
+
+def flight_and_liftoff(data: dict[str, np.ndarray], foot_height_m: float,
+                       steady_from_s: float = FLIGHT_STEADY_FROM_S) -> dict[str, Any]:
+    """Measured flight share, lift-off drag and swing clearance (docs/metrics.md, "Flight share").
+
+    * a **step** runs from one planned touch-down (rising edge of either foot's planned contact) to
+      the next; its measured flight share is the fraction of its ticks in which no sole touches the
+      floor (``foot_contact_actual``), its planned one the fraction with neither planned contact;
+    * the **lift-off drag** of a planned take-off (falling edge of the foot's planned contact, the
+      tick at which the controller lifts it) is the time until that foot's sole first leaves the
+      floor, and the **drag force** the mean MuJoCo normal force on that sole meanwhile;
+    * the **swing clearance** is the height of the swing foot point (sole centre) above its height
+      standing (``foot_height_m``) while the other foot is in planned stance: the part of the swing
+      that passes the stance leg, away from both take-off and touch-down.
+
+    Steps and take-offs before ``steady_from_s`` are left out (the start from a standstill).
+    """
+    t = data["t"][:, 0]
+    rows = t.size
+    nan: dict[str, Any] = {"flight_share_mean": None, "flight_share_min": None, "flight_share_planned": None,
+                           "flight_share_per_step": [], "liftoff_drag_ms": None, "liftoff_drag_max_ms": None,
+                           "liftoff_drag_force_n": None, "min_swing_clearance_mm": None}
+    if rows < 3:
+        return nan
+    dt = float(t[1] - t[0])
+    plan = data["foot_contact"] > 0.5
+    act = data["foot_contact_actual"] > 0.5
+    fz = data["mujoco_contact_fz"]
+    z = data["foot_pos"][:, [2, 5]] - foot_height_m
+    td = np.sort(np.concatenate([_edges(plan[:, f], True) for f in range(2)]))
+    td = td[t[td] >= steady_from_s - 1e-9]
+    meas, planned = [], []
+    for a, b in zip(td[:-1], td[1:]):
+        meas.append(float(np.mean(~act[a:b].any(axis=1))))
+        planned.append(float(np.mean(~plan[a:b].any(axis=1))))
+    drags, forces, clear = [], [], []
+    for f in range(2):
+        for k in _edges(plan[:, f], False):
+            if t[k] < steady_from_s - 1e-9:
+                continue
+            off = np.flatnonzero(~act[k:, f])
+            if off.size == 0:
+                continue
+            n = int(off[0])
+            drags.append(n * dt)
+            forces.append(float(np.mean(fz[k: k + n, f])) if n else 0.0)
+        swing_past = ~plan[:, f] & plan[:, 1 - f] & (t >= steady_from_s - 1e-9)
+        if swing_past.any():
+            clear.append(float(np.min(z[swing_past, f])))
+    out = dict(nan)
+    if meas:
+        out.update(flight_share_mean=float(np.mean(meas)), flight_share_min=float(np.min(meas)),
+                   flight_share_planned=float(np.mean(planned)),
+                   flight_share_per_step=[round(v, 4) for v in meas])
+    if drags:
+        out.update(liftoff_drag_ms=float(1e3 * np.mean(drags)), liftoff_drag_max_ms=float(1e3 * np.max(drags)),
+                   liftoff_drag_force_n=float(np.mean(forces)))
+    if clear:
+        out["min_swing_clearance_mm"] = float(1e3 * min(clear))
+    return out
 
 
 def _foot_yaws(qpos: np.ndarray, feet: np.ndarray) -> np.ndarray:
@@ -308,6 +380,7 @@ def run_results(data: dict[str, np.ndarray], attrs: dict[str, Any], *, phase_tim
         "wall_s": float(wall_s),
         "real_time_factor": float(rows * dt / wall_s) if wall_s > 0 else None,
         "gaits": gaits,
+        **flight_and_liftoff(data, float(attrs.get("foot_height_m", 0.0))),
         "step_records": steps,
     }
     out.update(extra or {})

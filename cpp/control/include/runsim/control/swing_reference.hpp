@@ -1,6 +1,14 @@
 /// \file swing_reference.hpp
 /// The swing-foot reference sent to the WBC (ours, on top of the planner's swing spline of
 /// eq. 3.32; docs/mujoco_run.md):
+///  * lift-off profile: the rising half of the z reference leaves the floor at the planned take-off
+///    with an upward speed `lift_velocity_mps` instead of at rest (the planner's quintic plus
+///    v H b(s / H), b(x) = x (1 - x)^3 (1 + 3 x) >= 0: the same apex, reached at rest); from
+///    rest the reference rose 0.7 mm in the first 30 ms and the foot stayed on the floor. The
+///    default 0.05 m/s is the largest measured speed that keeps the 0.5 m/s start converging by
+///    2 s: 0.07-0.5 m/s lift cleaner (flight share 38.1 % of 38 %, no force after take-off) but
+///    enlarge the start-up's lateral footstep transient, which then converges at 2.5 s
+///    (docs/mujoco_run.md, "Lift-off and flight share");
 ///  * landing profile: the descending half of the z reference ends at the floor at the planned
 ///    touch-down with a downward speed `landing_velocity_mps` instead of at rest (a quintic from
 ///    the apex at rest to (z_floor, -v, 0)); the rest-to-rest tail let soft contacts close early;
@@ -26,6 +34,7 @@ enum class SwingXy : int { kPlanner = 0, kBlend = 1, kRebase = 2 };
 struct SwingSettings {
   double landing_velocity_mps = 0.8;  ///< downward foot speed at the planned touch-down (0: planner's)
   double late_descent_mps = 0.3;      ///< a late foot keeps descending at least this fast
+  double lift_velocity_mps = 0.05;    ///< upward foot speed at the planned take-off (0: planner's)
   SwingXy swing_xy = SwingXy::kBlend; ///< horizontal swing reference
   double swing_xy_lead_s = 0.0;       ///< blend/rebase end this long before the planned touch-down
   /// The field table (units, ranges, docs; runsim/common/field_info.hpp): the config's source.
@@ -48,6 +57,7 @@ class SwingReference {
   void landed() { xy_on_ = false; }
 
  private:
+  void lift_z(double t, const ContactSwitch& sw, Vec3& pos, Vec3& vel, Vec3& acc) const;
   void landing_z(double t, const ContactSwitch& sw, Vec3& pos, Vec3& vel, Vec3& acc) const;
   void swing_xy(double t, const ContactSwitch& sw, const planner::PlannerOutput& plan,
                 const Measurement& meas, Vec3& pos, Vec3& vel, Vec3& acc);
