@@ -19,7 +19,7 @@ from runsim.sim import robot  # noqa: E402
 from runsim.config.base import ConfigError, from_dict, load_config  # noqa: E402
 from runsim.config.wbc import pyramid_mu  # noqa: E402
 from runsim.record.log import load_log  # noqa: E402
-from runsim.analysis.robot_metrics import robot_steps, run_results  # noqa: E402
+from runsim.analysis.robot_metrics import flight_and_liftoff, robot_steps, run_results  # noqa: E402
 
 # QP feasibility tolerance on forces of ~100-1000 N plus round-off (the WBC's solver: 1e-9 relative)
 LIMIT_TOL = 1e-6
@@ -113,8 +113,10 @@ def test_feedback_wiring(run3):
 
 
 def test_wbc_modes_follow_planned_contacts(run3):
-    """Lift-off exactly at the planned take-off; touch-down no later than planned + timeout."""
+    """Lift-off exactly at the planned take-off, with the contact ramp (started contact.unload_lead_s
+    = wbc.ramp_time before it) at 0 there; touch-down no later than planned + timeout."""
     cfg, _, data, _ = run3
+    assert cfg.contact.unload_lead_s == cfg.wbc.ramp_time
     for k in range(2):
         planned = data["foot_contact"][:, k] > 0.5
         wbc = data["wbc_stance"][:, k] > 0.5
@@ -123,6 +125,7 @@ def test_wbc_modes_follow_planned_contacts(run3):
         if k == 1:  # the right foot lifts at t = 0 (planner start), before the first logged transition
             assert not wbc[0] and not planned[0]
         np.testing.assert_array_equal(lift_plan, lift_wbc)
+        assert np.all(data["contact_scale"][lift_plan, k] == 0.0), "no contact force at the take-off tick"
         td_plan = np.flatnonzero(~planned[:-1] & planned[1:]) + 1
         td_wbc = np.flatnonzero(~wbc[:-1] & wbc[1:]) + 1
         late_ticks = int(round(cfg.contact.late_timeout_s / cfg.sim.control_dt_s))
@@ -161,6 +164,57 @@ def test_results_file(run3):
     assert r["peak_torques"]["leg_length_l"] == pytest.approx(np.max(np.abs(data["torques"][:, 3])))
     assert r["mean_td_height_error_mm"] == pytest.approx(
         1e3 * np.mean([abs(s["td_height_error_m"]) for s in r["step_records"][1:]]))
+
+
+def _gait_log(drag_s: float, dt: float = 1e-3, t_s: float = 0.31, t_f: float = 0.19, n_steps: int = 8):
+    """Channels of an ideal alternating run: left stance first, each sole touching the floor as
+    planned except that it leaves drag_s late at 10 N; the swing foot 50 mm up while the other stands."""
+    T = t_s + t_f
+    n = int(round(n_steps * T / dt))
+    t = np.arange(n) * dt
+    # foot_contact of row k is the plan at t + dt; foot f stands from f T to f T + t_s, every 2 T
+    tp = (t + dt)[:, None] - np.array([0.0, T])[None, :]
+    ph = np.mod(tp, 2 * T)
+    plan = (ph < t_s - 1e-9) & (tp >= -1e-9) | (tp < -1e-9) & (np.arange(2) == 0)[None, :]
+    act = (ph < t_s + drag_s - 1e-9) & (tp >= -1e-9) | (tp < -1e-9) & (np.arange(2) == 0)[None, :]
+    fz = np.where(act & ~plan, 10.0, np.where(act, 400.0, 0.0))
+    z = np.where(~act, 0.05, -0.0005)
+    foot_pos = np.zeros((n, 6))
+    foot_pos[:, 2], foot_pos[:, 5] = z[:, 0], z[:, 1]
+    return {"t": t[:, None], "foot_contact": plan.astype(float), "foot_contact_actual": act.astype(float),
+            "mujoco_contact_fz": fz, "foot_pos": foot_pos}, t_f / T
+
+
+@pytest.mark.parametrize("drag_s", [0.0, 0.02])
+def test_flight_share_metrics_on_a_made_up_gait(drag_s):
+    data, planned = _gait_log(drag_s)
+    r = flight_and_liftoff(data, foot_height_m=-0.0005, steady_from_s=1.0)
+    assert r["flight_share_planned"] == pytest.approx(planned, abs=1e-12)
+    # every step loses the drag from its flight: (T_f - drag) / T
+    assert r["flight_share_mean"] == pytest.approx(planned - drag_s / 0.5, abs=1e-12)
+    assert r["flight_share_min"] == pytest.approx(r["flight_share_mean"], abs=1e-12)
+    assert r["liftoff_drag_ms"] == pytest.approx(1e3 * drag_s, abs=1e-9)
+    assert r["liftoff_drag_force_n"] == pytest.approx(10.0 if drag_s else 0.0)
+    assert r["min_swing_clearance_mm"] == pytest.approx(50.5)
+
+
+@pytest.mark.slow
+def test_swing_foot_leaves_the_floor_and_the_flight_share_matches_the_plan(tmp_path):
+    """Issue 12: measured flight share at 2 Hz within 2 percentage points of T_f / T (before the
+    contact ramp ended at the take-off: 33.5 % of 38 %, the lifting foot held ~20 ms at ~8 N)."""
+    cfg = mujoco_run.MujocoRunConfig(duration_s=4.0)
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    assert not out.fell, f"fell at {out.fell_at_s} s: {out.reason}"
+    path = tmp_path / "log.npz"
+    out.log.save(path)
+    data, schema = load_log(path)
+    r = flight_and_liftoff(data, schema["attrs"]["foot_height_m"])
+    t_f, t_s = cfg.planner.flight_time_s, cfg.planner.stance_time_s
+    assert r["flight_share_planned"] == pytest.approx(t_f / (t_f + t_s), abs=1e-3)
+    assert len(r["flight_share_per_step"]) >= 3
+    assert abs(r["flight_share_mean"] - r["flight_share_planned"]) <= 0.02, r["flight_share_per_step"]
+    assert r["liftoff_drag_force_n"] < 1.0, "the lifting foot pushes on the floor after its take-off"
+    assert r["min_swing_clearance_mm"] > 20.0, "the swing foot passes the stance leg low"
 
 
 def _floor_contacts(m, d, soles):

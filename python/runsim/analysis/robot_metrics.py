@@ -202,7 +202,9 @@ def flight_and_liftoff(data: dict[str, np.ndarray], foot_height_m: float,
       standing (``foot_height_m``) while the other foot is in planned stance: the part of the swing
       that passes the stance leg, away from both take-off and touch-down.
 
-    Steps and take-offs before ``steady_from_s`` are left out (the start from a standstill).
+    Rows before ``steady_from_s`` are left out (the start from a standstill). A row's planned
+    contact is that of t + dt, so at 2 Hz the step whose touch-down is planned at 2.0 s (row
+    1.999 s) is the last one left out.
     """
     t = data["t"][:, 0]
     rows = t.size

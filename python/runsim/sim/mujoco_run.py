@@ -21,11 +21,13 @@ touch-down of the left foot (phase 1 in stance) with the right foot lifting. The
 mode switches to swing at the first tick, so its forces ramp to zero over ``wbc.ramp_time``
 while the planner accelerates the CoM, which starts between the feet, over the left foot's CoP box.
 
-Contact switching (ours; cpp/control/contact_switch.hpp): stance -> swing at the planner's
-take-off; swing -> stance at the measured touch-down after ``contact.early_fraction`` of the
+Contact switching (ours; cpp/control/contact_switch.hpp): the WBC's contact ramp of a lifting
+foot starts ``contact.unload_lead_s`` (= ``wbc.ramp_time``) before the planner's take-off, so it
+carries no force there; stance -> swing at the planner's take-off; swing -> stance at the measured touch-down after ``contact.early_fraction`` of the
 swing, or ``contact.late_timeout_s`` after the planned one. The planner's clock never moves
 (fixed timing, thesis 3.3.1). Swing-foot reference (ours; cpp/control/swing_reference.hpp): the
-landing profile (``contact.landing_velocity_mps``), the horizontal blend from the measured foot
+lift-off speed (``contact.lift_velocity_mps``), the landing profile
+(``contact.landing_velocity_mps``), the horizontal blend from the measured foot
 state (``contact.swing_xy``) and the late descent; docs/mujoco_run.md says why each exists and
 what it changed. The swing weight rises linearly from ``w_swing_min`` at lift-off to
 ``w_swing_max`` at the planned touch-down (the MuJoCo run's w_swing_max is 1000, not Table A.5's 400).
