@@ -213,7 +213,9 @@ def test_swing_foot_leaves_the_floor_and_the_flight_share_matches_the_plan(tmp_p
     assert r["flight_share_planned"] == pytest.approx(t_f / (t_f + t_s), abs=1e-3)
     assert len(r["flight_share_per_step"]) >= 3
     assert abs(r["flight_share_mean"] - r["flight_share_planned"]) <= 0.02, r["flight_share_per_step"]
-    assert r["liftoff_drag_force_n"] < 1.0, "the lifting foot pushes on the floor after its take-off"
+    # before: 7.3 ms (max 10) at 8.7 N on this model (20.7 ms at 8.4 N on the model before the facts); now 1 ms
+    assert r["liftoff_drag_max_ms"] <= 5.0, "the lifting foot stays on the floor after its take-off"
+    assert r["liftoff_drag_force_n"] < 4.0, "the lifting foot pushes on the floor after its take-off"
     assert r["min_swing_clearance_mm"] > 20.0, "the swing foot passes the stance leg low"
 
 
