@@ -182,7 +182,7 @@ def gait_results(data: dict[str, np.ndarray], dt: float) -> dict[str, Any]:
             "standing_at_end": bool(g[-1] == GAIT_NAMES.index("standing") and speed_end < STANDING_SPEED_MPS
                                     and both_down)}
 
-def _edges(x: np.ndarray, rising: bool) -> np.ndarray:
+def _all_edges(x: np.ndarray, rising: bool) -> np.ndarray:
     """Indices k with x[k] != x[k - 1] going up (rising) or down."""
     d = np.diff(x.astype(np.int8))
     return np.flatnonzero(d > 0 if rising else d < 0) + 1
@@ -218,7 +218,7 @@ def flight_and_liftoff(data: dict[str, np.ndarray], foot_height_m: float,
     act = data["foot_contact_actual"] > 0.5
     fz = data["mujoco_contact_fz"]
     z = data["foot_pos"][:, [2, 5]] - foot_height_m
-    td = np.sort(np.concatenate([_edges(plan[:, f], True) for f in range(2)]))
+    td = np.unique(np.concatenate([_all_edges(plan[:, f], True) for f in range(2)]))  # hopping: both at once
     td = td[t[td] >= steady_from_s - 1e-9]
     meas, planned = [], []
     for a, b in zip(td[:-1], td[1:]):
@@ -226,7 +226,7 @@ def flight_and_liftoff(data: dict[str, np.ndarray], foot_height_m: float,
         planned.append(float(np.mean(~plan[a:b].any(axis=1))))
     drags, forces, clear = [], [], []
     for f in range(2):
-        for k in _edges(plan[:, f], False):
+        for k in _all_edges(plan[:, f], False):
             if t[k] < steady_from_s - 1e-9:
                 continue
             off = np.flatnonzero(~act[k:, f])
