@@ -346,43 +346,47 @@ def load_footstep(path: Path = DATA / "footstep_qp.npz") -> dict[str, list[Qp]]:
 
 
 def wbc_closed_loop(duration_s: float, push: bool, per_phase: int) -> dict[str, list[list[Qp]]]:
-    """WBC QPs of the MuJoCo closed loop (runsim.sim.mujoco_run.RunLoop with the packaged
-    mujoco_run.toml or mujoco_run_push.toml), split by the controller's foot modes (two, one or
-    no foot in stance) into runs of consecutive ticks; at most per_phase ticks per phase, the
-    push run's taken from 0.2 s before the push on."""
+    """WBC QPs of the MuJoCo closed loop (the C++ runsim._core.mujoco.ClosedLoop of
+    runsim.sim.mujoco_run.build_loop with the packaged mujoco_run.toml or mujoco_run_push.toml),
+    run one tick at a time and read after each tick from the controller's WBC, split by its foot
+    modes (two, one or no foot in stance) into runs of consecutive ticks; at most per_phase ticks
+    per phase, the push run's taken from 0.2 s before the push on."""
     import dataclasses
     import importlib
 
     mr = importlib.import_module("runsim.sim.mujoco_run")
     base = importlib.import_module("runsim.config.base")
-    wcore = importlib.import_module("runsim._core").wbc
+    core = importlib.import_module("runsim._core")
+    wcore = core.wbc
     name = "mujoco_run_push.toml" if push else "mujoco_run.toml"
     cfg_path = Path(importlib.import_module("runsim").__file__).parent / "configs" / name
     cfg = dataclasses.replace(base.load_config(mr.MujocoRunConfig, cfg_path), duration_s=duration_s)
-    loop = mr.RunLoop(cfg)
-    prow = np.zeros(loop.planner.log_row_size())
-    ctrl = loop.ctrl
     dt = cfg.sim.control_dt_s
-    t_from = max(0.0, float(cfg.push.after_s) - 0.2) if push and hasattr(cfg, "push") else 0.0
+    n_ticks = int(round(duration_s / dt))
+    loop, _, _ = mr.build_loop(cfg, n_ticks)
+    wbc = loop.controller.wbc
+    t_from = max(0.0, float(cfg.push.after_s) - 0.2) if push and cfg.push.force_n > 0.0 else 0.0
     out: dict[str, list[list[Qp]]] = {"double stance": [], "single stance": [], "flight": []}
     counts = {k: 0 for k in out}
     prev = ""
-    for k in range(int(round(duration_s / dt))):
-        loop.tick(prow)
+    for k in range(n_ticks):
+        loop.run(1)
+        if loop.status != core.mujoco.LoopStatus.RUNNING:
+            break
         if k * dt < t_from:
             continue
-        ns = sum(ctrl.foot_mode(f) == wcore.FootMode.STANCE for f in loop.feet)
+        ns = sum(wbc.foot_mode(f) == wcore.FootMode.STANCE for f in (wcore.Foot.LEFT, wcore.Foot.RIGHT))
         ph = "double stance" if ns == 2 else "single stance" if ns == 1 else "flight"
         if counts[ph] >= per_phase:
             prev = ph
             if all(c >= per_phase for c in counts.values()):
                 break
             continue
-        H = np.array(ctrl.hessian)
-        A = np.array(ctrl.inequality_matrix)
+        H = np.array(wbc.hessian)
+        A = np.array(wbc.inequality_matrix)
         n = H.shape[0]
-        p = Qp(H, np.array(ctrl.gradient), np.zeros((0, n)), np.zeros(0), A, np.full(A.shape[0], -INF),
-               np.array(ctrl.inequality_upper), np.array(ctrl.lower_bounds), np.array(ctrl.upper_bounds))
+        p = Qp(H, np.array(wbc.gradient), np.zeros((0, n)), np.zeros(0), A, np.full(A.shape[0], -INF),
+               np.array(wbc.inequality_upper), np.array(wbc.lower_bounds), np.array(wbc.upper_bounds))
         if ph != prev or not out[ph]:
             out[ph].append([])
         out[ph][-1].append(p)

@@ -228,6 +228,8 @@ void QpSolver::reset_warm_start() {
 void QpSolver::reset() {
   reset_warm_start();
   cache_valid_ = false;
+  fast_path_last_ = true;
+  fast_path_skips_ = 0;
 }
 
 void QpSolver::set_warm_start(const Eigen::Ref<const Eigen::VectorXi>& active_in,
@@ -339,14 +341,22 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
     if (same) return QpStatus::kOptimal;
   }
   cache_valid_ = false;
-  if (!all_finite(H)) return QpStatus::kInvalidInput;
   h_cache_.topLeftCorner(n, n) = H;
   n_cache_ = n;
   reg_cache_ = reg;
 
+  // NaN/Inf in the upper triangle of H (the part read) is found without a pass of its own: it
+  // reaches a pivot (L(j,i) = NaN/Inf makes L(j,j)^2 NaN or -Inf), so a successful factorisation
+  // with finite pivots proves the data finite, and a failed one checks it (kInvalidInput)
+  auto upper_finite = [&]() {
+    double acc = 0.0;
+    for (int j = 0; j < n; ++j) acc += (H.col(j).head(j + 1).array() * 0.0).sum();
+    return acc == 0.0;
+  };
   // a positive definite matrix has a positive diagonal: anything else is rejected at once
   for (int i = 0; i < n; ++i)
-    if (!(H(i, i) + reg > 0.0)) return QpStatus::kNotPositiveDefinite;
+    if (!(H(i, i) + reg > 0.0))
+      return upper_finite() ? QpStatus::kNotPositiveDefinite : QpStatus::kInvalidInput;
 
   // Cholesky H + reg I = L L' (Eigen's blocked in-place LLT on the workspace, lower triangle
   // filled from H's upper triangle), then U = L' for column-oriented access. A lost pivot
@@ -357,6 +367,7 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   bool ok = false;
   prox_shift_ = 0.0;
   for (int attempt = 0; attempt <= 3 && !ok; ++attempt) {
+    if (attempt == 1 && !upper_finite()) return QpStatus::kInvalidInput;
     const double delta = attempt == 0 ? 0.0 : kProxShifts[attempt - 1];
     U.triangularView<Eigen::Lower>() = H.transpose();
     for (int i = 0; i < n; ++i) U(i, i) = (H(i, i) + reg) * (1.0 + delta);
@@ -372,19 +383,24 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   if (!ok) return QpStatus::kNotPositiveDefinite;
   U.triangularView<Eigen::StrictlyUpper>() = U.transpose();
   U.triangularView<Eigen::StrictlyLower>().setZero();
-  // J0 = U^-1 = L^-T, column j by back substitution (column-oriented: contiguous axpys;
-  // measured faster than Eigen's blocked triangular solve against I at these sizes)
+  // J0 = U^-1 = L^-T explicitly, so that every later product with it is a plain matrix-vector
+  // product (measured: triangular solves with U in their place cost more than the inverse
+  // saves, on the WBC QPs as on the generated ones). Column by column from the columns before
+  // it (LAPACK dtrti2):
+  //   V(:, j) = (e_j - sum_{k<j} V(:, k) U(k, j)) / U(j, j).
+  // V(0:j, 0:j) is upper triangular with zeros stored below, so the sum is one dense
+  // matrix-vector product (twice the flops of the triangular one, in a far better kernel at
+  // these sizes; a back substitution per column divided by a pivot per entry, each on the
+  // critical path of the next axpy: 3x slower)
   auto J0 = j0_.topLeftCorner(n, n);
   J0.setZero();
   double fro2 = 0.0;
   for (int j = 0; j < n; ++j) {
-    J0(j, j) = 1.0;
-    for (int m = j; m >= 0; --m) {
-      const double xm = J0(m, j) / U(m, m);
-      J0(m, j) = xm;
-      if (m > 0) J0.col(j).head(m).noalias() -= xm * U.col(m).head(m);
-    }
-    fro2 += J0.col(j).head(j + 1).squaredNorm();
+    const double d = 1.0 / U(j, j);
+    auto vj = J0.col(j);
+    if (j > 0) vj.head(j).noalias() = (-d) * (J0.topLeftCorner(j, j) * U.col(j).head(j));
+    vj[j] = d;
+    fro2 += vj.head(j + 1).squaredNorm();
   }
   // ||H^-1||_2 = ||J0||_2^2 <= ||J0||_F^2 (at most n times too large): the forward-error bound
   // of verify()'s fast path
@@ -993,7 +1009,18 @@ void QpSolver::compute_kkt(const Problem<MatA>& p) {
                           p.f.template lpNorm<Eigen::Infinity>()});
   tmp_.head(n) += p.f;
   if (n_eq > 0) tmp_.head(n).noalias() += p.A_eq.transpose() * y_eq_.head(n_eq);
-  if (n_in > 0) tmp_.head(n).noalias() += p.A.transpose() * z_in_.head(n_in);
+  if (n_in > 0) {
+    // A' z: only the rows with a multiplier (the working set's) when they are few, e.g. none
+    // in the footstep QP's 68-85 rows
+    int nz = 0;
+    for (int i = 0; i < n_in; ++i) nz += z_in_[i] != 0.0;
+    if (4 * nz < n_in) {
+      for (int i = 0; i < n_in; ++i)
+        if (z_in_[i] != 0.0) tmp_.head(n).noalias() += z_in_[i] * p.A.row(i).transpose();
+    } else {
+      tmp_.head(n).noalias() += p.A.transpose() * z_in_.head(n_in);
+    }
+  }
   if (p.box) tmp_.head(n) += z_box_.head(n);
   kkt.stationarity = tmp_.head(n).template lpNorm<Eigen::Infinity>();
   if (n_eq > 0) {
@@ -1151,19 +1178,27 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
       }
     return worst;
   };
-  // fast path: working-precision residuals and the bound ||dx|| <= ||H^-1|| ||r_stat||
-  put_multipliers(p);
-  compute_kkt(p);
-  kkt_ready_ = true;
+  // fast path: working-precision residuals and the bound ||dx|| <= ||H^-1|| ||r_stat||. When
+  // it failed in the last solve it is skipped (refinement at once, which is always valid) except
+  // in every 16th solve: on ill-conditioned H (the WBC's cond(H) ~ 1e11: the bound is ~1e4 times
+  // a rounding-level residual) it fails every tick, and its residual evaluation is wasted
   int k_neg = -1;
   const double xs = std::max(1.0, x_.head(n).template lpNorm<Eigen::Infinity>());
-  const double bound = hinv_est_ * kkt_.stationarity / xs;
-  if (prox_shift_ == 0.0 && kkt_.primal <= st.feasibility_tol &&
-      dual_worst(k_neg) <= st.dual_tol * stat_scale_ &&
-      kkt_.stationarity <= st.stationarity_tol * stat_scale_ && bound <= st.accuracy_tol) {
-    kkt_.error_estimate = bound;
-    kkt_.proximal_shift = prox_shift_;
-    return 0;
+  const bool skip_fast =
+      prox_shift_ != 0.0 || (!fast_path_last_ && (++fast_path_skips_ & 15u) != 0u);
+  fast_path_last_ = false;
+  if (!skip_fast) {
+    put_multipliers(p);
+    compute_kkt(p);
+    kkt_ready_ = true;
+    const double bound = hinv_est_ * kkt_.stationarity / xs;
+    if (kkt_.primal <= st.feasibility_tol && dual_worst(k_neg) <= st.dual_tol * stat_scale_ &&
+        kkt_.stationarity <= st.stationarity_tol * stat_scale_ && bound <= st.accuracy_tol) {
+      fast_path_last_ = true;
+      kkt_.error_estimate = bound;
+      kkt_.proximal_shift = prox_shift_;
+      return 0;
+    }
   }
   // iterative refinement, then a fresh factorisation and refinement again
   double est = kInf;
@@ -1188,6 +1223,7 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
   }
   put_multipliers(p);
   compute_kkt(p);
+  kkt_ready_ = true;
   kkt_.error_estimate = est;
   kkt_.proximal_shift = prox_shift_;
   const double neg = dual_worst(k_neg);

@@ -277,6 +277,10 @@ class QpSolver {
   int n_cache_ = -1;
   bool cache_valid_ = false;
   double hinv_est_ = 0.0;  ///< ||J0||_F^2 >= ||(H + shift)^-1||_2 of the cached factorisation
+  /// Whether the last verify() passed its fast path; if not, the next ones skip it (refine at
+  /// once) except every 16th, which tries it again
+  bool fast_path_last_ = true;
+  unsigned fast_path_skips_ = 0;
   double prox_shift_ = 0.0;  ///< relative diagonal shift of the cached factorisation (0: none)
 
   // verification and iterative refinement (residuals in long double)
