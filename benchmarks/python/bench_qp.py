@@ -38,8 +38,9 @@ Families:
   of a push run (lateral CoM velocity kick of 0.3 m/s at 10 s), in the planner's
   ideal-tracking loop, stored in benchmarks/data/footstep_qp.npz (made with
   ``qp_bench --dump-footstep`` and ``--import-footstep``); ``wbc double/single/flight`` = the
-  WBC QPs of the MuJoCo closed loop (runsim.sim.mujoco_run.RunLoop, default config and the
-  push config), captured at benchmark time from WholeBodyController.hessian, gradient,
+  WBC QPs of the MuJoCo closed loop (the C++ runsim._core.mujoco.ClosedLoop of
+  runsim.sim.mujoco_run.build_loop, run one tick at a time; configs mujoco_run.toml and
+  mujoco_run_push.toml), captured at benchmark time from its WBC's hessian, gradient,
   inequality_matrix, inequality_upper, lower_bounds, upper_bounds, split by contact phase
   (both feet, one foot, no foot in contact) into runs of consecutive ticks.
 

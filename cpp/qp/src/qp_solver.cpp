@@ -344,14 +344,21 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   n_cache_ = n;
   reg_cache_ = reg;
 
-  // NaN/Inf in the upper triangle of H (the part read) is found without a pass of its own: it
-  // reaches a pivot (L(j,i) = NaN/Inf makes L(j,j)^2 NaN or -Inf), so a successful factorisation
-  // with finite pivots proves the data finite, and a failed one checks it (kInvalidInput)
+  // NaN/Inf anywhere in H is kInvalidInput. In the upper triangle (the part the factorisation
+  // reads) it needs no pass of its own: it reaches a pivot (L(j,i) = NaN/Inf makes L(j,j)^2 NaN
+  // or -Inf), so a successful factorisation with finite pivots proves that part finite, and a
+  // failed one checks it. The strictly lower triangle (unread, but part of the data: the upper
+  // one of a C-order H passed as its transpose) is checked here, half a pass.
   auto upper_finite = [&]() {
     double acc = 0.0;
     for (int j = 0; j < n; ++j) acc += (H.col(j).head(j + 1).array() * 0.0).sum();
     return acc == 0.0;
   };
+  {
+    double acc = 0.0;
+    for (int j = 0; j + 1 < n; ++j) acc += (H.col(j).tail(n - 1 - j).array() * 0.0).sum();
+    if (acc != 0.0) return QpStatus::kInvalidInput;
+  }
   // a positive definite matrix has a positive diagonal: anything else is rejected at once
   for (int i = 0; i < n; ++i)
     if (!(H(i, i) + reg > 0.0))

@@ -649,6 +649,15 @@ TEST(QpSolver, InvalidInputIsReported) {
   Mat Hn = H;
   Hn(1, 2) = std::nan("");
   check(Hn, f, A, l, u, QpStatus::kInvalidInput);
+  // in the unread lower triangle too (the upper one of a C-order H passed as its transpose),
+  // and Inf on and off the diagonal
+  for (const auto& [r, c] : {std::pair{2, 1}, std::pair{0, 0}, std::pair{0, 2}}) {
+    for (const double bad : {std::nan(""), inf(), -inf()}) {
+      Mat Hb = H;
+      Hb(r, c) = bad;
+      check(Hb, f, A, l, u, QpStatus::kInvalidInput);
+    }
+  }
   Vec fn = f;
   fn[0] = inf();
   check(H, fn, A, l, u, QpStatus::kInvalidInput);
