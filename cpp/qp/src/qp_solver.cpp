@@ -1093,8 +1093,8 @@ double QpSolver::refinement_step(const Problem<MatA>& p) {
   LD* acc = acc_ld_.data();
   // (H x)_i = sum_{k<=i} H(k, i) x_k (column i, contiguous) + sum_{k>i} H(i, k) x_k (row i of
   // the upper triangle, strided), each row summed in two long-double registers: no 80-bit
-  // loads and stores of an accumulator array per entry (measured: 2x faster than the
-  // column-oriented form)
+  // loads and stores of an accumulator array per entry (measured on the WBC's QPs: a warm
+  // single-stance tick 13.6 -> 12.9 us)
   const double* hd = p.H.data();
   const Eigen::Index ld = p.H.outerStride();
   const double* xd = x_.data();
