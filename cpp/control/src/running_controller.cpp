@@ -121,17 +121,25 @@ void RunningController::command_speed(double t) {
   v_cmd_ += nd > step ? (d * (step / nd)).eval() : d;
 }
 
+namespace {
+/// The CoM and foot references and planned contacts, which both planners' outputs name alike.
+template <class Output>
+void copy_motion(const Output& o, GaitReference& r) {
+  r.com_pos = o.com_pos;
+  r.com_vel = o.com_vel;
+  r.com_acc = o.com_acc;
+  r.leg_force = o.leg_force;
+  r.foot_pos = o.foot_pos;
+  r.foot_vel = o.foot_vel;
+  r.foot_acc = o.foot_acc;
+  r.foot_contact = o.foot_contact;
+}
+}  // namespace
+
 void RunningController::reference_from_running(const planner::PlannerOutput& o) {
   ref_.gait = hopping_ ? GaitKind::kHopping : GaitKind::kRunning;
   ref_.v_cmd = planner_->params().v_ref;
-  ref_.com_pos = o.com_pos;
-  ref_.com_vel = o.com_vel;
-  ref_.com_acc = o.com_acc;
-  ref_.leg_force = o.leg_force;
-  ref_.foot_pos = o.foot_pos;
-  ref_.foot_vel = o.foot_vel;
-  ref_.foot_acc = o.foot_acc;
-  ref_.foot_contact = o.foot_contact;
+  copy_motion(o, ref_);
   ref_.cop = o.cop;
   ref_.support = o.subphase == planner::Subphase::kStance;
   ref_.stance_foot = static_cast<int>(o.stance_foot);
@@ -248,14 +256,7 @@ Vec3 RunningController::target_speed(double t) const {
 void RunningController::reference_from_walking(const planner::WalkingOutput& o) {
   ref_.gait = active_;
   ref_.v_cmd = Vec3(o.v_cmd.x(), o.v_cmd.y(), 0.0);
-  ref_.com_pos = o.com_pos;
-  ref_.com_vel = o.com_vel;
-  ref_.com_acc = o.com_acc;
-  ref_.leg_force = o.leg_force;
-  ref_.foot_pos = o.foot_pos;
-  ref_.foot_vel = o.foot_vel;
-  ref_.foot_acc = o.foot_acc;
-  ref_.foot_contact = o.foot_contact;
+  copy_motion(o, ref_);
   ref_.cop = o.cmp;
   ref_.support = o.foot_contact[0] || o.foot_contact[1];
   ref_.stance_foot = static_cast<int>(o.stance_foot);
