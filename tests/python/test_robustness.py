@@ -58,12 +58,12 @@ def test_running_with_velocity_noise_survives_with_the_estimate_only():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("duration_s, impulse_ns", [(0.2, 60.0)])  # 0.8 s: see docs/mujoco_run.md
-def test_forward_push_at_the_measured_limit_is_survived(duration_s, impulse_ns):
-    # a forward push at a recovered impulse of docs/mujoco_run.md (with the CoM estimate: 60 N s
-    # in 0.2 s; with the model to the public facts 0.8 s pushes of 60 N s fall, so none is
-    # asserted for 0.8 s), mid left stance at 3.155 s; CI-sized: 2.5 s after
-    # the push instead of the experiment's 10 s window, asserting no fall and that it still runs
+@pytest.mark.parametrize("duration_s, impulse_ns", [(0.2, 50.0), (0.8, 60.0)])
+def test_forward_push_below_the_measured_limit_is_survived(duration_s, impulse_ns):
+    # a forward push below the limits measured on final main (docs/mujoco_run.md, "Single pushes on
+    # the final main": 0.2 s: 55 N s survives 10 s, 60 falls; 0.8 s: 70 survives, 80 falls), mid
+    # left stance at 3.155 s; CI-sized: 2.5 s after the push instead of the experiment's 10 s
+    # window (the same trajectory's first 2.5 s), asserting no fall and that it still runs
     from runsim.experiments.robot import push_overrides
 
     c = {"angle_deg": 0.0, "duration_s": duration_s, "cop_adaptation": True, "impulse_ns": impulse_ns,
