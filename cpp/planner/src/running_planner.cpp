@@ -2,6 +2,7 @@
 /// Online running planner (thesis ch. 3, errata readings): touch-down preview, vertical and
 /// horizontal planning over n phases, evaluation at t + dt, desired footsteps, swing feet.
 #include "runsim/planner/running_planner.hpp"
+#include "runsim/planner/ticks.hpp"
 
 #include "runsim/planner/footstep_qp.hpp"
 
@@ -101,13 +102,6 @@ const std::vector<FieldInfo<PlannerParams>>& PlannerParams::fields() {
   return table;
 }
 
-namespace {
-/// Relative tolerance of "T is a whole number of ticks".
-constexpr double kTickTolerance = 1e-9;
-
-int whole_ticks(double T, double dt) { return static_cast<int>(std::llround(T / dt)); }
-}  // namespace
-
 int PlannerParams::stance_ticks() const { return whole_ticks(stance_time_s, dt_s); }
 int PlannerParams::flight_ticks() const { return whole_ticks(flight_time_s, dt_s); }
 
@@ -118,15 +112,9 @@ void PlannerParams::validate() const {
   require(min_replan_stance_s < stance_time_s, "min_replan_stance_s", "must be in [0, stance_time_s)");
   for (const auto& [name, T] : {std::pair<const char*, double>{"stance_time_s", stance_time_s},
                                 std::pair<const char*, double>{"flight_time_s", flight_time_s}}) {
-    const double ticks = T / dt_s;
-    require(ticks < 1e9, name, "must be below 1e9 ticks of dt_s");
-    const double r = std::round(ticks);
-    if (std::abs(ticks - r) > kTickTolerance * std::max(1.0, r)) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "must be a whole number of ticks of dt_s = %g s, got %.17g s = %.12g ticks",
-                    dt_s, T, ticks);
-      require(false, name, buf);
-    }
+    char buf[160];
+    const char* err = whole_ticks_error(T, dt_s, buf, sizeof buf);
+    require(err == nullptr, name, err);
   }
   require(stance_ticks() >= 1, "stance_time_s", "must be at least one tick of dt_s");
 }

@@ -3,6 +3,7 @@
 /// recursion over CMP segments, DCM feedback with the CMP clamped to the support polygon, swing
 /// feet on quintics. See walking_planner.hpp for the equations.
 #include "runsim/planner/walking_planner.hpp"
+#include "runsim/planner/ticks.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,7 +26,6 @@ const char* to_string(WalkPhase phase) {
 
 namespace {
 
-constexpr double kTickTolerance = 1e-9;
 /// Largest number of phase transitions one update() may perform (a larger time jump is invalid).
 constexpr int kMaxTransitionsPerUpdate = 64;
 
@@ -40,7 +40,6 @@ void require(bool ok, const char* name, const char* what) {
   if (!ok) throw std::invalid_argument(std::string("WalkingParams.") + name + ": " + what);
 }
 
-int whole_ticks(double T, double dt) { return static_cast<int>(std::llround(T / dt)); }
 
 }  // namespace
 
@@ -92,16 +91,10 @@ void WalkingParams::validate() const {
                                 std::pair<const char*, double>{"double_support_s", double_support_s},
                                 std::pair<const char*, double>{"start_double_support_s", start_double_support_s},
                                 std::pair<const char*, double>{"final_double_support_s", final_double_support_s}}) {
-    const double ticks = T / dt_s;
-    require(ticks < 1e9, name, "must be below 1e9 ticks of dt_s");
-    const double r = std::round(ticks);
-    if (std::abs(ticks - r) > kTickTolerance * std::max(1.0, r)) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "must be a whole number of ticks of dt_s = %g s, got %.17g s = %.12g ticks",
-                    dt_s, T, ticks);
-      require(false, name, buf);
-    }
-    require(r >= 1.0, name, "must be at least one tick of dt_s");
+    char buf[160];
+    const char* err = whole_ticks_error(T, dt_s, buf, sizeof buf);
+    require(err == nullptr, name, err);
+    require(whole_ticks(T, dt_s) >= 1, name, "must be at least one tick of dt_s");
   }
   require(whole_ticks(single_support_s, dt_s) >= 2, "single_support_s", "must be at least two ticks of dt_s");
 }
