@@ -42,7 +42,7 @@ void ControllerSettings::validate() const {
 RunningController::RunningController(const wbc::WbcModel& model, const planner::PlannerParams& planner,
                                      const wbc::WbcSettings& wbc, const ControllerSettings& settings)
     : settings_(settings), dt_(planner.dt_s), t_stance_(planner.stance_time_s),
-      t_flight_(planner.flight_time_s), mass_(planner.mass_kg), gravity_(planner.gravity), wbc_(model, wbc) {
+      t_flight_(planner.flight_time_s), gravity_(planner.gravity), wbc_(model, wbc) {
   settings_.validate();
   com_est_ = ComEstimator(settings_.com_estimator, dt_);
   if (std::abs(wbc.dt - planner.dt_s) > 1e-12)
@@ -186,7 +186,7 @@ planner::PlannerStatus RunningController::plan_tick(double t, const Measurement&
     start(meas);
     active_ = initial_gait_;
     if (active_ == GaitKind::kWalking) {
-      walker_->set_velocity(target_speed(t));
+      walker_->set_velocity(target_speed());
       return walker_->reset(0.0, in);
     }
     fresh_reset_ = true;
@@ -196,7 +196,7 @@ planner::PlannerStatus RunningController::plan_tick(double t, const Measurement&
   const bool walking = active_ == GaitKind::kWalking || active_ == GaitKind::kStanding;
   if (walking) {
     if (seg_changed_ && active_ == GaitKind::kWalking && asked_ == GaitKind::kWalking)
-      walker_->set_velocity(target_speed(t));
+      walker_->set_velocity(target_speed());
     if (asked_ == GaitKind::kStanding && active_ == GaitKind::kWalking) {
       walker_->request_stop();
       active_ = GaitKind::kStanding;
@@ -232,7 +232,7 @@ planner::PlannerStatus RunningController::plan_tick(double t, const Measurement&
     const int r = 1;
     Vec3 v_swing;
     v_swing.noalias() = meas.J_feet.middleRows(6 * r, 3) * meas.qvel;
-    walker_->set_velocity(target_speed(t));
+    walker_->set_velocity(target_speed());
     pst = walker_->reset_single_support(t, in, planner::Foot::kLeft, v_swing);
     if (asked_ == GaitKind::kStanding) walker_->request_stop();
     active_ = asked_;
@@ -246,10 +246,11 @@ planner::PlannerStatus RunningController::plan_tick(double t, const Measurement&
   return pst;
 }
 
-Vec3 RunningController::target_speed(double t) const {
+Vec3 RunningController::target_speed() const {
   const GaitSchedule& g = settings_.schedule;
   if (g.empty()) return planner_->params().v_ref;
-  const Vec3& v = g.segments[static_cast<std::size_t>(std::max(0, g.active(t)))].v_ref;
+  // the segment command_speed() found for this tick
+  const Vec3& v = g.segments[static_cast<std::size_t>(seg_)].v_ref;
   return Vec3(v.x(), v.y(), 0.0);
 }
 

@@ -153,15 +153,16 @@ class RunningController {
   planner::PlannerStatus plan_tick(double t, const Measurement& meas);
   /// The running planner is at the first stance tick of a left touch-down.
   bool running_left_touchdown() const;
-  /// The schedule's speed of the active segment (the planner's v_ref without a schedule).
-  Vec3 target_speed(double t) const;
+  /// The speed of the schedule segment command_speed() found this tick (the planner's v_ref
+  /// without a schedule).
+  Vec3 target_speed() const;
   /// The planned swing time of a foot lifting now in the active gait.
   double swing_time();
 
   ControllerSettings settings_;
   double dt_;
   double t_stance_, t_flight_;
-  double mass_, gravity_;
+  double gravity_;
   bool hopping_ = false;      ///< the running planner hops (double-stance footsteps)
   std::unique_ptr<planner::RunningPlanner> planner_, next_planner_;
   std::unique_ptr<planner::WalkingPlanner> walker_;
