@@ -28,12 +28,10 @@ planner::PlannerParams with_foot_height(planner::PlannerParams p, double h) {
   return p;
 }
 
-/// The walking planner stands on the same floor with the same foot point as the running one.
-control::ControllerSettings with_walking_feet(control::ControllerSettings c, const planner::PlannerParams& p,
-                                              double h) {
+/// The walking planner's foot point is the measured one, as the running planner's (its floor and
+/// mass come with the settings: runsim.sim.mujoco_run derives them from the run config).
+control::ControllerSettings with_walking_foot_height(control::ControllerSettings c, double h) {
   c.walking.foot_height_m = h;
-  c.walking.z_floor_m = p.z_floor_m;
-  c.walking.mass_kg = p.mass_kg;
   return c;
 }
 
@@ -73,7 +71,7 @@ ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams plann
       view_(nominal_ ? nominal_.get() : &plant_), rng_(loop.perturb.seed), settings_(loop),
       foot_height_(view_->foot_height()),
       ctrl_(std::make_unique<control::RunningController>(view_->wbc_model(), with_foot_height(planner, foot_height_),
-                                                         wbc, with_walking_feet(controller, planner, foot_height_))),
+                                                         wbc, with_walking_foot_height(controller, foot_height_))),
       meas_(m->nv, plant_.n_links()),
       log_(capacity, planner.n_preview, m->nq, m->nv, m->nu),
       qpos0_(Vec::Zero(m->nq)), qvel0_(Vec::Zero(m->nv)),
