@@ -251,6 +251,12 @@ void expose_control(py::module_& parent) {
       .value("FELL_TILT", LoopStatus::kFellTilt)
       .value("FELL_CONTACT", LoopStatus::kFellContact);
   mj.def("to_string", [](LoopStatus s) { return std::string(mujoco::to_string(s)); });
+  using mujoco::SetPushStatus;
+  py::enum_<SetPushStatus>(mj, "SetPushStatus", "Outcome of ClosedLoop.set_push")
+      .value("OK", SetPushStatus::kOk)
+      .value("INVALID", SetPushStatus::kInvalid)
+      .value("TOO_LATE", SetPushStatus::kTooLate);
+  mj.def("to_string", [](SetPushStatus s) { return std::string(mujoco::to_string(s)); });
   py::class_<PushSettings>(mj, "PushSettings", "A push on the torso, scheduled by the planner's phase clock")
       .def(py::init<>())
       .def_readwrite("force", &PushSettings::force)
@@ -332,6 +338,12 @@ void expose_control(py::module_& parent) {
       .def_property_readonly("foot_height", &ClosedLoop::foot_height)
       .def_property_readonly("push_start_tick", &ClosedLoop::push_start_tick)
       .def_property_readonly("push_ticks", &ClosedLoop::push_ticks)
+      .def_property_readonly("push_earliest_tick", &ClosedLoop::push_earliest_tick,
+                             "first tick at which the current push may start (t >= after_s); no earlier tick depends on it")
+      .def("set_push", &ClosedLoop::set_push, py::arg("push"),
+           "Replace the push schedule before it can have acted (no push started, every tick run before the new "
+           "push's earliest tick); continuing then gives the run of a loop built with it, bit for bit. Returns a "
+           "SetPushStatus (nothing changes unless OK).")
       .def_property_readonly("controller", &ClosedLoop::controller, py::return_value_policy::reference_internal)
       .def_property_readonly("tau_max", [](const ClosedLoop& l) { return l.controller().wbc().model().tau_max; })
       .def_property_readonly("controller_mass_kg", [](const ClosedLoop& l) { return l.controller().wbc().model().mass; },

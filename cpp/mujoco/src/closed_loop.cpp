@@ -20,6 +20,15 @@ const char* to_string(LoopStatus s) {
   return "unknown";
 }
 
+const char* to_string(SetPushStatus s) {
+  switch (s) {
+    case SetPushStatus::kOk: return "ok";
+    case SetPushStatus::kInvalid: return "invalid push (duration <= 0, stance foot not 0 or 1, or a non-finite force)";
+    case SetPushStatus::kTooLate: return "too late: a push has started or the run has passed the new push's earliest tick";
+  }
+  return "unknown";
+}
+
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
@@ -84,6 +93,27 @@ ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams plann
 }
 
 ClosedLoop::~ClosedLoop() = default;
+
+int ClosedLoop::earliest_tick(double after_s) const {
+  // the smallest k >= 0 with k dt >= after_s - 1e-9: the push test of run(), evaluated exactly as there
+  const double lim = after_s - 1e-9;
+  int k = std::max(0, static_cast<int>(std::ceil(lim / dt_)));
+  while (k > 0 && (k - 1) * dt_ >= lim) --k;
+  while (k * dt_ < lim) ++k;
+  return k;
+}
+
+SetPushStatus ClosedLoop::set_push(const PushSettings& push) {
+  if (!(push.duration_s > 0.0) || (push.stance_foot != 0 && push.stance_foot != 1) || !push.force.allFinite() ||
+      !std::isfinite(push.after_s))
+    return SetPushStatus::kInvalid;
+  // no push force has acted so far, and the new push could not have started in a tick already run
+  if (push_k0_ >= 0 || k_ > earliest_tick(push.after_s))
+    return SetPushStatus::kTooLate;
+  settings_.push = push;
+  push_ticks_ = push.force.norm() > 0.0 ? static_cast<int>(std::lround(push.duration_s / dt_)) : 0;
+  return SetPushStatus::kOk;
+}
 
 double ClosedLoop::gaussian() {
   if (have_spare_) {

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -170,6 +171,58 @@ TEST(ClosedLoop, PushStartsAtMidStanceOfTheChosenFoot) {
     const bool on = k >= k0 && k < k0 + 200;
     EXPECT_EQ(log.push_force(k, 0), on ? 50.0 : 0.0) << k;
   }
+}
+
+/// A push set on an unpushed run just before it may start gives the run built with that push,
+/// bit for bit (every log channel), and set_push refuses once the push could have acted.
+TEST(ClosedLoop, SetPushOnASharedPrefixEqualsTheStraightRun) {
+  auto m = load_model();
+  wbc::WbcSettings ws;
+  ws.w_swing_max = 1000.0;
+  LoopSettings pushed;
+  pushed.push.force = Vec3(0.0, -60.0, 0.0);
+  pushed.push.duration_s = 0.2;
+  pushed.push.after_s = 1.0;
+  pushed.push.stance_foot = 0;
+  const int n = 1800;
+  std::unique_ptr<mjData, DataDeleter> d1(mj_makeData(m.get())), d2(mj_makeData(m.get()));
+  standing_pose(m.get(), d1.get(), 0.56);
+  standing_pose(m.get(), d2.get(), 0.56);
+  ClosedLoop straight(m.get(), d1.get(), running_params(), ws, control::ControllerSettings(), pushed, n);
+  straight.run(n);
+  ASSERT_GE(straight.push_start_tick(), 1000);
+
+  LoopSettings unpushed = pushed;
+  unpushed.push.force = Vec3::Zero();
+  ClosedLoop shared(m.get(), d2.get(), running_params(), ws, control::ControllerSettings(), unpushed, n + 500);
+  EXPECT_EQ(shared.push_earliest_tick(), 1000);
+  shared.run(shared.push_earliest_tick());
+  PushSettings bad = pushed.push;
+  bad.duration_s = 0.0;
+  EXPECT_EQ(shared.set_push(bad), SetPushStatus::kInvalid);
+  PushSettings earlier = pushed.push;
+  earlier.after_s = 0.9;  // ticks 900..999 have run without it: too late
+  EXPECT_EQ(shared.set_push(earlier), SetPushStatus::kTooLate);
+  ASSERT_EQ(shared.set_push(pushed.push), SetPushStatus::kOk);
+  shared.run(n - shared.ticks());
+  ASSERT_EQ(shared.ticks(), straight.ticks());
+  EXPECT_EQ(shared.push_start_tick(), straight.push_start_tick());
+  EXPECT_EQ(shared.push_ticks(), 200);
+  const auto& a = straight.log().channels();
+  const auto& b = shared.log().channels();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t c = 0; c < a.size(); ++c) {
+    const RowMat& x = *a[c].second;
+    const RowMat& y = *b[c].second;
+    for (int k = 0; k < straight.ticks(); ++k)
+      for (int j = 0; j < x.cols(); ++j) {
+        const double u = x(k, j), v = y(k, j);
+        ASSERT_TRUE(u == v || (std::isnan(u) && std::isnan(v))) << a[c].first << " row " << k << " col " << j;
+      }
+  }
+  EXPECT_EQ(std::memcmp(d1->qpos, d2->qpos, sizeof(double) * m->nq), 0);
+  // the push has started: no later change
+  EXPECT_EQ(shared.set_push(pushed.push), SetPushStatus::kTooLate);
 }
 
 TEST(ClosedLoop, BadModelIsNamed) {

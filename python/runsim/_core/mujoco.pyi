@@ -8,7 +8,7 @@ import runsim._core.control
 import runsim._core.planner
 import runsim._core.wbc
 import typing
-__all__: list[str] = ['ClosedLoop', 'FallSettings', 'KangarooPlant', 'LoopSettings', 'LoopStatus', 'MUJOCO_VERSION_HEADER', 'PerturbSettings', 'PushSettings', 'mujoco_version', 'to_string']
+__all__: list[str] = ['ClosedLoop', 'FallSettings', 'KangarooPlant', 'LoopSettings', 'LoopStatus', 'MUJOCO_VERSION_HEADER', 'PerturbSettings', 'PushSettings', 'SetPushStatus', 'mujoco_version', 'to_string']
 class LoopStatus:
     """
     Why the closed loop stopped
@@ -52,6 +52,56 @@ class LoopStatus:
         ...
     @typing.overload
     def __ne__(self, other: LoopStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SetPushStatus:
+    """
+    Outcome of ClosedLoop.set_push
+    
+    Members:
+    
+      OK
+    
+      INVALID
+    
+      TOO_LATE
+    """
+    INVALID: typing.ClassVar[SetPushStatus]
+    OK: typing.ClassVar[SetPushStatus]
+    TOO_LATE: typing.ClassVar[SetPushStatus]
+    __members__: typing.ClassVar[dict[str, SetPushStatus]]
+    @typing.overload
+    def __eq__(self, other: SetPushStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SetPushStatus) -> bool:
         ...
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
@@ -204,6 +254,10 @@ class ClosedLoop:
         """
         Run up to n more ticks (releases the GIL); returns the LoopStatus.
         """
+    def set_push(self, push: PushSettings) -> SetPushStatus:
+        """
+        Replace the push schedule before it can have acted (no push started, every tick run before the new push's earliest tick); continuing then gives the run of a loop built with it, bit for bit. Returns a SetPushStatus (nothing changes unless OK).
+        """
     def timing(self) -> dict:
         """
         Accumulated wall time per stage over the ticks run, ns (physics = mj_step1 + mj_step2).
@@ -223,6 +277,11 @@ class ClosedLoop:
     def foot_height(self) -> float:
         ...
     @property
+    def push_earliest_tick(self) -> int:
+        """
+        first tick at which the current push may start (t >= after_s); no earlier tick depends on it
+        """
+    @property
     def push_start_tick(self) -> int:
         ...
     @property
@@ -241,6 +300,10 @@ def mujoco_version() -> str:
     """
     Version of the libmujoco loaded in this process.
     """
+@typing.overload
 def to_string(arg0: LoopStatus) -> str:
+    ...
+@typing.overload
+def to_string(arg0: SetPushStatus) -> str:
     ...
 MUJOCO_VERSION_HEADER: int = 4001000

@@ -25,6 +25,11 @@ two steps, with no monotonicity assumed over the bracket:
 
 ``J_max`` is the refined ``J_ok``: every tested impulse up to it is recovered. A setting whose
 baseline is not recovered has no J_max; one whose every level is recovered is censored (>= 200).
+Shared prefix (docs/sweeps.md, "Shared prefix"): the trials of one CoP setting share their
+unpushed run up to the push's earliest tick (3.0 s); on a forked worker it is simulated once per
+worker (:func:`push_prepare`) and each trial continues a copy of it, with the same result bit for
+bit as a straight run (column ``prefix_shared_s``: the simulated time taken from it).
+
 Without CoP adaptation the run starts with it (from a standstill the CoM starts between the feet
 and needs the CoP in the left foot's box) and switches to a planner without it at the left
 touch-down at ``nocop_switch_s`` = 2.0 s (PlannerSwitchConfig).
@@ -49,9 +54,12 @@ loop with the model errors unknown to the controller; each row says whether the 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
+import os
 import time
+from collections import OrderedDict
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -179,13 +187,100 @@ def recovered(fell: bool, converged: bool, require_converged: bool) -> bool:
     return (not fell) and (converged or not require_converged)
 
 
-def _run_recovery(c: dict[str, Any]) -> dict[str, Any]:
+# --- the shared unpushed prefix of push trials (docs/sweeps.md, "Shared prefix") ------------------
+#: run-config keys a push acts through: every other key is part of a prefix's key
+_PUSH_ONLY_KEYS = ("name", "duration_s", "push.force_n", "push.angle_deg", "push.duration_s")
+#: prefixes kept per worker (least recently used dropped): a push sweep has one per CoP setting
+PREFIX_CACHE_SIZE = 4
+
+
+@dataclass
+class _Prefix:
+    state: Any  # runsim.sim.mujoco_run.RunState advanced to its push's earliest tick, never further
+    ticks: int
+    capacity: int
+    pid: int  # the process that built it: only a forked child of it may continue it
+    build_wall_s: float
+
+
+_PREFIXES: "OrderedDict[str, _Prefix]" = OrderedDict()
+
+
+def prefix_key(cfg: Any) -> str:
+    """What the unpushed prefix of a push run depends on: the whole run config except the push's
+    force, angle and duration and the run's length (and name). Two runs with the same key are
+    identical up to the push's earliest tick (t >= push.after_s), bit for bit."""
+    from runsim.sweep.trial import canonical_json
+
+    data = to_dict(cfg)
+    for key in _PUSH_ONLY_KEYS:
+        node = data
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node[part]
+        node.pop(leaf, None)
+    return canonical_json(data)
+
+
+def push_prepare(config: dict[str, Any]) -> None:
+    """Worker-side hook (runsim.sweep.trial, ``fn.prepare``): before the fork of a push trial, make
+    sure this worker holds the trial's unpushed prefix: its closed loop built without a push, with
+    log rows for the whole trial, and run to just before the push may start. The forked child then
+    continues that loop (:func:`_simulate_push`); the worker's own copy is never advanced further."""
+    from runsim.sim.mujoco_run import advance_loop, n_steps_of, start_loop
+
+    cfg = _base_config(push_overrides(config))
+    key = prefix_key(cfg)
+    need = n_steps_of(cfg)
+    hit = _PREFIXES.get(key)
+    if hit is not None and hit.capacity >= need and hit.pid == os.getpid():
+        _PREFIXES.move_to_end(key)
+        return
+    t0 = time.perf_counter()
+    bare = dataclasses.replace(cfg, push=dataclasses.replace(cfg.push, force_n=0.0))
+    state = start_loop(bare, capacity=need)
+    advance_loop(state, state.loop.push_earliest_tick)
+    _PREFIXES[key] = _Prefix(state=state, ticks=int(state.loop.ticks), capacity=need, pid=os.getpid(),
+                             build_wall_s=time.perf_counter() - t0)
+    _PREFIXES.move_to_end(key)
+    while len(_PREFIXES) > PREFIX_CACHE_SIZE:
+        _PREFIXES.popitem(last=False)
+
+
+def _simulate_push(cfg: Any) -> tuple[Any, float]:
+    """(RunOutcome, simulated seconds taken from a shared prefix): the run of cfg, continued from
+    this process's copy of a prefix of its key when there is one (a forked child of the worker that
+    built it), else a straight run; both give the same outcome and log, bit for bit
+    (tests/python/test_push_prefix.py)."""
+    from runsim._core import mujoco as cmj
+    from runsim.sim.mujoco_run import advance_loop, finish_loop, loop_settings, n_steps_of, simulate
+
+    key = prefix_key(cfg)
+    need = n_steps_of(cfg)
+    pre = _PREFIXES.pop(key, None)  # used once: this copy of it is advanced now
+    if pre is None or pre.pid == os.getpid() or pre.capacity < need or pre.state.loop.ticks != pre.ticks:
+        if pre is not None:
+            _PREFIXES[key] = pre  # the builder's own copy (thread mode): left as it is
+        return simulate(cfg, record_frames=False), 0.0
+    st = pre.state
+    res = st.loop.set_push(loop_settings(cfg).push)
+    if res != cmj.SetPushStatus.OK:
+        raise RuntimeError(f"shared prefix: set_push refused: {cmj.to_string(res)}")
+    st.cfg, st.n_steps, st.log.n_steps, st.wall_s = cfg, need, need, 0.0
+    advance_loop(st)
+    return finish_loop(st, record_frames=False), pre.ticks * cfg.sim.control_dt_s
+
+
+def _run_recovery(c: dict[str, Any], shared_prefix: bool = False) -> dict[str, Any]:
     from runsim.analysis import metrics
     from runsim.analysis.robot_metrics import robot_steps
     from runsim.sim.mujoco_run import simulate
 
     cfg = _base_config(push_overrides(c))
-    out = simulate(cfg, record_frames=False)
+    if shared_prefix:
+        out, prefix_s = _simulate_push(cfg)
+    else:
+        out, prefix_s = simulate(cfg, record_frames=False), 0.0
     a = out.log.attrs
     rows = out.log.rows
     data = {k: v[:rows] for k, v in out.log.data.items()}
@@ -203,16 +298,23 @@ def _run_recovery(c: dict[str, Any]) -> dict[str, Any]:
             else 1e3 * conv["final_adjustment_m"], "mean_vx_last_stride_mps": float(mv[0]),
             "mean_vy_last_stride_mps": float(mv[1]),
             "recovered": recovered(bool(out.fell), bool(conv["converged"]), bool(c["require_converged"])),
-            "perturb_applied": a.get("perturb_applied") is not None, "sim_wall_s": out.wall_s}
+            "perturb_applied": a.get("perturb_applied") is not None, "sim_wall_s": out.wall_s,
+            "prefix_shared_s": prefix_s}
 
 
 def push_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     """One push: config {angle_deg, duration_s, cop_adaptation, impulse_ns, window_s,
-    require_converged, push_after_s, nocop_switch_s}; whether it was recovered, and why not."""
-    return _run_recovery(config)
+    require_converged, push_after_s, nocop_switch_s}; whether it was recovered, and why not.
+
+    In a forked trial (the engine's default) the run continues the worker's shared unpushed prefix
+    (:func:`push_prepare`, run by the engine before the fork); ``prefix_shared_s`` says how many
+    simulated seconds came from it and ``sim_wall_s`` is the wall time of the rest. Every other
+    column equals that of a straight run (``--no-isolate``), bit for bit."""
+    return _run_recovery(config, shared_prefix=True)
 
 
 push_trial.preload = PRELOAD_MUJOCO  # type: ignore[attr-defined]
+push_trial.prepare = push_prepare  # type: ignore[attr-defined]
 
 
 def _trial_config(sw: PushSweep, angle: float, dt: float, cop: bool, j: float) -> dict[str, Any]:

@@ -53,7 +53,8 @@ from runsim.record.interrupt import INTERRUPTED, poll
 __all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "ComEstimatorConfig",
            "MujocoRunConfig",
            "controller_settings", "loop_settings", "initial_state", "build_loop", "CHUNK_TICKS",
-           "simulate", "run_channels", "RunOutcome", "plot_run", "run_main", "view"]
+           "simulate", "start_loop", "advance_loop", "finish_loop", "RunState", "n_steps_of", "run_channels",
+           "RunOutcome", "plot_run", "run_main", "view"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -433,16 +434,34 @@ def _run_attrs(cfg: MujocoRunConfig, loop: Any) -> dict[str, Any]:
 CHUNK_TICKS = 1000
 
 
-def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = True) -> RunOutcome:
-    """Run the C++ closed loop for cfg.duration_s (stopping at a fall); the log's channels are
-    views of the loop's own buffers (run_channels). Between chunks of CHUNK_TICKS ticks the
-    interrupt flag is polled (runsim.record.interrupt: a stopped run has reason "interrupted")."""
-    from runsim._core import mujoco as cmj
+def n_steps_of(cfg: MujocoRunConfig) -> int:
+    """Ticks of a run of cfg.duration_s."""
+    return int(round(cfg.duration_s / cfg.sim.control_dt_s))
+
+
+@dataclasses.dataclass
+class RunState:
+    """A closed loop between :func:`start_loop` and :func:`finish_loop`: the loop, its model, the log
+    whose channels are views of the loop's buffers, the run's length, and the wall time spent in
+    :func:`advance_loop` so far."""
+
+    cfg: MujocoRunConfig
+    loop: Any
+    model: Any
+    log: Any
+    n_steps: int
+    wall_s: float = 0.0
+    interrupted: bool = False
+
+
+def start_loop(cfg: MujocoRunConfig, log: Any = None, capacity: int | None = None) -> RunState:
+    """Build the C++ closed loop of cfg at its initial state (nothing run yet); ``capacity``: log
+    rows to allocate (default: the run's own ticks; more lets the state serve longer runs)."""
     from runsim.record.log import TickLog
 
     dt = cfg.sim.control_dt_s
-    n_steps = int(round(cfg.duration_s / dt))
-    loop, m, _ = build_loop(cfg, n_steps)
+    n_steps = n_steps_of(cfg)
+    loop, m, _ = build_loop(cfg, max(n_steps, capacity or 0))
     n = cfg.planner.n_preview
     if log is None:
         log = TickLog(0, run_channels(n), attrs={
@@ -454,19 +473,37 @@ def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = Tru
         raise RuntimeError(f"log channels of the C++ loop differ from run_channels: {sorted(set(views) ^ set(log.labels))}")
     log.data = views
     log.n_steps = n_steps
-    interrupted = False
+    return RunState(cfg=cfg, loop=loop, model=m, log=log, n_steps=n_steps)
+
+
+def advance_loop(state: RunState, until_tick: int | None = None) -> RunState:
+    """Run the loop in chunks of CHUNK_TICKS up to ``until_tick`` (default: the run's end), a fall
+    or an interrupt (runsim.record.interrupt, polled between chunks)."""
+    from runsim._core import mujoco as cmj
+
+    loop, log = state.loop, state.log
+    end = state.n_steps if until_tick is None else min(int(until_tick), state.n_steps)
     t0 = time.perf_counter()
     try:
-        while loop.status == cmj.LoopStatus.RUNNING and loop.ticks < n_steps:
-            loop.run(min(CHUNK_TICKS, n_steps - loop.ticks))
+        while not state.interrupted and loop.status == cmj.LoopStatus.RUNNING and loop.ticks < end:
+            loop.run(min(CHUNK_TICKS, end - loop.ticks))
             log.rows = int(loop.ticks)
             if poll(log.rows):  # SIGINT/SIGTERM under the CLI: stop at this chunk's tick boundary
-                interrupted = True
-                break
+                state.interrupted = True
     finally:
-        wall = time.perf_counter() - t0
+        state.wall_s += time.perf_counter() - t0
         log.rows = int(loop.ticks)
-        log.attrs.update(_run_attrs(cfg, loop))
+    return state
+
+
+def finish_loop(state: RunState, *, record_frames: bool = True) -> RunOutcome:
+    """The outcome of a run that :func:`advance_loop` has taken to its end (or a fall / interrupt)."""
+    from runsim._core import mujoco as cmj
+
+    cfg, loop, log, m = state.cfg, state.loop, state.log, state.model
+    dt = cfg.sim.control_dt_s
+    log.rows = int(loop.ticks)
+    log.attrs.update(_run_attrs(cfg, loop))
     st = loop.status
     fell = st not in (cmj.LoopStatus.RUNNING, cmj.LoopStatus.COMPLETED)
     if fell:
@@ -476,7 +513,7 @@ def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = Tru
         elif st == cmj.LoopStatus.FELL_TILT:
             reason = f"torso tilt {loop.fall_value:.1f} deg above {cfg.fall.fall_tilt_deg} deg"
     else:
-        reason = INTERRUPTED if interrupted else "completed"
+        reason = INTERRUPTED if state.interrupted else "completed"
     frames = np.zeros((0, 0))
     if record_frames:
         every = max(1, int(round(1.0 / (cfg.video_fps * dt))))
@@ -484,9 +521,24 @@ def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = Tru
     ctrl = loop.controller
     stats = [ctrl.touchdown_stats(f) for f in range(2)]
     return RunOutcome(log=log, fell=fell, fell_at_s=log.rows * dt if fell else None, reason=reason, frames=frames,
-                      wall_s=wall, switches=stats, tau_max=np.asarray(loop.tau_max, dtype=float),
+                      wall_s=state.wall_s, switches=stats, tau_max=np.asarray(loop.tau_max, dtype=float),
                       foot_height_m=float(loop.foot_height), model_mass_kg=float(np.sum(m.body_mass)),
-                      extra={"interrupted": interrupted})
+                      extra={"interrupted": state.interrupted})
+
+
+def simulate(cfg: MujocoRunConfig, log: Any = None, *, record_frames: bool = True) -> RunOutcome:
+    """Run the C++ closed loop for cfg.duration_s (stopping at a fall); the log's channels are
+    views of the loop's own buffers (run_channels). Between chunks of CHUNK_TICKS ticks the
+    interrupt flag is polled (runsim.record.interrupt: a stopped run has reason "interrupted").
+    The same as :func:`start_loop`, :func:`advance_loop`, :func:`finish_loop` in turn; a caller
+    may advance a loop part of the way, keep it, and continue it later (a shared prefix:
+    runsim.experiments.robot)."""
+    state = start_loop(cfg, log)
+    try:
+        advance_loop(state)
+    finally:
+        state.log.attrs.update(_run_attrs(cfg, state.loop))
+    return finish_loop(state, record_frames=record_frames)
 
 
 def plot_run(log_path: str | Path, out_dir: str | Path, title: str = "") -> list[Path]:

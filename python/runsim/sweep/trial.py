@@ -11,7 +11,14 @@ the C++ core, ``os._exit``) becomes ``crashed``, a child still running after ``t
 is killed and becomes ``timeout``; the worker itself survives all three. ``isolate=False``
 calls the function in the worker's thread instead (no crash isolation, no timeout). A trial
 function may name modules to import in the worker before the first fork in a ``preload``
-attribute (a tuple of module names), so that every child starts with them loaded.
+attribute (a tuple of module names), so that every child starts with them loaded. It may also
+have a ``prepare`` attribute, ``prepare(config) -> None``, which the engine calls in the worker
+before each fork (forked trials only): state it leaves in the worker's memory (a simulation run
+part of the way, docs/sweeps.md "Shared prefix") is in every later child's copy of that memory,
+so the trial can start from it; the worker's own copy is only ever read by the children. The
+trial must give the same row with or without it (``isolate=False`` never calls it). A
+``prepare`` that raises makes the trial ``error`` with the message ``prepare: ...``; its wall time
+counts in the trial's ``wall_s``.
 """
 
 from __future__ import annotations
@@ -238,7 +245,14 @@ def run_guarded(fn: TrialFn, config: dict[str, Any], seed: int, timeout_s: float
     _preload(fn)
     t0 = time.perf_counter()
     if isolate and hasattr(os, "fork"):
-        res = _run_forked(fn, config, seed, timeout_s)
+        prepare = getattr(fn, "prepare", None)
+        try:
+            if prepare is not None:
+                prepare(config)
+        except Exception as exc:  # noqa: BLE001 - recorded as the trial's failure
+            res = ("error", f"prepare: {type(exc).__name__}: {exc}", traceback.format_exc(limit=8))
+        else:
+            res = _run_forked(fn, config, seed, timeout_s)
     else:
         try:
             res = ("ok", check_row(fn(config, seed)))

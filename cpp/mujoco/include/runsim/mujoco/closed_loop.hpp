@@ -61,6 +61,15 @@ enum class LoopStatus : int {
 
 const char* to_string(LoopStatus s);
 
+/// Outcome of ClosedLoop::set_push.
+enum class SetPushStatus : int {
+  kOk = 0,       ///< the new push replaces the old one
+  kInvalid = 1,  ///< duration <= 0, stance foot not 0 or 1, or a non-finite force (nothing changed)
+  kTooLate = 2,  ///< a push has started, or a tick already run could have started the new one (nothing changed)
+};
+
+const char* to_string(SetPushStatus s);
+
 /// Sensing noise and actuation delay of a robustness run (runsim.sim.perturb; defaults: none).
 struct PerturbSettings {
   double com_noise_m = 0.0;        ///< std of white noise on the measured CoM position, per axis
@@ -105,6 +114,16 @@ class ClosedLoop {
   /// First tick of the push, -1 if it has not started; its length in ticks.
   int push_start_tick() const { return push_k0_; }
   int push_ticks() const { return push_ticks_; }
+  /// First tick at which the current push may start (t = k dt >= after_s, the planner-clock
+  /// condition aside); no tick before it depends on the push.
+  int push_earliest_tick() const { return earliest_tick(settings_.push.after_s); }
+  /// Replace the push schedule of a run that has not reached it yet: allowed while no push has
+  /// started and every tick run so far lies before the new push's earliest tick (so that run
+  /// was exactly the one the new push would have had). Continuing from here then gives the run
+  /// of a loop built with the new push, bit for bit (the log's rows included): one shared
+  /// unpushed prefix serves many pushes (runsim.experiments.robot, docs/sweeps.md). Set-up
+  /// only (not on the 1 kHz path); it does not allocate.
+  SetPushStatus set_push(const PushSettings& push);
   /// Accumulated wall time per stage over every tick run, ns (steady_clock): MuJoCo
   /// (mj_step1 + mj_step2 + substeps), gather, controller step, push and log.
   struct Timing {
@@ -118,6 +137,7 @@ class ClosedLoop {
   /// library, unlike std::normal_distribution).
   double gaussian();
   LoopStatus fall_test();
+  int earliest_tick(double after_s) const;
 
   struct DataDeleter {
     void operator()(mjData* d) const { mj_deleteData(d); }
