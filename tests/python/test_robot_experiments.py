@@ -243,6 +243,8 @@ def test_monte_carlo_quick_end_to_end(tmp_path):
     assert [json.loads(r["config_json"]) for r in rows] == want  # each trial ran its own draws
     k = sum(r["recovered"] for r in rows)
     assert s["success"] == k and s["ci95"] == pytest.approx(list(robot_experiments.wilson(k, 3)))
+    k_nf = sum(not r["fell"] for r in rows)  # the no-fall rate counts every trial that stood the window
+    assert s["no_fall"] == k_nf and s["no_fall_ci95"] == pytest.approx(list(robot_experiments.wilson(k_nf, 3)))
     assert s["perturb_applied"] == 3  # the closed loop applied the model errors, noise and delay
     for r in rows:
         assert r["recovered"] == (not r["fell"])

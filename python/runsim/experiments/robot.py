@@ -792,6 +792,10 @@ def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = No
     rows = [r for r in pq.read_table(table).to_pylist() if r["status"] == "ok"]
     k = sum(1 for r in rows if r["recovered"])
     early = sum(1 for r in rows if r["fell_before_push"])
+    # issue 12's success: no fall through the window, whether or not the footstep adjustments settle
+    # to within 1 mm (under sensing noise they scatter by more; docs/metrics.md, "Success rate")
+    k_nf = sum(1 for r in rows if not r["fell"])
+    lo_nf, hi_nf = wilson(k_nf, len(rows))
     lo, hi = wilson(k, len(rows))
     rate = k / len(rows) if rows else math.nan
     per = _per_factor(rows) if rows else {}
@@ -801,7 +805,8 @@ def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = No
              f"{len(res.rows)} trials ({len(rows)} ok, {len(res.rows) - len(rows)} failed to run), seed {seed}. Success = "
              f"recovered (docs/metrics.md): no fall for {window:g} s after the push{'' if quick else ' and converged'}.", "",
              f"**Success rate: {100 * rate:.1f} % ({k} of {len(rows)}), 95 % Wilson interval [{100 * lo:.1f}, {100 * hi:.1f}] %**",
-             "", f"Model errors, friction, noise and delay applied by the closed loop in {applied} of {len(rows)} trials"
+             "", f"No fall for {window:g} s after the push (converged or not): {100 * k_nf / max(len(rows), 1):.1f} % "
+             f"({k_nf} of {len(rows)}), 95 % Wilson interval [{100 * lo_nf:.1f}, {100 * hi_nf:.1f}] %.", "", f"Model errors, friction, noise and delay applied by the closed loop in {applied} of {len(rows)} trials"
              + ("" if applied == len(rows) else " (runsim.sim.perturb hooks not called by the loop yet: only the push acts)"),
              "", f"Fell before the push (the model errors, noise and delay alone): {early} of {len(rows)}.",
              "", "| factor | drawn | bins: success rate [95 % CI] (n) |", "|---|---|---|"]
@@ -813,10 +818,12 @@ def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = No
               f"{fig.name if fig else '-'}. Command: `runsim experiment monte-carlo{' --quick' if quick else ''}`."]
     (out / "results.md").write_text("\n".join(lines) + "\n")
     (out / "results.json").write_text(json.dumps({"n": n, "seed": seed, "ok": len(rows), "success": k, "rate": rate,
-                                                  "fell_before_push": early,
+                                                  "fell_before_push": early, "no_fall": k_nf,
+                                                  "no_fall_rate": k_nf / len(rows) if rows else math.nan,
+                                                  "no_fall_ci95": [lo_nf, hi_nf],
                                                   "ci95": [lo, hi], "perturb_applied": applied, "per_factor": per,
                                                   "factors": MC_FACTORS, "wall_s": wall, "workers": workers},
                                                  indent=2, default=float) + "\n")
-    print("\n".join(lines[4:7]))
+    print("\n".join(lines[4:9]))
     print(f"results in {out}/results.md ({wall:.0f} s)")
     return 0
