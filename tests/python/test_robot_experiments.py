@@ -184,6 +184,34 @@ def test_push_recovery_quick_end_to_end(tmp_path):
     assert sorted(p.name for p in (tmp_path / "trials").iterdir()) == before
 
 
+def test_a_setting_whose_baseline_is_not_recovered_skips_its_coarse_grid_and_says_so(tmp_path):
+    """An unpushed run that ends 1.655 s after a standstill has not converged yet: not recovered. Its
+    setting has no J_max; by default its coarse grid is not simulated (and reported as not run), and
+    with skip_failed_baseline off the grid runs and every recovered level is listed as non-monotone."""
+    import dataclasses
+
+    import pyarrow.parquet as pq
+
+    sw = robot_experiments.PushSweep(angles_deg=(0, 90), durations_s=(0.2,), cop=(True,), coarse_step_ns=40.0,
+                                     j_hi_ns=80.0, tol_ns=40.0, window_s=0.3, require_converged=True, push_after_s=0.3)
+    assert robot_experiments.push_recovery(out=tmp_path, sweep=sw) == 0
+    s = json.loads((tmp_path / "results.json").read_text())
+    trials = pq.read_table(tmp_path / "push_trials.parquet").to_pylist()
+    assert [(t["cfg.impulse_ns"], t["recovered"], t["fell"]) for t in trials] == [(0.0, False, False)]
+    for r in s["results"]:
+        assert r["coarse_skipped"] and not r["baseline_recovered"] and r["j_max_ns"] is None and r["trials"] == 1
+    assert (tmp_path / "results.md").read_text().count("coarse grid not run") == 2
+
+    full = dataclasses.replace(sw, skip_failed_baseline=False)
+    assert robot_experiments.push_recovery(out=tmp_path, sweep=full) == 0
+    s = json.loads((tmp_path / "results.json").read_text())
+    by = {(t["cfg.angle_deg"], t["cfg.impulse_ns"]): t for t in pq.read_table(tmp_path / "push_trials.parquet").to_pylist()}
+    assert len(by) == 1 + 2 * 2 and s["trials"] == len(by)
+    for r in s["results"]:
+        assert not r["coarse_skipped"] and r["j_max_ns"] is None and r["j_fell_ns"] == 0.0
+        assert json.loads(r["non_monotone_ns"]) == [j for j in (40.0, 80.0) if by[(r["angle_deg"], j)]["recovered"]]
+
+
 def test_recovered_needs_no_fall_and_convergence():
     assert robot_experiments.recovered(fell=False, converged=True, require_converged=True)
     assert not robot_experiments.recovered(fell=False, converged=False, require_converged=True)

@@ -25,6 +25,11 @@ two steps, with no monotonicity assumed over the bracket:
 
 ``J_max`` is the refined ``J_ok``: every tested impulse up to it is recovered. A setting whose
 baseline is not recovered has no J_max; one whose every level is recovered is censored (>= 200).
+The four baselines (one per duration and CoP setting) run first: a setting whose baseline is not
+recovered has no J_max whatever its coarse levels give, so its coarse grid is not simulated
+(``PushSweep.skip_failed_baseline``, default on; the table says "coarse grid not run" and its
+non-monotone levels are "not tested", never "none"). With it off the grid runs and every
+recovered level of such a setting is listed as non-monotone (the first failure is J = 0).
 Shared prefix (docs/sweeps.md, "Shared prefix"): the trials of one CoP setting share their
 unpushed run up to the push's earliest tick (3.0 s); on a forked worker it is simulated once per
 worker (:func:`push_prepare`) and each trial continues a copy of it, with the same result bit for
@@ -110,6 +115,9 @@ class PushSweep:
     j_hi_ns: float = 200.0
     tol_ns: float = 1.0
     window_s: float = 10.0
+    #: a setting whose unpushed baseline is not recovered has no J_max: do not simulate its coarse grid
+    #: (False: simulate it, and list its recovered levels as non-monotone)
+    skip_failed_baseline: bool = True
     require_converged: bool = True
     push_after_s: float = 3.0
     nocop_switch_s: float = 2.0
@@ -362,19 +370,34 @@ def push_recovery(out: Path | None = None, quick: bool = False, sweep: PushSweep
             return Trial(name, _trial_config(sw, a, d, c, j), 0)
 
         base = {(d, c): trial(0, d, c, 0.0) for d in sw.durations_s for c in sw.cop}
-        coarse = {(a, d, c, j): trial(a, d, c, j) for a, d, c in settings for j in levels}
-        stage = eng.run(push_trial, [*base.values(), *coarse.values()], store, desc="push: coarse grid", timeout_s=timeout)
+        stage = eng.run(push_trial, list(base.values()), store, desc="push: baselines", timeout_s=timeout)
         all_ids += list(stage.rows)
         rows = dict(stage.rows)
+        base_ok = {k: bool(rows[t.id].get("recovered")) for k, t in base.items()}
+        # a setting whose baseline is not recovered has no J_max whatever its coarse levels give: with
+        # skip_failed_baseline its coarse grid is not simulated (reported as such, not as "no non-monotone level")
+        run_settings = [(a, d, c) for a, d, c in settings if base_ok[(d, c)] or not sw.skip_failed_baseline]
+        coarse = {(a, d, c, j): trial(a, d, c, j) for a, d, c in run_settings for j in levels}
+        stage = eng.run(push_trial, list(coarse.values()), store, desc="push: coarse grid", timeout_s=timeout)
+        all_ids += list(stage.rows)
+        rows.update(stage.rows)
         results: dict[tuple[float, float, bool], dict[str, Any]] = {}
         for a, d, c in settings:
-            b = rows.get(base[(d, c)].id, {})
             r: dict[str, Any] = {"angle_deg": a, "duration_s": d, "cop_adaptation": c,
-                                 "baseline_recovered": bool(b.get("recovered")), "trials": len(levels) + 1}
+                                 "baseline_recovered": base_ok[(d, c)], "coarse_skipped": False}
+            if (a, d, c) not in run_settings:
+                r.update({"lo": None, "hi": None, "censored": False, "non_monotone": [], "coarse": {},
+                          "coarse_skipped": True, "trials": 1})
+                results[(a, d, c)] = r
+                continue
+            r["trials"] = len(levels) + 1
             oks = {j: bool(rows[coarse[(a, d, c, j)].id].get("recovered")) for j in levels}
             bad = [j for j in levels if rows[coarse[(a, d, c, j)].id]["status"] != "ok"]
-            if not r["baseline_recovered"] or bad:
+            if bad:
                 r.update({"lo": None, "hi": None, "censored": False, "non_monotone": [], "failed_trials": bad})
+            elif not r["baseline_recovered"]:
+                # the first failure is J = 0: every recovered level is above it (non-monotone)
+                r.update({"lo": None, "hi": 0.0, "censored": False, "non_monotone": [j for j in levels if oks[j]]})
             else:
                 r.update(coarse_brackets(levels, oks))
             r["coarse"] = oks
@@ -424,7 +447,8 @@ def _push_summary(out: Path, sw: PushSweep, results: dict[Any, dict[str, Any]], 
         j = r["lo"] if r["lo"] is not None else None
         rows.append({"angle_deg": float(a), "duration_s": d, "cop_adaptation": c, "j_max_ns": j,
                      "f_max_n": None if j is None else j / d, "j_fell_ns": r["hi"], "censored": r["censored"],
-                     "baseline_recovered": r["baseline_recovered"], "non_monotone_ns": json.dumps(r["non_monotone"]),
+                     "baseline_recovered": r["baseline_recovered"], "coarse_skipped": r["coarse_skipped"],
+                     "non_monotone_ns": json.dumps(r["non_monotone"]),
                      "n_non_monotone": len(r["non_monotone"]), "trials": r["trials"],
                      "failed_trials_ns": json.dumps(r.get("failed_trials", [])),
                      "coarse_recovered": json.dumps({f"{k:g}": v for k, v in r["coarse"].items()})})
@@ -435,17 +459,16 @@ def _push_summary(out: Path, sw: PushSweep, results: dict[Any, dict[str, Any]], 
 def _cell(r: dict[str, Any] | None) -> str:
     if r is None:
         return "-"
+    nm = json.loads(r["non_monotone_ns"])
+    also = (" *also " + ", ".join(f"{v:g}" for v in nm)) if nm else ""
     if not r["baseline_recovered"]:
-        return "baseline not recovered"
+        return "baseline not recovered" + (" (coarse grid not run)" if r["coarse_skipped"] else also)
     if r["j_max_ns"] is None:
         return "trial failed"
     s = f"{r['j_max_ns']:.1f} ({r['f_max_n']:.0f} N)"
     if r["censored"]:
         s = ">= " + s
-    nm = json.loads(r["non_monotone_ns"])
-    if nm:
-        s += " *also " + ", ".join(f"{v:g}" for v in nm)
-    return s
+    return s + also
 
 
 def _push_markdown(sw: PushSweep, summary: list[dict[str, Any]], levels: list[float], n: int, wall: float, workers: int,
@@ -463,7 +486,11 @@ def _push_markdown(sw: PushSweep, summary: list[dict[str, Any]], levels: list[fl
     for a in sw.angles_deg:
         lines.append(f"| {a} | " + " | ".join(_cell(look.get((float(a), d, c))) for d, c in cols) + " |")
     nm = [r for r in summary if r["n_non_monotone"]]
-    lines += ["", f"Non-monotone settings: {len(nm)} of {len(summary)}.", "", "Thesis (Fig. 7.7, text):", ""]
+    skipped = [r for r in summary if r["coarse_skipped"]]
+    lines += ["", f"Non-monotone settings: {len(nm)} of {len(summary)}."
+              + (f" Not tested: the {len(skipped)} settings whose unpushed baseline is not recovered (they have no J_max "
+                 "whatever their coarse levels give, so their coarse grid was not simulated: PushSweep.skip_failed_baseline)."
+                 if skipped else ""), "", "Thesis (Fig. 7.7, text):", ""]
     lines += [f"- {k}: {v}" for k, v in THESIS_PUSH.items()]
     for d, (j, ang) in THESIS_PUSH_MAX.items():
         ours = [r for r in summary if r["duration_s"] == d and r["cop_adaptation"] and r["j_max_ns"] is not None]
@@ -479,38 +506,57 @@ def _push_markdown(sw: PushSweep, summary: list[dict[str, Any]], levels: list[fl
 
 
 def _plot_polar(path: Path, summary: list[dict[str, Any]], sw: PushSweep) -> Path:
+    """Fig. 7.7: J_max per direction, one polar panel per push duration, with and without CoP; the
+    thesis's stated values beside ours (its two numbers as stars, its statements under each panel:
+    the rest of Fig. 7.7 is only in the thesis's plot). Censored directions (every level recovered)
+    are triangles at the grid's top, non-monotone levels crosses; a setting without J_max is named."""
     from runsim.plots import pointmass as plots
 
     plt = plots._plt()
     durations = sw.durations_s
-    fig, axes = plt.subplots(1, len(durations), subplot_kw={"projection": "polar"}, figsize=(5.5 * len(durations), 5.4))
+    fig, axes = plt.subplots(1, len(durations), subplot_kw={"projection": "polar"}, figsize=(5.8 * len(durations), 6.6))
     axes = np.atleast_1d(axes)
-    for ax, dt_push, tag in zip(axes, durations, "ab"):
+    for ax, dt_push, tag in zip(axes, durations, "abcdefgh"):
         for cop, style in ((True, "-o"), (False, "--s")):
             if cop not in sw.cop:
                 continue
-            rs = sorted((r for r in summary if r["duration_s"] == dt_push and r["cop_adaptation"] == cop
-                         and r["j_max_ns"] is not None), key=lambda r: r["angle_deg"])
-            label = f"{'with' if cop else 'without'} CoP (ours)"
+            name = "with" if cop else "without"
+            mine = [r for r in summary if r["duration_s"] == dt_push and r["cop_adaptation"] == cop]
+            rs = sorted((r for r in mine if r["j_max_ns"] is not None), key=lambda r: r["angle_deg"])
             if not rs:
-                ax.plot([], [], style, label=f"{'with' if cop else 'without'} CoP: no result (baseline not recovered)")
+                why = ("baseline not recovered" + ("; coarse grid not run" if any(r["coarse_skipped"] for r in mine) else "")
+                       if mine and not any(r["baseline_recovered"] for r in mine) else "trials failed")
+                ax.plot([], [], style, label=f"{name} CoP (ours): no J_max ({why})")
                 continue
             th = np.radians([r["angle_deg"] for r in rs] + [rs[0]["angle_deg"]])
             j = [r["j_max_ns"] for r in rs] + [rs[0]["j_max_ns"]]
-            line, = ax.plot(th, j, style, ms=3, label=label)
-            nm = [(math.radians(r["angle_deg"]), v) for r in rs for v in json.loads(r["non_monotone_ns"])]
+            line, = ax.plot(th, j, style, ms=3, label=f"{name} CoP (ours)")
+            cen = [(math.radians(r["angle_deg"]), r["j_max_ns"]) for r in rs if r["censored"]]
+            if cen:
+                ax.plot(*zip(*cen), "^", color=line.get_color(), ms=6, label=f"{name} CoP: censored (>= {sw.j_hi_ns:g} N s)")
+            nm = [(math.radians(r["angle_deg"]), v) for r in mine for v in json.loads(r["non_monotone_ns"])]
             if nm:
                 ax.plot(*zip(*nm), "x", color=line.get_color(), ms=5,
-                        label=f"{'with' if cop else 'without'} CoP: recovered above a failure (non-monotone)")
+                        label=f"{name} CoP: recovered above a failure (non-monotone)")
         if dt_push in THESIS_PUSH_MAX:
             j, ang = THESIS_PUSH_MAX[dt_push]
-            ax.plot(math.radians(ang), j, "k*", ms=11, label=f"thesis max, with CoP ({j:g} N s at {ang:g} deg)")
+            ax.plot(math.radians(ang), j, "k*", ms=12, label=f"thesis, with CoP: {j:g} N s at {ang:g} deg ({j / dt_push:.0f} N)")
+            ax.annotate(f"thesis {j:g}", (math.radians(ang), j), textcoords="offset points", xytext=(6, 6), fontsize=7)
+        said = [f"{'with' if c else 'without'} CoP: {THESIS_PUSH[_key(dt_push, c)]}" for c in (True, False)
+                if _key(dt_push, c) in THESIS_PUSH]
         ax.set_title(f"({tag}) dt = {dt_push:g} s: J_max [N s]", fontsize=10)
         ax.set_theta_zero_location("E")
-        ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, -0.36))
-    fig.suptitle(f"Largest recoverable push impulse at 0.5 m/s (Fig. 7.7)\nrecovered = no fall for {sw.window_s:g} s"
-                 f"{' and converged' if sw.require_converged else ''}; 0 deg = forward, 90 deg = left", fontsize=9)
-    return plots._save(fig, path)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.08))
+        if said:
+            ax.text(0.5, -0.42, "thesis (text): " + "\n".join(said), transform=ax.transAxes, ha="center", va="top",
+                    fontsize=6.5, wrap=True)
+    fig.suptitle(f"Largest recoverable push impulse at 0.5 m/s (Fig. 7.7), push mid left stance\nrecovered = no fall for "
+                 f"{sw.window_s:g} s{' and converged' if sw.require_converged else ''}; 0 deg = forward, 90 deg = left",
+                 fontsize=9)
+    fig.subplots_adjust(bottom=0.36, top=0.86, wspace=0.35)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
 
 
 # --- top speed ------------------------------------------------------------------------------------
