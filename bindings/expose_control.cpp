@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "params_binding.hpp"
+#include "runsim/control/balance_controller.hpp"
 #include "runsim/control/running_controller.hpp"
 #ifdef RUNSIM_EXPOSE_MUJOCO
 #include "runsim/mujoco/closed_loop.hpp"
@@ -169,6 +170,23 @@ void expose_control(py::module_& parent) {
       .def_readwrite("com_estimator", &ControllerSettings::com_estimator)
       .def("validate", &ControllerSettings::validate);
 
+  py::enum_<control::BalanceMode>(m, "BalanceMode", "What the balance controller does (cpp/control/balance_controller.hpp)")
+      .value("STAND", control::BalanceMode::kStand, "hold the CoM over the centre of the support polygon")
+      .value("SWING", control::BalanceMode::kSwing, "shift the CoM over the left foot, swing the right foot, put it down");
+  py::class_<control::BalanceSettings> balance_cls(m, "BalanceSettings",
+                                                   "CoM PD gains and the swing schedule of the balance controller");
+  balance_cls.def(py::init<>())
+      .def_readwrite("mode", &control::BalanceSettings::mode)
+      .def_readwrite("kp_com", &control::BalanceSettings::kp_com)
+      .def_readwrite("kd_com", &control::BalanceSettings::kd_com)
+      .def_readwrite("shift_time_s", &control::BalanceSettings::shift_time_s)
+      .def_readwrite("settle_time_s", &control::BalanceSettings::settle_time_s)
+      .def_readwrite("swing_time_s", &control::BalanceSettings::swing_time_s)
+      .def_readwrite("step_m", &control::BalanceSettings::step_m)
+      .def_readwrite("apex_m", &control::BalanceSettings::apex_m)
+      .def_readwrite("com_margin_m", &control::BalanceSettings::com_margin_m);
+  bind_field_table(balance_cls);
+
   py::class_<Measurement>(m, "Measurement",
                           "The measured state and dynamics of one tick. The array attributes are "
                           "writable numpy views into the C++ struct: fill them in place (a[:] = ...).")
@@ -311,7 +329,8 @@ void expose_control(py::module_& parent) {
       });
   py::class_<ClosedLoop>(mj, "ClosedLoop",
                          "KangarooPlant -> RunningController -> MuJoCo at 1 kHz, logged into preallocated buffers. "
-                         "Takes a mujoco.MjModel and MjData (kept alive by the loop) whose initial state is set.")
+                         "Takes a mujoco.MjModel and MjData (kept alive by the loop) whose initial state is set. "
+                         "ClosedLoop.balance(...) builds the same loop around the BalanceController (stand, push, swing).")
       .def(py::init([](py::object model, py::object data, const planner::PlannerParams& p,
                        const wbc::WbcSettings& w, const ControllerSettings& c, const LoopSettings& l, int capacity,
                        py::object nominal) {
@@ -325,6 +344,19 @@ void expose_control(py::module_& parent) {
            py::keep_alive<1, 3>(), py::keep_alive<1, 9>(),
            "nominal_model: the MjModel the controller believes in when the simulated one carries model errors "
            "(None: the simulated model).")
+      .def_static(
+          "balance",
+          [](py::object model, py::object data, const control::BalanceSettings& b, const wbc::WbcSettings& w,
+             const LoopSettings& l, int capacity) {
+            const mjModel* m = address_of<const mjModel>(model, "MjModel");
+            check_pair(m, data);
+            return std::make_unique<ClosedLoop>(m, address_of<mjData>(data, "MjData"), b, w, l, capacity);
+          },
+          py::arg("model"), py::arg("data"), py::arg("balance"), py::arg("wbc"), py::arg("loop"), py::arg("capacity"),
+          py::keep_alive<0, 1>(), py::keep_alive<0, 2>(),
+          "The balance loop (runsim mujoco stand | push | swing): KangarooPlant -> BalanceController -> MuJoCo, "
+          "the same log, push schedule (at loop.push.after_s) and fall test. Raises ValueError naming a bad "
+          "parameter.")
       .def(
           "run",
           [](ClosedLoop& l, int n) {
@@ -344,9 +376,17 @@ void expose_control(py::module_& parent) {
            "Replace the push schedule before it can have acted (no push started, every tick run before the new "
            "push's earliest tick); continuing then gives the run of a loop built with it, bit for bit. Returns a "
            "SetPushStatus (nothing changes unless OK).")
-      .def_property_readonly("controller", &ClosedLoop::controller, py::return_value_policy::reference_internal)
-      .def_property_readonly("tau_max", [](const ClosedLoop& l) { return l.controller().wbc().model().tau_max; })
-      .def_property_readonly("controller_mass_kg", [](const ClosedLoop& l) { return l.controller().wbc().model().mass; },
+      .def_property_readonly("controller", &ClosedLoop::running_controller, py::return_value_policy::reference_internal,
+                             "the RunningController (None in a balance loop)")
+      .def_property_readonly(
+          "lift_tick", [](const ClosedLoop& l) { return l.balance_controller() ? l.balance_controller()->lift_tick() : -1; },
+          "balance swing: the tick the right foot switches to SWING (-1: none)")
+      .def_property_readonly(
+          "touchdown_tick",
+          [](const ClosedLoop& l) { return l.balance_controller() ? l.balance_controller()->touchdown_tick() : -1; },
+          "balance swing: the tick the right foot switches back to STANCE (-1: none)")
+      .def_property_readonly("tau_max", [](const ClosedLoop& l) { return l.wbc().model().tau_max; })
+      .def_property_readonly("controller_mass_kg", [](const ClosedLoop& l) { return l.wbc().model().mass; },
                              "the total mass of the controller's (nominal) model")
       .def(
           "timing",
@@ -356,8 +396,9 @@ void expose_control(py::module_& parent) {
             d["physics_ns"] = t.physics_ns;
             d["gather_ns"] = t.gather_ns;
             d["controller_ns"] = t.controller_ns;
-            d["planner_ns"] = l.controller().planner_ns();
-            d["wbc_ns"] = l.controller().wbc_ns();
+            const auto* c = l.running_controller();
+            d["planner_ns"] = c ? c->planner_ns() : 0LL;
+            d["wbc_ns"] = c ? c->wbc_ns() : l.balance_controller()->wbc_ns();
             d["log_ns"] = t.log_ns;
             return d;
           },

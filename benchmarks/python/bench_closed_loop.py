@@ -11,10 +11,11 @@ Each repetition, interleaved so that both see the same machine load:
               ``CHUNK_TICKS``, N ticks of running from a standstill at 0.5 m/s (configs/mujoco_run.toml);
   * walking:  the same C++ closed loop walking from a standstill at 0.4 m/s (configs/mujoco_walk.toml:
               the DCM walking planner behind the same controller step), N ticks;
-  * standing: the Python stand loop (runsim.sim.wbc_sim.run_stand: gather in Python, WBC in C++),
-              N ticks, for the ratio of the standing job.
-It prints the median and spread of the per-tick cost of each, the ratios running / bare and
-standing / bare (per repetition, then their median), the split of the running tick (physics,
+  * standing: the same C++ closed loop around the balance controller (runsim._core.mujoco.
+              ClosedLoop.balance: the `runsim mujoco stand` job, CoM PD law + WBC + MuJoCo + the full
+              per-tick log; runsim.sim.wbc_sim.build_balance_loop), N ticks standing still.
+It prints the median and spread of the per-tick cost of each, the ratios running / bare,
+walking / bare and standing / bare (per repetition, then their median), the split of the running tick (physics,
 gather, planner, WBC, log; from the loop's own timers) and the machine's load.
 """
 
@@ -56,6 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     n = int(round(args.seconds / cfg.sim.control_dt_s))
     rows: list[dict[str, float]] = []
     split = {"physics_ns": 0, "gather_ns": 0, "planner_ns": 0, "wbc_ns": 0, "log_ns": 0}
+    split_stand = {"physics_ns": 0, "gather_ns": 0, "wbc_ns": 0, "log_ns": 0}
     load0 = os.getloadavg()
     for rep in range(args.reps):
         m, d = mujoco_run.initial_state(cfg)
@@ -63,8 +65,8 @@ def main(argv: list[str] | None = None) -> int:
         mujoco.mj_step(m, d, nstep=n)
         bare = (time.perf_counter() - t0) / n
 
-        def closed_loop(c: object) -> tuple[float, object]:
-            loop, _, _ = mujoco_run.build_loop(c, n)
+        def closed_loop(c: object, build: object = mujoco_run.build_loop) -> tuple[float, object]:
+            loop, _, _ = build(c, n)
             t0 = time.perf_counter()
             while loop.ticks < n and loop.status == cmj.LoopStatus.RUNNING:
                 loop.run(min(mujoco_run.CHUNK_TICKS, n - loop.ticks))
@@ -79,8 +81,11 @@ def main(argv: list[str] | None = None) -> int:
                 split[k] += v
         walk, _ = closed_loop(walk_cfg)
 
-        stand = wbc_sim.run_stand(StandConfig(duration_s=args.seconds, push_duration_s=0.0), contacts=True)
-        stand_tick = stand.wall_s / n
+        stand_tick, sloop = closed_loop(StandConfig(duration_s=args.seconds, push_duration_s=0.0),
+                                        build=wbc_sim.build_balance_loop)
+        for k, v in sloop.timing().items():
+            if k in split_stand:
+                split_stand[k] += v
         rows.append({"bare_us": 1e6 * bare, "running_us": 1e6 * run, "walking_us": 1e6 * walk,
                      "standing_us": 1e6 * stand_tick, "running_ratio": run / bare, "walking_ratio": walk / bare,
                      "standing_ratio": stand_tick / bare})
@@ -103,16 +108,18 @@ def main(argv: list[str] | None = None) -> int:
         f"| bare `mj_step` (same model, standing start) | {s('bare_us')} | 1 |",
         f"| running: C++ closed loop with its full log | {s('running_us')} | {s('running_ratio')} |",
         f"| walking: the same loop, DCM walking at 0.4 m/s | {s('walking_us')} | {s('walking_ratio')} |",
-        f"| standing: Python stand loop (run_stand) | {s('standing_us')} | {s('standing_ratio')} |",
+        f"| standing: the same loop, balance controller (`runsim mujoco stand`) | {s('standing_us')} | {s('standing_ratio')} |",
         "",
         "Split of the running tick (the loop's own steady_clock timers, all repetitions): "
         + ", ".join(f"{k[:-3]} {100 * v / total:.0f} %" for k, v in split.items()) + ".",
+        "Split of the standing tick: "
+        + ", ".join(f"{k[:-3]} {100 * v / sum(split_stand.values()):.0f} %" for k, v in split_stand.items()) + ".",
     ]
     text = "\n".join(md)
     print(text)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "bench_closed_loop.md").write_text(text + "\n")
-    (args.out / "bench_closed_loop.json").write_text(json.dumps({"rows": rows, "split_ns": split, "ticks": n,
+    (args.out / "bench_closed_loop.json").write_text(json.dumps({"rows": rows, "split_ns": split, "split_stand_ns": split_stand, "ticks": n,
                                                                  "load": [load0, load1]}, indent=1))
     return 0
 

@@ -5,7 +5,8 @@ set(RUNSIM_CONTROL_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/contact_switch.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gait_schedule.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/swing_reference.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/running_controller.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/running_controller.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/balance_controller.cpp)
 set(RUNSIM_CONTROL_SOURCES ${RUNSIM_CONTROL_SOURCES} PARENT_SCOPE)
 add_library(runsim_control STATIC ${RUNSIM_CONTROL_SOURCES})
 add_library(runsim::control ALIAS runsim_control)

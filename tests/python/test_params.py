@@ -13,7 +13,7 @@ from runsim.config.base import ConfigError, from_dict, load_config
 from runsim.config.cxx import config_key
 from runsim.config.planner import PlannerConfig, PointMassConfig, make_planner_params
 from runsim.config.walking import WalkingConfig
-from runsim.config.wbc import SimConfig, StandConfig, WbcConfig, to_settings
+from runsim.config.wbc import SimConfig, StandConfig, SwingConfig, WbcConfig, to_settings
 from runsim.sim.mujoco_run import (ComEstimatorConfig, ContactConfig, MujocoRunConfig, PlannerSwitchConfig,
                                    controller_settings)
 
@@ -84,6 +84,36 @@ def test_config_defaults_are_the_cxx_defaults():
         assert (tuple(a) == tuple(b)) if f["type"] == "vector" else a == b, f["name"]
 
 
+def test_balance_fields_are_the_stand_and_swing_keys():
+    # the balance controller's table (runsim mujoco stand | push | swing): every field is a SwingConfig
+    # key with the C++ default, range and doc; StandConfig has its gains; the Python-only keys are
+    # the run's own (pose, length, video, sections)
+    for section, only in ((SwingConfig, {"leg_length_m", "hold_time_s", "video_fps", "wbc", "sim"}),
+                          (StandConfig, {"duration_s", "leg_length_m", "push_force_n", "push_start_s",
+                                         "push_duration_s", "video_fps", "wbc", "sim"})):
+        keys = {f.name for f in dataclasses.fields(section)}
+        covered = set()
+        for f in C.BalanceSettings.fields():
+            if section is StandConfig and f["name"] not in ("kp_com", "kd_com"):
+                continue
+            assert f["key"] in keys, f"C++ BalanceSettings.{f['name']} has no {section.__name__} key"
+            covered.add(f["key"])
+            meta = _meta(section, f["key"])
+            assert section.__dataclass_fields__[f["key"]].default == f["default"], f["key"]
+            for bound in ("min", "max", "gt", "lt", "choices"):
+                assert meta.metadata[bound] == f[bound], (f["key"], bound)
+            assert meta.metadata["doc"].startswith(f["doc"]), f["key"]
+        assert keys - covered == only, section.__name__
+    # and the settings built from the default configs are default-constructed C++ ones
+    from runsim.sim.wbc_sim import balance_settings
+
+    b, default = balance_settings(SwingConfig()), C.BalanceSettings()
+    for f in C.BalanceSettings.fields():
+        a, d = getattr(b, f["name"]), getattr(default, f["name"])
+        assert (tuple(a) == tuple(d)) if f["type"] == "vector" else a == d, f["name"]
+    assert b.mode == C.BalanceMode.SWING and balance_settings(StandConfig()).mode == C.BalanceMode.STAND
+
+
 def test_former_disagreements_are_gone():
     # alpha_ft > 0 and n_focus_samples >= 2 (one sample has no spread) on both sides
     for data, key in ((({"planner": {"alpha_ft": 0.0}}), "planner.alpha_ft"),
@@ -119,7 +149,7 @@ def test_config_key_names_derived_and_renamed_fields():
 
 def test_field_table_ranges_are_enforced_by_cxx_validate():
     # every bounded C++ field: just outside its bound is rejected by validate(), naming the field
-    for cxx in (P.PlannerParams, W.WbcSettings):
+    for cxx in (P.PlannerParams, W.WbcSettings, C.BalanceSettings):
         for f in cxx.fields():
             bad = None
             for bound, step in (("max", 1.0), ("lt", 0.0), ("min", -1.0), ("gt", 0.0)):

@@ -196,8 +196,8 @@ def test_stand_push_swing_write_the_run_folder_and_plot(tmp_path: Path, job: str
         # the push is in the log: 50 N from 0.1 s for push_duration_s = 0.2 s
         t = data["t"][:, 0]
         on = (t >= 0.1 - 1e-9) & (t < 0.3 - 1e-9)
-        np.testing.assert_array_equal(data["push"][on, 0], 50.0)
-        np.testing.assert_array_equal(data["push"][~on, 0], 0.0)
+        np.testing.assert_array_equal(data["push_force"][on, 0], 50.0)
+        np.testing.assert_array_equal(data["push_force"][~on, 0], 0.0)
     assert (out / "plots" / f"{job}_overview.png").stat().st_size > 1000
     # runsim plot redraws them from the log alone
     redo = tmp_path / "redo"

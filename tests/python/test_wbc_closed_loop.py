@@ -1,6 +1,7 @@
 """Closed-loop MuJoCo runs of the whole-body controller at 1 kHz (robot's own torque limits
 unless stated): 10 s stand, 50 N / 0.2 s push, one-foot swing along a 5th-order trajectory,
-limits in every tick, bad parameters, and the off-screen video.
+limits in every tick, bad parameters, and the off-screen video. The jobs run in the C++ balance
+loop (runsim._core.mujoco.ClosedLoop.balance); its log has the running log's channels.
 """
 
 from __future__ import annotations
@@ -40,9 +41,9 @@ def test_stands_10_s_and_survives_push(stand_push):
     m, L = stand_push.metrics, stand_push.log
     assert m["fell_at_s"] < 0, f"fell at {m['fell_at_s']} s"
     # before the push the CoM holds the support-polygon centre: 1 mm once settled (1 s)
-    t = L["t"]
+    t = L["t"][:, 0]
     pre = (t > 1.0) & (t < 3.0)
-    err = np.linalg.norm(L["com"][pre, :2] - L["com_ref"][pre, :2], axis=1)
+    err = np.linalg.norm(L["com_pos"][pre, :2] - L["ref_com_pos"][pre, :2], axis=1)
     assert err.max() < 1e-3, f"CoM error before the push {err.max():.4f} m"
     # the push moves the CoM but it stays well inside the feet (soles 0.21 m long)
     assert m["max_com_xy_error_m"] < 0.06, m["max_com_xy_error_m"]
@@ -50,10 +51,17 @@ def test_stands_10_s_and_survives_push(stand_push):
     assert m["final_com_xy_error_m"] < 1e-3, m["final_com_xy_error_m"]
     assert np.linalg.norm(L["com_vel"][-1]) < 1e-3
     assert m["min_base_height_m"] > 0.9 and m["max_torso_tilt_rad"] < 0.1
-    # both soles stay on the floor (MuJoCo's normal forces), the push's impulse shows in x
-    assert L["fz_mujoco"].min() > 50.0, L["fz_mujoco"].min()
+    # both soles stay on the floor (MuJoCo's normal forces)
+    fz = L["mujoco_contact_fz"]
+    assert fz.min() > 50.0, fz.min()
     mass = float(np.sum(robot.load_model().body_mass))
-    assert abs(L["fz_mujoco"][(t > 1.0) & (t < 3.0)].sum(1).mean() - mass * 9.81) < 1.0
+    assert abs(fz[(t > 1.0) & (t < 3.0)].sum(1).mean() - mass * 9.81) < 1.0
+    # the push: exactly 50 N in x over 200 ticks from t = 3 s, and it moves the CoM forward
+    on = L["push_force"][:, 0] != 0.0
+    assert on.sum() == 200 and np.all(L["push_force"][on, 0] == 50.0) and t[on][0] == pytest.approx(3.0)
+    assert m["push_impulse_ns"] == pytest.approx(10.0)
+    k = int(np.argmax(on)) + 200
+    assert L["com_pos"][k, 0] - L["ref_com_pos"][k, 0] > 5e-3
 
 
 def test_limits_hold_every_tick_stand(stand_push):
@@ -75,16 +83,17 @@ def test_swing_foot_tracks_quintic(swing):
     assert m["swing_end_error_m"] < 2e-3, m["swing_end_error_m"]
     assert abs(m["swing_apex_height_m"] - SwingConfig().apex_m) < 5e-3
     # the swing foot really is in the air: no controller force, no MuJoCo contact in mid-swing
-    t = L["t"]
+    t = L["t"][:, 0]
     mid = (t > m["t_lift_s"] + 0.1) & (t < m["t_touchdown_s"] - 0.1)
-    assert np.all(L["f_ctrl"][mid, 12:] == 0.0)
-    assert np.all(L["fz_mujoco"][mid, 1] == 0.0)
+    assert np.all(L["contact_forces"][mid, 12:] == 0.0)
+    assert np.all(L["mujoco_contact_fz"][mid, 1] == 0.0)
+    assert np.all(L["wbc_stance"][mid, 1] == 0.0) and np.all(L["foot_contact"][mid, 1] == 0.0)
     # single stance: the left foot carries the robot
     mass = float(np.sum(robot.load_model().body_mass))
-    assert abs(L["fz_mujoco"][mid, 0].mean() - mass * 9.81) < 0.05 * mass * 9.81
+    assert abs(L["mujoco_contact_fz"][mid, 0].mean() - mass * 9.81) < 0.05 * mass * 9.81
     # the force ramps: at lift-off and touch-down the right foot's planned force changes by at
     # most 4 fz_max dt / ramp_time per tick (the ramp bound), never jumps to/from its full load
-    fz_r = L["f_ctrl"][:, 14::3].sum(1)
+    fz_r = L["contact_forces"][:, 14::3].sum(1)
     cfg = SwingConfig().wbc
     step_bound = 4 * cfg.fz_max * 0.001 / cfg.ramp_time
     for t_ev in (m["t_lift_s"], m["t_touchdown_s"]):
@@ -99,10 +108,24 @@ def test_limits_hold_every_tick_swing(swing):
     _assert_limits(swing, pyramid_mu(SwingConfig()))
 
 
+def test_a_push_too_strong_is_a_fall_that_stops_the_run():
+    # 400 N for 0.2 s (80 N s) at 0.5 s: the loop's one fall test (the running job's) fires and the
+    # run stops at that tick, with the reason in results.json
+    res = wbc_sim.run_stand(StandConfig(duration_s=3.0, push_force_n=(400.0, 0.0, 0.0), push_start_s=0.5,
+                                        push_duration_s=0.2), name="push")
+    rows = len(res.log["t"])
+    assert res.outcome == "fell" and rows < 3000
+    assert res.metrics["fell_at_s"] == pytest.approx(rows * 0.001)
+    assert "above 35.0 deg" in res.reason or "below 0.6 m" in res.reason or "touches" in res.reason, res.reason
+    r = wbc_sim.run_results(res)
+    assert r["outcome"] == "fell" and r["reason"] == res.reason and r["ticks"] == rows
+
+
 def test_thesis_torque_limits_configuration():
     # the second configuration (1000 on every joint, thesis Fig. 7.6) stands as well
-    res = wbc_sim.run_stand(StandConfig(duration_s=2.0, wbc=WbcConfig(torque_limits="thesis")), contacts=False)
+    res = wbc_sim.run_stand(StandConfig(duration_s=2.0, wbc=WbcConfig(torque_limits="thesis")))
     assert res.metrics["fell_at_s"] < 0 and res.metrics["n_not_ok"] == 0
+    np.testing.assert_allclose(res.attrs["tau_max"], 1000.0)
     loop = wbc_sim.ClosedLoop(WbcConfig(torque_limits="thesis"), StandConfig().sim)
     np.testing.assert_allclose(loop.tau_max, 1000.0)
 
@@ -169,7 +192,7 @@ def test_video_renders_offscreen(tmp_path):
         pytest.skip(why)
     import imageio.v2 as imageio
 
-    res = wbc_sim.run_stand(StandConfig(duration_s=0.5, video_fps=20), contacts=False)
+    res = wbc_sim.run_stand(StandConfig(duration_s=0.5, video_fps=20))
     p = video.render_mp4(robot.load_model(), res.qpos, tmp_path / "stand.mp4", fps=20, width=320, height=240)
     with imageio.get_reader(str(p)) as r:
         frames = [f for f in r]

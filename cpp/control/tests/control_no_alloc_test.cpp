@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cstdlib>
 
+#include "runsim/control/balance_controller.hpp"
 #include "runsim/control/running_controller.hpp"
 #include "synthetic_measurement.hpp"
 
@@ -103,6 +104,34 @@ TEST(RunningControllerNoAlloc, GaitHandOversDoNotAllocate) {
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(g_allocs.load(), 0);
   EXPECT_TRUE(seen[0] && seen[2] && seen[3]) << "running, walking and standing were all run";
+}
+
+TEST(BalanceControllerNoAlloc, StandAndSwingStepsDoNotAllocate) {
+  // the swing mode goes through every branch of the stand mode plus the CoM shift, lift-off,
+  // the swing quintics and touch-down; the measured CoM and feet follow the references
+  const wbc::WbcModel model = wbc::test::kangaroo_like_model();
+  wbc::WbcSettings ws;
+  BalanceSettings bs;
+  bs.mode = BalanceMode::kSwing;
+  BalanceController ctrl(model, ws, bs);
+  Measurement meas = test::synthetic_measurement();
+  int swing_ticks = 0;
+  Eigen::internal::set_is_malloc_allowed(false);
+  g_counting = true;
+  for (int k = 0; k < 3300; ++k) {
+    ctrl.step(meas);
+    const GaitReference& r = ctrl.reference();
+    meas.com_pos = r.com_pos;
+    meas.com_vel = r.com_vel;
+    meas.sole_contact = r.foot_contact;
+    meas.foot_pos.row(1) = r.foot_pos[1].transpose();
+    swing_ticks += !ctrl.stance(1);
+  }
+  g_counting = false;
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(g_allocs.load(), 0);
+  EXPECT_EQ(swing_ticks, 800) << "the right foot swung for swing_time_s";
+  for (int i = 0; i < ctrl.command().tau.size(); ++i) EXPECT_TRUE(std::isfinite(ctrl.command().tau[i]));
 }
 
 }  // namespace

@@ -72,24 +72,35 @@ mjData* nominal_data(const mjModel* m_nom, const mjModel* m, const mjData* d) {
 }
 }  // namespace
 
-ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams planner, const wbc::WbcSettings& wbc,
-                       const control::ControllerSettings& controller, const LoopSettings& loop, int capacity,
-                       const mjModel* m_nominal)
-    : m_(checked(m, d, loop, capacity, planner.dt_s)), d_(d), plant_(m, d), m_nom_(m_nominal), d_nom_(nominal_data(m_nominal, m, d)),
+ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, const LoopSettings& loop, int capacity, double dt,
+                       const mjModel* m_nominal, int n_preview)
+    : m_(checked(m, d, loop, capacity, dt)), d_(d), plant_(m, d), m_nom_(m_nominal), d_nom_(nominal_data(m_nominal, m, d)),
       nominal_(m_nominal ? std::make_unique<KangarooPlant>(m_nominal, d_nom_.get()) : nullptr),
       view_(nominal_ ? nominal_.get() : &plant_), rng_(loop.perturb.seed), settings_(loop),
       foot_height_(view_->foot_height()),
-      ctrl_(std::make_unique<control::RunningController>(view_->wbc_model(), with_foot_height(planner, foot_height_),
-                                                         wbc, with_walking_foot_height(controller, foot_height_))),
       meas_(m->nv, plant_.n_links()),
-      log_(capacity, planner.n_preview, m->nq, m->nv, m->nu),
+      log_(capacity, n_preview, m->nq, m->nv, m->nu),
       qpos0_(Vec::Zero(m->nq)), qvel0_(Vec::Zero(m->nv)),
-      fall_value_(std::numeric_limits<double>::quiet_NaN()), dt_(planner.dt_s) {
+      fall_value_(std::numeric_limits<double>::quiet_NaN()), dt_(dt) {
   const PushSettings& p = settings_.push;
   push_ticks_ = p.force.norm() > 0.0 ? static_cast<int>(std::lround(p.duration_s / dt_)) : 0;
   const PerturbSettings& q = settings_.perturb;
   delay_buf_ = RowMat::Zero(q.actuation_delay_ticks + 1, m->nu);
   tau_apply_ = Vec::Zero(m->nu);
+}
+
+ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams planner, const wbc::WbcSettings& wbc,
+                       const control::ControllerSettings& controller, const LoopSettings& loop, int capacity,
+                       const mjModel* m_nominal)
+    : ClosedLoop(m, d, loop, capacity, planner.dt_s, m_nominal, planner.n_preview) {
+  ctrl_ = std::make_unique<control::RunningController>(view_->wbc_model(), with_foot_height(planner, foot_height_), wbc,
+                                                       with_walking_foot_height(controller, foot_height_));
+}
+
+ClosedLoop::ClosedLoop(const mjModel* m, mjData* d, const control::BalanceSettings& balance,
+                       const wbc::WbcSettings& wbc, const LoopSettings& loop, int capacity)
+    : ClosedLoop(m, d, loop, capacity, wbc.dt, nullptr, planner::PlannerParams().n_preview) {
+  balance_ = std::make_unique<control::BalanceController>(plant_.wbc_model(), wbc, balance);
 }
 
 ClosedLoop::~ClosedLoop() = default;
@@ -131,8 +142,8 @@ double ClosedLoop::gaussian() {
 
 LoopStatus ClosedLoop::run(int n) {
   if (status_ != LoopStatus::kRunning) return status_;
-  const planner::PlannerParams& pp = ctrl_->planner().params();
-  const double Ts = pp.stance_time_s, Tf = pp.flight_time_s;
+  const double Ts = ctrl_ ? ctrl_->planner().params().stance_time_s : 0.0;
+  const double Tf = ctrl_ ? ctrl_->planner().params().flight_time_s : 0.0;
   const PushSettings& push = settings_.push;
   using Clock = std::chrono::steady_clock;
   auto ns = [](Clock::time_point a, Clock::time_point b) {
@@ -144,7 +155,8 @@ LoopStatus ClosedLoop::run(int n) {
     const double t = k * dt_;
     std::copy(d_->qpos, d_->qpos + m_->nq, qpos0_.data());
     std::copy(d_->qvel, d_->qvel + m_->nv, qvel0_.data());
-    log_.com_acc.row(k) = ctrl_->com_acc_feedback().transpose();  // fed back at this tick
+    if (ctrl_) log_.com_acc.row(k) = ctrl_->com_acc_feedback().transpose();  // fed back at this tick
+    else log_.com_acc.row(k).setConstant(std::numeric_limits<double>::quiet_NaN());  // no planner
     const Clock::time_point c0 = Clock::now();
     mj_step1(m_, d_);
     const Clock::time_point c1 = Clock::now();
@@ -170,13 +182,19 @@ LoopStatus ClosedLoop::run(int n) {
       for (int j = 0; j < 3; ++j) meas_.com_vel[j] += q.com_vel_noise_mps * gaussian();
     }
     const Clock::time_point c2 = Clock::now();
-    const control::Command& cmd = ctrl_->step(meas_);
+    const control::Command& cmd = ctrl_ ? ctrl_->step(meas_) : balance_->step(meas_);
     const Clock::time_point c3 = Clock::now();
-    const planner::PlannerOutput& plan = ctrl_->plan();
-    // the push starts in the middle of the chosen foot's stance (planner clock)
-    if (push_ticks_ > 0 && push_k0_ < 0 && t >= push.after_s - 1e-9 && plan.subphase == planner::Subphase::kStance &&
-        static_cast<int>(plan.stance_foot) == push.stance_foot && plan.phase_time_s >= Tf + 0.5 * Ts - 0.5 * dt_)
-      push_k0_ = k;
+    if (push_ticks_ > 0 && push_k0_ < 0 && t >= push.after_s - 1e-9) {
+      if (!ctrl_) {
+        push_k0_ = k;  // balance: at after_s
+      } else {
+        // running: the push starts in the middle of the chosen foot's stance (planner clock)
+        const planner::PlannerOutput& plan = ctrl_->plan();
+        if (plan.subphase == planner::Subphase::kStance && static_cast<int>(plan.stance_foot) == push.stance_foot &&
+            plan.phase_time_s >= Tf + 0.5 * Ts - 0.5 * dt_)
+          push_k0_ = k;
+      }
+    }
     const bool pushing = push_k0_ >= 0 && k < push_k0_ + push_ticks_;
     const Vec3 push_now = pushing ? push.force : Vec3::Zero();
     for (int j = 0; j < 3; ++j) d_->xfrc_applied[6 * plant_.ids().base_body + j] = push_now[j];
@@ -210,13 +228,11 @@ LoopStatus ClosedLoop::run(int n) {
 
 void ClosedLoop::write_log(int k, const Vec3& push_now, const double* qpos0, const double* qvel0) {
   RunLog& L = log_;
-  const control::RunningController& c = *ctrl_;
-  const planner::PlannerOutput& p = c.plan();
-  const control::GaitReference& r = c.reference();
-  const wbc::WholeBodyController& w = c.wbc();
-  const int n = p.n;
+  const control::GaitReference& r = ctrl_ ? ctrl_->reference() : balance_->reference();
+  const wbc::WholeBodyController& w = wbc();
+  const int n = ctrl_ ? ctrl_->plan().n : static_cast<int>(L.footstep_target.cols() / 2);
   L.t(k, 0) = k * dt_;
-  L.status(k, 0) = static_cast<double>(p.status);
+  L.status(k, 0) = ctrl_ ? static_cast<double>(ctrl_->plan().status) : static_cast<double>(planner::PlannerStatus::kOk);
   L.com_pos.row(k) = true_com_.transpose();
   L.com_vel.row(k) = true_com_vel_.transpose();
   L.ref_com_pos.row(k) = r.com_pos.transpose();
@@ -230,9 +246,9 @@ void ClosedLoop::write_log(int k, const Vec3& push_now, const double* qpos0, con
     L.foot_contact(k, f) = r.foot_contact[f] ? 1.0 : 0.0;
     L.foot_pos.block<1, 3>(k, 3 * f) = meas_.foot_pos.row(f);
     L.foot_contact_actual(k, f) = meas_.sole_contact[f] ? 1.0 : 0.0;
-    L.wbc_stance(k, f) = c.contact_switch(f).stance() ? 1.0 : 0.0;
+    L.wbc_stance(k, f) = (ctrl_ ? ctrl_->contact_switch(f).stance() : balance_->stance(f)) ? 1.0 : 0.0;
     L.contact_scale(k, f) = w.contact_scale(f == 0 ? wbc::Foot::kLeft : wbc::Foot::kRight);
-    L.wbc_foot_ref.block<1, 3>(k, 3 * f) = c.foot_reference(f).transpose();
+    L.wbc_foot_ref.block<1, 3>(k, 3 * f) = (ctrl_ ? ctrl_->foot_reference(f) : r.foot_pos[f]).transpose();
   }
   L.subphase(k, 0) = r.support ? 1.0 : 0.0;
   L.stance_foot(k, 0) = static_cast<double>(r.stance_foot);
@@ -241,8 +257,15 @@ void ClosedLoop::write_log(int k, const Vec3& push_now, const double* qpos0, con
   L.cop.row(k) = r.cop.transpose();
   L.gait(k, 0) = static_cast<double>(r.gait);
   L.v_cmd.row(k) = r.v_cmd.transpose();
-  const bool walking = r.gait == control::GaitKind::kWalking || r.gait == control::GaitKind::kStanding;
-  if (!walking) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!ctrl_) {  // balance: no planner, no footsteps (NaN)
+    L.cop.row(k).setConstant(nan);
+    L.footstep_target.row(k).setConstant(nan);
+    L.footstep_desired.row(k).setConstant(nan);
+    L.touch_down.row(k).setConstant(nan);
+    L.take_off.row(k).setConstant(nan);
+  } else if (r.gait != control::GaitKind::kWalking && r.gait != control::GaitKind::kStanding) {
+    const planner::PlannerOutput& p = ctrl_->plan();
     for (int a = 0; a < 2; ++a) {
       L.footstep_target.block(k, a * n, 1, n) = p.footstep_target.row(a).head(n);
       L.footstep_desired.block(k, a * n, 1, n) = p.footstep_desired.row(a).head(n);
@@ -254,8 +277,7 @@ void ClosedLoop::write_log(int k, const Vec3& push_now, const double* qpos0, con
   } else {
     // walking: the walking plan's footsteps (the stance foot first) as targets, nothing else
     // of the running plan's (NaN)
-    const planner::WalkingOutput& wo = c.walking_planner()->output();
-    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const planner::WalkingOutput& wo = ctrl_->walking_planner()->output();
     L.footstep_desired.row(k).setConstant(nan);
     L.touch_down.row(k).setConstant(nan);
     L.take_off.row(k).setConstant(nan);
@@ -264,7 +286,7 @@ void ClosedLoop::write_log(int k, const Vec3& push_now, const double* qpos0, con
   }
   for (int i = 0; i < m_->nq; ++i) L.qpos(k, i) = qpos0[i];
   for (int i = 0; i < m_->nv; ++i) L.qvel(k, i) = qvel0[i];
-  L.torques.row(k) = c.command().tau.transpose();
+  L.torques.row(k) = (ctrl_ ? ctrl_->command() : balance_->command()).tau.transpose();
   L.contact_forces.row(k) = w.contact_forces().transpose();
   double fz[2];
   plant_.sole_normal_forces(fz);

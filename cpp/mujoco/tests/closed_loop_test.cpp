@@ -237,5 +237,131 @@ TEST(ClosedLoop, BadModelIsNamed) {
   }
 }
 
+// ---- the balance loop (runsim mujoco stand | push | swing) ----
+
+wbc::WbcSettings balance_wbc() {  // Table A.5 defaults (StandConfig's [wbc])
+  wbc::WbcSettings ws;
+  ws.dt = 0.001;
+  return ws;
+}
+
+TEST(BalanceLoop, StandsAndTakesAPushAllocatingNothingAfterTheFirstTick) {
+  auto m = load_model();
+  m->opt.timestep = 0.001;
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m.get()));
+  standing_pose(m.get(), d.get(), 0.65);
+  LoopSettings ls;
+  ls.push.force = Vec3(50.0, 0.0, 0.0);
+  ls.push.duration_s = 0.2;
+  ls.push.after_s = 2.0;
+  control::BalanceSettings bs;  // kStand
+  const int n = 5000;
+  ClosedLoop loop(m.get(), d.get(), bs, balance_wbc(), ls, n);
+  EXPECT_EQ(loop.running_controller(), nullptr);
+  ASSERT_NE(loop.balance_controller(), nullptr);
+  EXPECT_EQ(loop.run(1), LoopStatus::kRunning);
+  g_counting = true;
+  const LoopStatus st = loop.run(n);
+  g_counting = false;
+  EXPECT_EQ(g_allocs.load(), 0);
+  ASSERT_EQ(st, LoopStatus::kCompleted) << to_string(st) << " at tick " << loop.ticks();
+  const RunLog& log = loop.log();
+  // the push: exactly its window (at after_s: no phase clock), exactly its force
+  EXPECT_EQ(loop.push_start_tick(), 2000);
+  for (int k = 0; k < n; ++k) ASSERT_EQ(log.push_force(k, 0), (k >= 2000 && k < 2200) ? 50.0 : 0.0) << k;
+  // the CoM reference is the middle of the two foot points at the CoM's own height, fixed
+  const double xm = 0.5 * (log.foot_pos(0, 0) + log.foot_pos(0, 3)), ym = 0.5 * (log.foot_pos(0, 1) + log.foot_pos(0, 4));
+  EXPECT_DOUBLE_EQ(log.ref_com_pos(n - 1, 0), xm);
+  EXPECT_DOUBLE_EQ(log.ref_com_pos(n - 1, 1), ym);
+  EXPECT_DOUBLE_EQ(log.ref_com_pos(n - 1, 2), log.com_pos(0, 2));
+  double before = 0.0, during = 0.0;
+  for (int k = 1000; k < 2000; ++k)  // settled after 1 s
+    before = std::max(before, std::hypot(log.com_pos(k, 0) - xm, log.com_pos(k, 1) - ym));
+  for (int k = 2000; k < n; ++k)
+    during = std::max(during, std::hypot(log.com_pos(k, 0) - xm, log.com_pos(k, 1) - ym));
+  EXPECT_LT(before, 1e-3) << "CoM held at the support-polygon centre";
+  EXPECT_GT(during, 5e-3) << "the push moves the CoM";
+  EXPECT_LT(during, 0.06) << "but it stays well inside the feet";
+  EXPECT_LT(std::hypot(log.com_pos(n - 1, 0) - xm, log.com_pos(n - 1, 1) - ym), 2e-3) << "and it returns";
+  for (int k = 0; k < n; ++k) {
+    ASSERT_EQ(log.wbc_status(k, 0), 0.0) << k;
+    ASSERT_EQ(log.wbc_stance(k, 0) + log.wbc_stance(k, 1), 2.0) << k;
+    ASSERT_GT(log.mujoco_contact_fz(k, 0), 50.0) << k;  // both soles stay loaded
+    ASSERT_GT(log.mujoco_contact_fz(k, 1), 50.0) << k;
+    ASSERT_TRUE(std::isnan(log.footstep_target(k, 0)));  // no planner: no footsteps
+    // the commanded acceleration is the PD law on the logged state
+    const control::BalanceSettings& g = loop.balance_controller()->settings();
+    for (int j = 0; j < 3; ++j)
+      ASSERT_NEAR(log.ref_com_acc(k, j),
+                  g.kp_com[j] * (log.ref_com_pos(k, j) - log.com_pos(k, j)) - g.kd_com[j] * log.com_vel(k, j), 1e-9);
+  }
+}
+
+TEST(BalanceLoop, SwingsTheRightFootAlongTheQuinticAllocatingNothing) {
+  auto m = load_model();
+  m->opt.timestep = 0.001;
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m.get()));
+  standing_pose(m.get(), d.get(), 0.65);
+  control::BalanceSettings bs;
+  bs.mode = control::BalanceMode::kSwing;  // shift 1.5 s, settle 0.5 s, swing 0.8 s, 8 cm step, 8 cm apex
+  const int n = 3300, k_lift = 2000, k_td = 2800;
+  ClosedLoop loop(m.get(), d.get(), bs, balance_wbc(), LoopSettings(), n);
+  EXPECT_EQ(loop.balance_controller()->lift_tick(), k_lift);
+  EXPECT_EQ(loop.balance_controller()->touchdown_tick(), k_td);
+  loop.run(1);
+  g_counting = true;
+  const LoopStatus st = loop.run(n);
+  g_counting = false;
+  EXPECT_EQ(g_allocs.load(), 0);
+  ASSERT_EQ(st, LoopStatus::kCompleted) << to_string(st) << " at tick " << loop.ticks();
+  const RunLog& log = loop.log();
+  // the CoM reference ends over the left foot point; the right foot's reference is the quintic:
+  // its start, the apex at mid-swing, the target at touch-down
+  EXPECT_NEAR(log.ref_com_pos(1600, 0), log.foot_pos(0, 0), 1e-12);
+  EXPECT_NEAR(log.ref_com_pos(1600, 1), log.foot_pos(0, 1), 1e-12);
+  const Vec3 p0(log.foot_pos(0, 3), log.foot_pos(0, 4), log.foot_pos(0, 5));
+  EXPECT_NEAR(log.ref_foot_pos(k_lift, 3), p0.x(), 1e-12);
+  EXPECT_NEAR(log.ref_foot_pos(k_lift + 400, 5), p0.z() + 0.08, 1e-12);
+  EXPECT_NEAR(log.ref_foot_pos(k_td, 3), p0.x() + 0.08, 1e-12);
+  double sum2 = 0.0, worst = 0.0, apex = -1.0;
+  int cnt = 0;
+  for (int k = k_lift + 50; k < k_td; ++k) {  // after the ramp (ramp_time 0.05 s)
+    double e2 = 0.0;
+    for (int j = 0; j < 3; ++j) e2 += std::pow(log.foot_pos(k, 3 + j) - log.ref_foot_pos(k, 3 + j), 2);
+    sum2 += e2;
+    worst = std::max(worst, std::sqrt(e2));
+    apex = std::max(apex, log.foot_pos(k, 5) - p0.z());
+    ++cnt;
+    ASSERT_EQ(log.wbc_stance(k, 1), 0.0);
+    ASSERT_EQ(log.foot_contact(k, 1), 0.0);
+  }
+  EXPECT_LT(std::sqrt(sum2 / cnt), 2e-3);
+  EXPECT_LT(worst, 1e-2);
+  EXPECT_NEAR(apex, 0.08, 5e-3);
+  for (int k = k_lift + 100; k < k_td - 100; ++k) {  // in the air: no force on the right foot
+    ASSERT_EQ(log.mujoco_contact_fz(k, 1), 0.0) << k;
+    for (int c = 12; c < 24; ++c) ASSERT_EQ(log.contact_forces(k, c), 0.0) << k;
+  }
+  EXPECT_EQ(log.wbc_stance(n - 1, 1), 1.0);  // back in double stance at the target
+  double e_end = 0.0;
+  for (int j = 0; j < 3; ++j) e_end += std::pow(log.foot_pos(n - 1, 3 + j) - log.ref_foot_pos(n - 1, 3 + j), 2);
+  EXPECT_LT(std::sqrt(e_end), 5e-3);
+}
+
+TEST(BalanceLoop, BadSettingsAreNamed) {
+  auto m = load_model();
+  m->opt.timestep = 0.001;
+  std::unique_ptr<mjData, DataDeleter> d(mj_makeData(m.get()));
+  standing_pose(m.get(), d.get(), 0.65);
+  control::BalanceSettings bs;
+  bs.swing_time_s = -1.0;
+  try {
+    ClosedLoop loop(m.get(), d.get(), bs, balance_wbc(), LoopSettings(), 10);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("BalanceSettings.swing_time_s"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace runsim::mujoco

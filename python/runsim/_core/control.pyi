@@ -8,7 +8,7 @@ import numpy.typing
 import runsim._core.planner
 import runsim._core.wbc
 import typing
-__all__: list[str] = ['ComEstimatorSettings', 'ContactSettings', 'ControllerSettings', 'GaitKind', 'GaitSchedule', 'GaitSegment', 'Measurement', 'PlannerSwitchSettings', 'RunningController', 'SwingSettings', 'SwingXy']
+__all__: list[str] = ['BalanceMode', 'BalanceSettings', 'ComEstimatorSettings', 'ContactSettings', 'ControllerSettings', 'GaitKind', 'GaitSchedule', 'GaitSegment', 'Measurement', 'PlannerSwitchSettings', 'RunningController', 'SwingSettings', 'SwingXy']
 class SwingXy:
     """
     Horizontal swing reference
@@ -293,6 +293,117 @@ class ControllerSettings:
     def __init__(self) -> None:
         ...
     def validate(self) -> None:
+        ...
+class BalanceMode:
+    """
+    What the balance controller does (cpp/control/balance_controller.hpp)
+    
+    Members:
+    
+      STAND : hold the CoM over the centre of the support polygon
+    
+      SWING : shift the CoM over the left foot, swing the right foot, put it down
+    """
+    STAND: typing.ClassVar[BalanceMode]
+    SWING: typing.ClassVar[BalanceMode]
+    __members__: typing.ClassVar[dict[str, BalanceMode]]
+    @typing.overload
+    def __eq__(self, other: BalanceMode) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: BalanceMode) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class BalanceSettings:
+    """
+    CoM PD gains and the swing schedule of the balance controller
+    """
+    mode: BalanceMode
+    @staticmethod
+    def fields() -> list:
+        """
+        The parameter table: one dict per field (name, key, type, size, unit, default, min, max, gt, lt, choices, doc); the defaults are those of a default-constructed struct.
+        """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad field.
+        """
+    @property
+    def apex_m(self) -> float:
+        ...
+    @apex_m.setter
+    def apex_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def com_margin_m(self) -> float:
+        ...
+    @com_margin_m.setter
+    def com_margin_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kd_com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @kd_com.setter
+    def kd_com(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def kp_com(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @kp_com.setter
+    def kp_com(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def settle_time_s(self) -> float:
+        ...
+    @settle_time_s.setter
+    def settle_time_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shift_time_s(self) -> float:
+        ...
+    @shift_time_s.setter
+    def shift_time_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_m(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @step_m.setter
+    def step_m(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def swing_time_s(self) -> float:
+        ...
+    @swing_time_s.setter
+    def swing_time_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class Measurement:
     """

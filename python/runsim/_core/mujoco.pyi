@@ -240,8 +240,13 @@ class KangarooPlant:
         ...
 class ClosedLoop:
     """
-    KangarooPlant -> RunningController -> MuJoCo at 1 kHz, logged into preallocated buffers. Takes a mujoco.MjModel and MjData (kept alive by the loop) whose initial state is set.
+    KangarooPlant -> RunningController -> MuJoCo at 1 kHz, logged into preallocated buffers. Takes a mujoco.MjModel and MjData (kept alive by the loop) whose initial state is set. ClosedLoop.balance(...) builds the same loop around the BalanceController (stand, push, swing).
     """
+    @staticmethod
+    def balance(model: typing.Any, data: typing.Any, balance: runsim._core.control.BalanceSettings, wbc: runsim._core.wbc.WbcSettings, loop: LoopSettings, capacity: typing.SupportsInt | typing.SupportsIndex) -> ClosedLoop:
+        """
+        The balance loop (runsim mujoco stand | push | swing): KangarooPlant -> BalanceController -> MuJoCo, the same log, push schedule (at loop.push.after_s) and fall test. Raises ValueError naming a bad parameter.
+        """
     def __init__(self, model: typing.Any, data: typing.Any, planner: runsim._core.planner.PlannerParams, wbc: runsim._core.wbc.WbcSettings, controller: runsim._core.control.ControllerSettings, loop: LoopSettings, capacity: typing.SupportsInt | typing.SupportsIndex, nominal_model: typing.Any = None) -> None:
         """
         nominal_model: the MjModel the controller believes in when the simulated one carries model errors (None: the simulated model).
@@ -264,7 +269,9 @@ class ClosedLoop:
         """
     @property
     def controller(self) -> runsim._core.control.RunningController:
-        ...
+        """
+        the RunningController (None in a balance loop)
+        """
     @property
     def controller_mass_kg(self) -> float:
         """
@@ -276,6 +283,11 @@ class ClosedLoop:
     @property
     def foot_height(self) -> float:
         ...
+    @property
+    def lift_tick(self) -> int:
+        """
+        balance swing: the tick the right foot switches to SWING (-1: none)
+        """
     @property
     def push_earliest_tick(self) -> int:
         """
@@ -296,6 +308,11 @@ class ClosedLoop:
     @property
     def ticks(self) -> int:
         ...
+    @property
+    def touchdown_tick(self) -> int:
+        """
+        balance swing: the tick the right foot switches back to STANCE (-1: none)
+        """
 def mujoco_version() -> str:
     """
     Version of the libmujoco loaded in this process.

@@ -12,13 +12,22 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from runsim._core import control as _control_core
 from runsim._core import wbc as _wbc_core
 from runsim.config.base import spec
-from runsim.config.cxx import cxx_section, to_params
+from runsim.config.cxx import cxx_section, field_spec, to_params
 
 __all__ = ["WbcConfig", "WBC_DERIVED", "SimConfig", "StandConfig", "SwingConfig", "to_settings", "pyramid_mu"]
 
 Vec3 = tuple[float, float, float]
+
+#: The balance controller's field table (runsim._core.control.BalanceSettings): the gains and swing
+#: keys of StandConfig / SwingConfig take their default, range and doc from it.
+_BALANCE = {f["name"]: f for f in _control_core.BalanceSettings.fields()}
+
+
+def _balance(name: str) -> Any:
+    return field_spec(_BALANCE[name])
 
 
 #: WbcSettings fields that are not config keys -> the key they are derived from: the control period,
@@ -54,12 +63,13 @@ class SimConfig:
 
 @dataclasses.dataclass(frozen=True)
 class StandConfig:
-    """Standing balance with an optional push on the torso (the CoM reference is fixed)."""
+    """Standing balance with an optional push on the torso (the CoM reference is fixed). The gains are
+    runsim._core.control.BalanceSettings fields (defaults, ranges and docs from its C++ table)."""
 
     duration_s: float = spec(10.0, gt=0.0, max=600.0)
     leg_length_m: float = spec(0.65, min=0.3, max=0.7, doc="initial leg length (our choice)")
-    kp_com: Vec3 = spec((60.0, 60.0, 100.0), min=0.0, length=3, doc="CoM PD stiffness, 1/s^2 (our choice)")
-    kd_com: Vec3 = spec((15.0, 15.0, 20.0), min=0.0, length=3, doc="CoM PD damping, 1/s (our choice)")
+    kp_com: Vec3 = _balance("kp_com")
+    kd_com: Vec3 = _balance("kd_com")
     push_force_n: Vec3 = spec((50.0, 0.0, 0.0), length=3, doc="push on the torso, world frame, N")
     push_start_s: float = spec(3.0, min=0.0)
     push_duration_s: float = spec(0.0, min=0.0, doc="0: no push; the issue's push is 0.2 s")
@@ -70,18 +80,19 @@ class StandConfig:
 
 @dataclasses.dataclass(frozen=True)
 class SwingConfig:
-    """Stand on the left foot and move the right foot along a 5th-order swing trajectory."""
+    """Stand on the left foot and move the right foot along a 5th-order swing trajectory. The gains
+    and swing keys are runsim._core.control.BalanceSettings fields (from its C++ table)."""
 
     leg_length_m: float = spec(0.65, min=0.3, max=0.7)
-    kp_com: Vec3 = spec((60.0, 60.0, 100.0), min=0.0, length=3)
-    kd_com: Vec3 = spec((15.0, 15.0, 20.0), min=0.0, length=3)
-    shift_time_s: float = spec(1.5, gt=0.0, doc="time to move the CoM over the left foot (quintic)")
-    settle_time_s: float = spec(0.5, min=0.0, doc="hold before lift-off")
-    swing_time_s: float = spec(0.8, gt=0.0, doc="swing duration T_ft")
-    step_m: Vec3 = spec((0.08, 0.0, 0.0), length=3, doc="target minus start of the swing foot")
-    apex_m: float = spec(0.08, gt=0.0, max=0.3, doc="apex height above the start (errata 3.32: 0.10 default there)")
+    kp_com: Vec3 = _balance("kp_com")
+    kd_com: Vec3 = _balance("kd_com")
+    shift_time_s: float = _balance("shift_time_s")
+    settle_time_s: float = _balance("settle_time_s")
+    swing_time_s: float = _balance("swing_time_s")
+    step_m: Vec3 = _balance("step_m")
+    apex_m: float = _balance("apex_m")
     hold_time_s: float = spec(1.0, min=0.0, doc="double stance after touch-down")
-    com_margin_m: float = spec(0.0, doc="lateral CoM offset from the stance foot centre")
+    com_margin_m: float = _balance("com_margin_m")
     video_fps: int = spec(25, min=1, max=120, doc="--video frames per second (25 divides the 1 kHz tick)")
     wbc: WbcConfig = spec(WbcConfig())
     sim: SimConfig = spec(SimConfig())

@@ -52,7 +52,7 @@ from runsim.record.interrupt import INTERRUPTED, poll
 
 __all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "ComEstimatorConfig",
            "MujocoRunConfig",
-           "controller_settings", "loop_settings", "initial_state", "build_loop", "CHUNK_TICKS",
+           "controller_settings", "loop_settings", "initial_state", "build_loop", "CHUNK_TICKS", "fall_reason",
            "simulate", "start_loop", "advance_loop", "finish_loop", "RunState", "n_steps_of", "run_channels",
            "RunOutcome", "plot_run", "run_main", "view"]
 
@@ -434,6 +434,18 @@ def _run_attrs(cfg: MujocoRunConfig, loop: Any) -> dict[str, Any]:
 CHUNK_TICKS = 1000
 
 
+def fall_reason(loop: Any, fall: FallConfig) -> str:
+    """One line saying why the loop's fall test stopped the run (every job's, running or balance)."""
+    from runsim._core import mujoco as cmj
+
+    st = loop.status
+    if st == cmj.LoopStatus.FELL_HEIGHT:
+        return f"base height {loop.fall_value:.3f} m below {fall.fall_height_m} m"
+    if st == cmj.LoopStatus.FELL_TILT:
+        return f"torso tilt {loop.fall_value:.1f} deg above {fall.fall_tilt_deg} deg"
+    return cmj.to_string(st)
+
+
 def n_steps_of(cfg: MujocoRunConfig) -> int:
     """Ticks of a run of cfg.duration_s."""
     return int(round(cfg.duration_s / cfg.sim.control_dt_s))
@@ -507,11 +519,7 @@ def finish_loop(state: RunState, *, record_frames: bool = True) -> RunOutcome:
     st = loop.status
     fell = st not in (cmj.LoopStatus.RUNNING, cmj.LoopStatus.COMPLETED)
     if fell:
-        reason = cmj.to_string(st)
-        if st == cmj.LoopStatus.FELL_HEIGHT:
-            reason = f"base height {loop.fall_value:.3f} m below {cfg.fall.fall_height_m} m"
-        elif st == cmj.LoopStatus.FELL_TILT:
-            reason = f"torso tilt {loop.fall_value:.1f} deg above {cfg.fall.fall_tilt_deg} deg"
+        reason = fall_reason(loop, cfg.fall)
     else:
         reason = INTERRUPTED if state.interrupted else "completed"
     frames = np.zeros((0, 0))

@@ -1,21 +1,35 @@
-"""Closed-loop MuJoCo runs of the whole-body controller at 1 kHz: stand, push, one-foot swing.
+"""MuJoCo runs of the whole-body controller without the planner: stand, push, one-foot swing.
 
-Each control tick: ``mj_step1`` (kinematics, M, bias forces at the current state), gather the
-controller's inputs (:class:`runsim.robot.DynamicsGatherer`), set the references, solve the
-whole-body QP (``runsim._core.wbc.WholeBodyController``), write the torques to ``ctrl`` and finish
-the step with ``mj_step2`` (plus ``substeps - 1`` plain ``mj_step``). ``d.qacc`` after
-``mj_step2`` is MuJoCo's acceleration for exactly the torques of that tick, which the logs
-compare with the controller's predicted acceleration.
+The jobs run in the one C++ closed loop (``runsim._core.mujoco.ClosedLoop.balance``; cpp/mujoco,
+docs/architecture.md), the same loop as ``runsim mujoco run`` with the balance controller
+(cpp/control/balance_controller.hpp) in place of the running controller::
 
-Without the running planner the CoM acceleration command comes from a CoM PD law,
-xdd_des = kp (c_ref - c) + kd (v_ref - v) + a_ref (our choice; gains in StandConfig).
+    mj_step1                 kinematics, M, bias forces, contacts at the current state
+    KangarooPlant.gather     Measurement: dynamics, measured CoM state, foot points, sole contacts
+    BalanceController.step   CoM PD law xdd_des = a_ref + kp (c_ref - c) + kd (v_ref - v) (gains in
+                             StandConfig / SwingConfig), scheduled foot modes and the swing-foot
+                             quintic -> whole-body QP -> torques
+    push schedule            d.xfrc_applied of the base from push_start_s for push_duration_s
+    ctrl = tau; mj_step2     MuJoCo integrates exactly the torques of that tick
+    log row, fall test       into preallocated buffers; the run stops at the first fallen tick
+
+stand: c_ref at the centre of the support polygon (the middle of the two foot points). swing:
+c_ref moves along a quintic over the left foot; the right foot lifts (SWING: its forces ramp to
+zero), follows x/y quintics from start to start + step and a z quintic up to the apex and down to
+the target (errata 3.32), then touches down (STANCE, forces ramp up) and the robot holds.
+
+The log has the channels of the running log (docs/log_format.md, ``kind`` stand, push or swing;
+the planner's footstep channels are NaN), the fall test is the loop's (FallSettings defaults,
+docs/metrics.md), results.json/results.md are written by runsim.record.log.write_results.
 
 Public entry points (for the CLI): :func:`run_stand`, :func:`run_swing` return a
 :class:`RunResult`; :func:`stand_main` / :func:`swing_main` also write the run folder:
-``log.npz`` (with its schema, kind ``stand``, ``push`` or ``swing``: :func:`to_ticklog`),
-``results.json``/``results.md``, ``plots/`` (:func:`plot_log`, also ``runsim plot``) and, with
-video, ``video/<name>.mp4``. Both loops poll :func:`runsim.record.interrupt.poll` at every tick
-boundary: a stopped run keeps the ticks done, ``"outcome": "interrupted"``.
+``log.npz``, ``results.json``/``results.md``, ``plots/`` (:func:`plot_log`, also ``runsim plot``)
+and, with video, ``video/<name>.mp4``. Between chunks of CHUNK_TICKS ticks the runs poll
+:func:`runsim.record.interrupt.poll`: a stopped run keeps the ticks done, ``"outcome": "interrupted"``.
+
+:class:`ClosedLoop` is a thin Python reference of one WBC tick (gather in Python, WBC in C++),
+used by the WBC's dynamics tests and docs/api.md, not by the jobs.
 """
 
 from __future__ import annotations
@@ -31,30 +45,19 @@ from runsim.sim import robot
 from runsim.config.wbc import SimConfig, StandConfig, SwingConfig, WbcConfig, pyramid_mu, to_settings
 from runsim.record.interrupt import INTERRUPTED, poll
 
-__all__ = ["ClosedLoop", "RunResult", "run_stand", "run_swing", "stand_main", "swing_main", "quintic", "plot_result",
-           "to_ticklog", "plot_log", "log_channels"]
+__all__ = ["ClosedLoop", "RunResult", "run_stand", "run_swing", "stand_main", "swing_main", "balance_settings",
+           "build_balance_loop", "plot_result", "to_ticklog", "plot_log", "run_results"]
 
-FALL_HEIGHT_M = 0.6  # base below this height: fallen (standing base height is about 0.93 m)
-FALL_TILT_RAD = 0.6  # torso tilt beyond this: fallen
-
-
-def quintic(p0: np.ndarray, p1: np.ndarray, T: float, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """5th-order polynomial from p0 to p1 in time T, zero velocity and acceleration at both ends.
-
-    Returns position, velocity, acceleration at t (clamped to [0, T]).
-    """
-    s = min(max(t / T, 0.0), 1.0)
-    dp = np.asarray(p1, dtype=float) - np.asarray(p0, dtype=float)
-    b = 10 * s**3 - 15 * s**4 + 6 * s**5
-    db = (30 * s**2 - 60 * s**3 + 30 * s**4) / T
-    ddb = (60 * s - 180 * s**2 + 120 * s**3) / T**2
-    if t < 0.0 or t > T:
-        db = ddb = 0.0
-    return p0 + b * dp, db * dp, ddb * dp
+#: ticks per call into the C++ loop: between calls Python may be interrupted (Ctrl-C, SIGTERM)
+CHUNK_TICKS = 1000
 
 
 class ClosedLoop:
-    """MuJoCo model + data + gatherer + controller, stepped one control tick at a time."""
+    """A thin Python reference of one WBC tick: MuJoCo model + data + gatherer + controller.
+
+    Not the jobs' loop (they run in C++, :func:`run_stand`, :func:`run_swing`): the tests of the
+    WBC's dynamics (tests/python/test_wbc_dynamics.py) and docs/api.md drive the WBC through it
+    with their own references, one tick at a time from Python."""
 
     def __init__(self, wbc: WbcConfig, sim: SimConfig, leg_length_m: float = 0.65) -> None:
         import mujoco
@@ -118,229 +121,175 @@ class ClosedLoop:
 
 @dataclasses.dataclass
 class RunResult:
-    """Logs of a closed-loop run (arrays of n_ticks rows) and summary metrics."""
+    """A finished stand/push/swing run: its log (channel -> array of the ticks reached, the C++
+    loop's channels, docs/log_format.md), summary metrics, and why it stopped."""
 
     name: str
     log: dict[str, np.ndarray]
-    metrics: dict[str, float]
+    metrics: dict[str, Any]
     config: Any
     qpos: np.ndarray  # (n_frames, nq) for the video, sampled at video_fps
     frame_times: np.ndarray
     wall_s: float
-    outcome: str = "completed"  # completed | interrupted (a fall does not stop these runs: metrics.fell_at_s)
+    outcome: str = "completed"  # completed | fell | interrupted
+    reason: str = "completed"
+    attrs: dict[str, Any] = dataclasses.field(default_factory=dict)  # the log's attrs
 
 
-def _alloc(n: int, nv: int, nq: int) -> dict[str, np.ndarray]:
-    return {
-        "t": np.zeros(n), "com": np.zeros((n, 3)), "com_ref": np.zeros((n, 3)), "com_vel": np.zeros((n, 3)),
-        "base_pos": np.zeros((n, 3)), "torso_tilt": np.zeros(n), "tau": np.zeros((n, 12)),
-        "f_ctrl": np.zeros((n, 24)), "fz_mujoco": np.zeros((n, 2)), "status": np.zeros(n, dtype=np.int32),
-        "qp_iterations": np.zeros(n, dtype=np.int32), "qacc": np.zeros((n, nv)), "qdd_pred": np.zeros((n, nv)),
-        "foot_pos": np.zeros((n, 2, 3)), "foot_ref": np.zeros((n, 2, 3)), "scale": np.zeros((n, 2)),
-        "push": np.zeros((n, 3)), "xdd_des": np.zeros((n, 3)), "qpos": np.zeros((n, nq)),
-    }
+def balance_settings(cfg: StandConfig | SwingConfig) -> Any:
+    """``runsim._core.control.BalanceSettings`` of a stand or swing config (mode from its type)."""
+    from runsim._core import control
+
+    b = control.BalanceSettings()
+    swing = isinstance(cfg, SwingConfig)
+    b.mode = control.BalanceMode.SWING if swing else control.BalanceMode.STAND
+    b.kp_com = np.asarray(cfg.kp_com, dtype=float)
+    b.kd_com = np.asarray(cfg.kd_com, dtype=float)
+    if swing:
+        for key in ("shift_time_s", "settle_time_s", "swing_time_s", "apex_m", "com_margin_m"):
+            setattr(b, key, float(getattr(cfg, key)))
+        b.step_m = np.asarray(cfg.step_m, dtype=float)
+    b.validate()
+    return b
 
 
-def _trim(log: dict[str, np.ndarray], rows: int) -> dict[str, np.ndarray]:
-    """The first ``rows`` ticks of a log (a stopped run)."""
-    return {k: v[:rows] for k, v in log.items()}
+def _loop_settings(cfg: StandConfig | SwingConfig) -> Any:
+    """``runsim._core.mujoco.LoopSettings``: substeps, the push (stand/push), the default fall test."""
+    from runsim._core import mujoco as cmj
+
+    s = cmj.LoopSettings()
+    s.substeps = cfg.sim.substeps
+    if isinstance(cfg, StandConfig) and cfg.push_duration_s > 0.0 and np.any(np.asarray(cfg.push_force_n) != 0.0):
+        s.push.force = np.asarray(cfg.push_force_n, dtype=float)
+        s.push.duration_s = cfg.push_duration_s
+        s.push.after_s = cfg.push_start_s
+    return s
 
 
-def _record(log: dict[str, np.ndarray], i: int, loop: ClosedLoop, t: float, com_ref: np.ndarray,
-            xdd: np.ndarray, foot_ref: np.ndarray, st: Any, contacts: bool) -> None:
-    d, c, g = loop.d, loop.ctrl, loop.gather
-    log["t"][i] = t
-    log["com"][i] = g.com
-    log["com_vel"][i] = g.com_vel
-    log["com_ref"][i] = com_ref
-    log["xdd_des"][i] = xdd
-    log["base_pos"][i] = d.qpos[:3]
-    R = g.torso_rot
-    log["torso_tilt"][i] = np.arccos(np.clip(R[2, 2], -1.0, 1.0))
-    log["tau"][i] = c.tau
-    log["f_ctrl"][i] = c.contact_forces
-    if contacts:
-        log["fz_mujoco"][i] = loop.contact_normal_forces()
-    log["status"][i] = int(st)
-    log["qp_iterations"][i] = c.qp_iterations
-    log["qacc"][i] = d.qacc
-    log["qdd_pred"][i] = c.qdd
-    log["foot_pos"][i] = g.foot_pos
-    log["foot_ref"][i] = foot_ref
-    log["scale"][i] = (c.contact_scale(loop.feet[0]), c.contact_scale(loop.feet[1]))
-    log["push"][i] = d.xfrc_applied[loop.base_id, :3]
-    log["qpos"][i] = d.qpos
+def _n_ticks(cfg: StandConfig | SwingConfig) -> int:
+    if isinstance(cfg, SwingConfig):
+        return int(round((cfg.shift_time_s + cfg.settle_time_s + cfg.swing_time_s + cfg.hold_time_s)
+                         / cfg.sim.control_dt_s))
+    return int(round(cfg.duration_s / cfg.sim.control_dt_s))
 
 
-def _limit_metrics(log: dict[str, np.ndarray], tau_max: np.ndarray, mu: float) -> dict[str, float]:
-    f = log["f_ctrl"].reshape(len(log["t"]), 8, 3)
+def build_balance_loop(cfg: StandConfig | SwingConfig, capacity: int | None = None) -> tuple[Any, Any, Any]:
+    """(loop, MjModel, MjData): the C++ balance loop of a stand or swing config at its initial
+    state (standing on both feet with legs of cfg.leg_length_m); the loop keeps model and data alive."""
+    import mujoco
+
+    from runsim._core import mujoco as cmj
+
+    m = robot.load_model(cfg.sim.model, timestep_s=cfg.sim.control_dt_s / cfg.sim.substeps,
+                         torque_limits=cfg.wbc.torque_limits, floor_friction=cfg.sim.floor_friction)
+    # a non-finite state stays non-finite (the loop's fall test reports it), no silent reset
+    m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+    d = mujoco.MjData(m)
+    d.qpos[:] = robot.standing_qpos(m, leg_length_m=cfg.leg_length_m)
+    mujoco.mj_forward(m, d)
+    n = _n_ticks(cfg) if capacity is None else capacity
+    loop = cmj.ClosedLoop.balance(m, d, balance_settings(cfg), to_settings(cfg.wbc, cfg.sim), _loop_settings(cfg), n)
+    return loop, m, d
+
+
+def _limit_metrics(L: dict[str, np.ndarray], tau_max: np.ndarray, mu: float) -> dict[str, float]:
+    f = L["contact_forces"].reshape(len(L["t"]), 8, 3)
     fz = f[..., 2]
     ft = np.abs(f[..., 0]) + np.abs(f[..., 1])  # the WBC's pyramid (MuJoCo's pyramidal cone)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(fz > 1e-9, ft / (mu * fz), 0.0)
     return {
-        "max_torque_ratio": float(np.max(np.abs(log["tau"]) / tau_max)),
+        "max_torque_ratio": float(np.max(np.abs(L["torques"]) / tau_max)),
         "max_friction_ratio": float(np.max(ratio)),
         "min_fz_n": float(np.min(fz)),
         "max_tangent_when_unloaded_n": float(np.max(np.where(fz <= 1e-9, ft, 0.0))),
     }
 
 
-def run_stand(cfg: StandConfig = StandConfig(), *, contacts: bool = True, name: str = "stand") -> RunResult:
-    """Stand for ``cfg.duration_s`` with a fixed CoM reference; push the torso if configured.
+def _simulate(cfg: StandConfig | SwingConfig, name: str) -> RunResult:
+    """Run the C++ balance loop for the config's length (stopping at a fall or an interrupt)."""
+    from runsim._core import mujoco as cmj
+    from runsim.sim.mujoco_run import FallConfig, fall_reason
 
-    ``name`` ("stand" or "push") names the run in its log, plots and video."""
-    loop = ClosedLoop(cfg.wbc, cfg.sim, cfg.leg_length_m)
     dt = cfg.sim.control_dt_s
-    n = int(round(cfg.duration_s / dt))
-    log = _alloc(n, loop.m.nv, loop.m.nq)
-    com_ref = loop.com0.copy()
-    com_ref[:2] = 0.5 * (loop.foot0[0, :2] + loop.foot0[1, :2])  # centre of the support polygon
-    kp, kd = np.asarray(cfg.kp_com), np.asarray(cfg.kd_com)
-    push = np.asarray(cfg.push_force_n, dtype=float)
-    xdd = np.zeros(3)
-    frame_every = max(1, int(round(1.0 / (cfg.video_fps * dt))))
-    frames, ftimes = [], []
-    fell_at = -1.0
-
-    def refs(lp: ClosedLoop) -> None:
-        lp.gather.update_com_velocity()
-        np.multiply(kp, com_ref - lp.gather.com, out=xdd)
-        xdd[:] += kd * (-lp.gather.com_vel)
-        lp.ctrl.set_com_acceleration(xdd)
-
+    n = _n_ticks(cfg)
+    loop, m, _ = build_balance_loop(cfg, n)
+    views = loop.log_channels()
+    interrupted = False
     t0 = time.perf_counter()
-    for i in range(n):
-        t = i * dt
-        in_push = cfg.push_duration_s > 0 and cfg.push_start_s <= t < cfg.push_start_s + cfg.push_duration_s
-        loop.d.xfrc_applied[loop.base_id, :3] = push if in_push else 0.0
-        if i % frame_every == 0:
-            frames.append(loop.d.qpos.copy())
-            ftimes.append(t)
-        st = loop.tick(refs)
-        _record(log, i, loop, t, com_ref, xdd, loop.foot0, st, contacts)
-        if fell_at < 0 and (loop.d.qpos[2] < FALL_HEIGHT_M or log["torso_tilt"][i] > FALL_TILT_RAD):
-            fell_at = t
-        if poll(i + 1):  # SIGINT/SIGTERM under the CLI (runsim.record.interrupt)
-            log = _trim(log, i + 1)
+    while loop.status == cmj.LoopStatus.RUNNING and loop.ticks < n:
+        loop.run(min(CHUNK_TICKS, n - loop.ticks))
+        if poll(int(loop.ticks)):  # SIGINT/SIGTERM under the CLI: stop at this chunk's tick boundary
+            interrupted = True
             break
     wall = time.perf_counter() - t0
-    stopped = len(log["t"]) < n
-    metrics = _limit_metrics(log, loop.tau_max, pyramid_mu(cfg))
-    err = log["com"][:, :2] - com_ref[:2]
+    rows = int(loop.ticks)
+    st = loop.status
+    fell = st not in (cmj.LoopStatus.RUNNING, cmj.LoopStatus.COMPLETED)
+    reason = fall_reason(loop, FallConfig()) if fell else (INTERRUPTED if interrupted else "completed")
+    outcome = "fell" if fell else (INTERRUPTED if interrupted else "completed")
+    L = {k: np.array(v[:rows]) for k, v in views.items()}  # a copy: the loop may go away
+    tau_max = np.asarray(loop.tau_max, dtype=float)
+    every = max(1, int(round(1.0 / (cfg.video_fps * dt))))
+    metrics: dict[str, Any] = _limit_metrics(L, tau_max, pyramid_mu(cfg))
     metrics.update({
-        "fell_at_s": fell_at,
-        "max_com_xy_error_m": float(np.max(np.linalg.norm(err, axis=1))),
-        "final_com_xy_error_m": float(np.linalg.norm(err[-1])),
-        "min_base_height_m": float(np.min(log["base_pos"][:, 2])),
-        "max_torso_tilt_rad": float(np.max(log["torso_tilt"])),
-        "n_not_ok": int(np.sum(log["status"] != 0)),
-        "real_time_factor": len(log["t"]) * dt / wall,
+        "fell_at_s": rows * dt if fell else -1.0,
+        "min_base_height_m": float(np.min(L["base_pos"][:, 2])),
+        "max_torso_tilt_rad": float(np.max(L["torso_tilt"])),
+        "n_not_ok": int(np.sum(L["wbc_status"] != 0)),
+        "real_time_factor": rows * dt / wall,
     })
-    return RunResult(name, log, metrics, cfg, np.array(frames), np.array(ftimes), wall,
-                     INTERRUPTED if stopped else "completed")
+    if isinstance(cfg, SwingConfig):
+        metrics.update(_swing_metrics(L, cfg, int(loop.lift_tick), int(loop.touchdown_tick)))
+    else:
+        err = L["com_pos"][:, :2] - L["ref_com_pos"][:, :2]
+        metrics["max_com_xy_error_m"] = float(np.max(np.linalg.norm(err, axis=1)))
+        metrics["final_com_xy_error_m"] = float(np.linalg.norm(err[-1]))
+        k0, ticks = int(loop.push_start_tick), int(loop.push_ticks)
+        metrics["push_start_s"] = k0 * dt if k0 >= 0 else None
+        metrics["push_impulse_ns"] = float(np.linalg.norm(cfg.push_force_n)) * ticks * dt if ticks else None
+    # gait "standing": no planner, no footsteps to draw (runsim.record.video)
+    attrs = {"kind": name, "dt_s": dt, "n_preview": int(L["footstep_target"].shape[1] // 2), "gait": "standing",
+             "torque_limits": cfg.wbc.torque_limits, "outcome": outcome, "tau_max": [float(v) for v in tau_max],
+             "foot_height_m": float(loop.foot_height)}
+    return RunResult(name, L, metrics, cfg, L["qpos"][::every].copy(), L["t"][::every, 0].copy(), wall, outcome, reason,
+                     attrs)
 
 
-def run_swing(cfg: SwingConfig = SwingConfig(), *, contacts: bool = True) -> RunResult:
-    """Shift the CoM over the left foot, swing the right foot along quintics, put it down.
-
-    Phases: shift (quintic CoM move over the left foot centre), settle, lift-off (right foot
-    SWING: its forces ramp to zero), swing (x/y quintic from start to start + step; z quintic
-    up to the apex in the first half and down to the target height in the second, errata 3.32),
-    touch-down (STANCE, forces ramp up), hold.
-    """
-    from runsim import _core
-
-    loop = ClosedLoop(cfg.wbc, cfg.sim, cfg.leg_length_m)
+def _swing_metrics(L: dict[str, np.ndarray], cfg: SwingConfig, k_lift: int, k_td: int) -> dict[str, Any]:
+    """Tracking of the right foot's reference in the swing (after the lift-off ramp) and at its end."""
     dt = cfg.sim.control_dt_s
-    t_lift = cfg.shift_time_s + cfg.settle_time_s
+    tt = L["t"][:, 0]
+    t_lift = cfg.shift_time_s + cfg.settle_time_s  # the switch ticks k_lift, k_td are these rounded to ticks
     t_td = t_lift + cfg.swing_time_s
-    T = t_td + cfg.hold_time_s
-    n = int(round(T / dt))
-    log = _alloc(n, loop.m.nv, loop.m.nq)
-    c_start = loop.com0.copy()
-    c_start[:2] = 0.5 * (loop.foot0[0, :2] + loop.foot0[1, :2])
-    c_goal = c_start.copy()
-    c_goal[:2] = loop.foot0[0, :2] + np.array([0.0, -cfg.com_margin_m])
-    p0 = loop.foot0[1].copy()
-    p1 = p0 + np.asarray(cfg.step_m)
-    apex = p0.copy()
-    apex[:] = 0.5 * (p0 + p1)
-    apex[2] = max(p0[2], p1[2]) + cfg.apex_m
-    kp, kd = np.asarray(cfg.kp_com), np.asarray(cfg.kd_com)
-    xdd = np.zeros(3)
-    state = {"t": 0.0, "com_ref": c_start.copy(), "foot_ref": loop.foot0.copy()}
-    rot_r = loop.foot_rot0[3:6].copy()
-    frame_every = max(1, int(round(1.0 / (cfg.video_fps * dt))))
-    frames, ftimes = [], []
-    fell_at = -1.0
-    right = _core.wbc.Foot.RIGHT
-
-    def refs(lp: ClosedLoop) -> None:
-        t = state["t"]
-        c_ref, c_vel, c_acc = quintic(c_start, c_goal, cfg.shift_time_s, t)
-        state["com_ref"] = c_ref
-        lp.gather.update_com_velocity()
-        xdd[:] = c_acc + kp * (c_ref - lp.gather.com) + kd * (c_vel - lp.gather.com_vel)
-        lp.ctrl.set_com_acceleration(xdd)
-        if t_lift <= t:
-            ts = t - t_lift
-            pxy, vxy, axy = quintic(p0, p1, cfg.swing_time_s, ts)
-            half = 0.5 * cfg.swing_time_s
-            if ts < half:
-                pz, vz, az = quintic(p0, apex, half, ts)
-            else:
-                pz, vz, az = quintic(apex, p1, half, ts - half)
-            pos = np.array([pxy[0], pxy[1], pz[2]])
-            vel = np.array([vxy[0], vxy[1], vz[2]])
-            acc = np.array([axy[0], axy[1], az[2]])
-            prog = min(ts / cfg.swing_time_s, 1.0)
-            lp.ctrl.set_foot_reference(right, pos, vel, acc, rot_r, prog)
-            state["foot_ref"][1] = pos
-
-    t0 = time.perf_counter()
-    for i in range(n):
-        t = i * dt
-        state["t"] = t
-        if abs(t - t_lift) < 0.5 * dt:
-            loop.ctrl.set_foot_mode(right, _core.wbc.FootMode.SWING)
-        if abs(t - t_td) < 0.5 * dt:
-            loop.ctrl.set_foot_mode(right, _core.wbc.FootMode.STANCE)
-        if i % frame_every == 0:
-            frames.append(loop.d.qpos.copy())
-            ftimes.append(t)
-        st = loop.tick(refs)
-        _record(log, i, loop, t, state["com_ref"], xdd, state["foot_ref"], st, contacts)
-        if fell_at < 0 and (loop.d.qpos[2] < FALL_HEIGHT_M or log["torso_tilt"][i] > FALL_TILT_RAD):
-            fell_at = t
-        if poll(i + 1):  # SIGINT/SIGTERM under the CLI (runsim.record.interrupt)
-            log = _trim(log, i + 1)
-            break
-    wall = time.perf_counter() - t0
-    stopped = len(log["t"]) < n
-    metrics = _limit_metrics(log, loop.tau_max, pyramid_mu(cfg))
-    tt = log["t"]
     swing = (tt >= t_lift + cfg.wbc.ramp_time) & (tt < t_td)
-    ferr = np.linalg.norm(log["foot_pos"][:, 1] - log["foot_ref"][:, 1], axis=1)
-    end = min(int(np.searchsorted(tt, t_td)) - 1, len(tt) - 1)
+    ferr = np.linalg.norm(L["foot_pos"][:, 3:6] - L["ref_foot_pos"][:, 3:6], axis=1)
+    end = min(k_td - 1, len(tt) - 1)
     some = bool(np.any(swing))
-    metrics.update({
-        "fell_at_s": fell_at,
+    z0 = L["foot_pos"][0, 5]
+    return {
         # a run stopped before its swing has no swing metrics (None)
         "swing_rms_error_m": float(np.sqrt(np.mean(ferr[swing] ** 2))) if some else None,
         "swing_max_error_m": float(np.max(ferr[swing])) if some else None,
         "swing_end_error_m": float(ferr[end]) if some else None,
-        "swing_apex_height_m": float(np.max(log["foot_pos"][swing, 1, 2]) - p0[2]) if some else None,
-        "swing_mujoco_fz_max_n": (float(np.max(log["fz_mujoco"][swing, 1])) if contacts else float("nan")) if some else None,
+        "swing_apex_height_m": float(np.max(L["foot_pos"][swing, 5]) - z0) if some else None,
+        "swing_mujoco_fz_max_n": float(np.max(L["mujoco_contact_fz"][swing, 1])) if some else None,
         "final_foot_error_m": float(ferr[-1]),
-        "n_not_ok": int(np.sum(log["status"] != 0)),
-        "min_base_height_m": float(np.min(log["base_pos"][:, 2])),
-        "max_torso_tilt_rad": float(np.max(log["torso_tilt"])),
-        "real_time_factor": len(tt) * dt / wall,
         "t_lift_s": t_lift, "t_touchdown_s": t_td,
-    })
-    return RunResult("swing", log, metrics, cfg, np.array(frames), np.array(ftimes), wall,
-                     INTERRUPTED if stopped else "completed")
+    }
+
+
+def run_stand(cfg: StandConfig = StandConfig(), *, name: str = "stand") -> RunResult:
+    """Stand for ``cfg.duration_s`` with a fixed CoM reference; push the torso if configured.
+
+    ``name`` ("stand" or "push") names the run in its log, plots and video."""
+    return _simulate(cfg, name)
+
+
+def run_swing(cfg: SwingConfig = SwingConfig()) -> RunResult:
+    """Shift the CoM over the left foot, swing the right foot along quintics, put it down
+    (module docstring; phases shift, settle, lift-off, swing, touch-down, hold)."""
+    return _simulate(cfg, "swing")
 
 
 def plot_result(res: RunResult, out_dir: Path) -> list[Path]:
@@ -354,10 +303,7 @@ def plot_log(log_path: str | Path, out_dir: str | Path, title: str = "") -> list
 
     data, schema = load_log(log_path)
     attrs = schema["attrs"]
-    L = {k: (v[:, 0] if v.shape[1] == 1 else v) for k, v in data.items()}
-    L["foot_pos"] = data["foot_pos"].reshape(-1, 2, 3)
-    L["foot_ref"] = data["foot_ref"].reshape(-1, 2, 3)
-    return _plot(L, attrs["kind"], attrs["torque_limits"], Path(out_dir), title or attrs["kind"])
+    return _plot(data, attrs["kind"], attrs["torque_limits"], Path(out_dir), title or attrs["kind"])
 
 
 def _plot(L: dict[str, np.ndarray], name: str, torque_limits: str, out_dir: Path, title: str) -> list[Path]:
@@ -367,25 +313,26 @@ def _plot(L: dict[str, np.ndarray], name: str, torque_limits: str, out_dir: Path
     import matplotlib.pyplot as plt
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    t = L["t"]
+    t = L["t"][:, 0]
+    com, ref = L["com_pos"], L["ref_com_pos"]
     paths = []
     fig, ax = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     for j, lab in enumerate("xyz"):
-        ax[0].plot(t, L["com"][:, j] - L["com_ref"][0, j] * (j == 2), label=f"CoM {lab}")
-        ax[0].plot(t, L["com_ref"][:, j] - L["com_ref"][0, j] * (j == 2), "--", color=f"C{j}")
+        ax[0].plot(t, com[:, j] - ref[0, j] * (j == 2), label=f"CoM {lab}")
+        ax[0].plot(t, ref[:, j] - ref[0, j] * (j == 2), "--", color=f"C{j}")
     ax[0].set_ylabel("CoM (z relative) [m]")
     ax[0].legend(loc="upper right", fontsize=8)
-    fz = L["f_ctrl"].reshape(len(t), 8, 3)[..., 2]
+    fz = L["contact_forces"].reshape(len(t), 8, 3)[..., 2]
     ax[1].plot(t, fz[:, :4].sum(1), label="left fz (WBC)")
     ax[1].plot(t, fz[:, 4:].sum(1), label="right fz (WBC)")
-    ax[1].plot(t, L["fz_mujoco"][:, 0], ":", label="left fz (MuJoCo)")
-    ax[1].plot(t, L["fz_mujoco"][:, 1], ":", label="right fz (MuJoCo)")
+    ax[1].plot(t, L["mujoco_contact_fz"][:, 0], ":", label="left fz (MuJoCo)")
+    ax[1].plot(t, L["mujoco_contact_fz"][:, 1], ":", label="right fz (MuJoCo)")
     ax[1].set_ylabel("normal force [N]")
     ax[1].legend(loc="upper right", fontsize=8)
-    ax[2].plot(t, L["tau"])
+    ax[2].plot(t, L["torques"])
     ax[2].set_ylabel("torque [N m / N]")
-    ax[3].plot(t, np.linalg.norm(L["push"], axis=1), label="push |F| [N]")
-    ax[3].plot(t, 100 * L["torso_tilt"], label="torso tilt [crad]")
+    ax[3].plot(t, np.linalg.norm(L["push_force"], axis=1), label="push |F| [N]")
+    ax[3].plot(t, 100 * L["torso_tilt"][:, 0], label="torso tilt [crad]")
     ax[3].set_xlabel("t [s]")
     ax[3].legend(loc="upper right", fontsize=8)
     fig.suptitle(f"{title}: torque limits = {torque_limits}")
@@ -397,8 +344,8 @@ def _plot(L: dict[str, np.ndarray], name: str, torque_limits: str, out_dir: Path
     if name == "swing":
         fig, ax = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
         for j, lab in enumerate("xyz"):
-            ax[j].plot(t, L["foot_pos"][:, 1, j], label=f"right foot {lab}")
-            ax[j].plot(t, L["foot_ref"][:, 1, j], "--", label="reference")
+            ax[j].plot(t, L["foot_pos"][:, 3 + j], label=f"right foot {lab}")
+            ax[j].plot(t, L["ref_foot_pos"][:, 3 + j], "--", label="reference")
             ax[j].set_ylabel(f"{lab} [m]")
             ax[j].legend(loc="upper right", fontsize=8)
         ax[2].set_xlabel("t [s]")
@@ -411,45 +358,26 @@ def _plot(L: dict[str, np.ndarray], name: str, torque_limits: str, out_dir: Path
     return paths
 
 
-def log_channels(nv: int, nq: int) -> dict[str, list[str]]:
-    """Channels of a stand/push/swing log.npz (docs/log_format.md) and their column labels."""
-    from runsim.analysis.robot_metrics import ACTUATORS
-
-    xyz = ["x", "y", "z"]
-    feet = [f"{foot}.{a}" for foot in ("left", "right") for a in xyz]
-    corners = [f"{foot}{c}.{a}" for foot in ("l", "r") for c in range(1, 5) for a in ("fx", "fy", "fz")]
-    return {
-        "t": ["t"], "com": xyz, "com_ref": xyz, "com_vel": xyz, "base_pos": xyz, "torso_tilt": ["rad"],
-        "tau": list(ACTUATORS), "f_ctrl": corners, "fz_mujoco": ["left", "right"], "status": ["status"],
-        "qp_iterations": ["iterations"], "qacc": [f"v{i}" for i in range(nv)], "qdd_pred": [f"v{i}" for i in range(nv)],
-        "foot_pos": feet, "foot_ref": feet, "scale": ["left", "right"], "push": xyz, "xdd_des": xyz,
-        "qpos": [f"q{i}" for i in range(nq)],
-    }
-
-
 def to_ticklog(res: RunResult) -> Any:
-    """The run's log as a :class:`runsim.record.log.TickLog` (schema kind = res.name)."""
+    """The run's log as a :class:`runsim.record.log.TickLog`: the channels of the running log
+    (runsim.sim.mujoco_run.run_channels), schema kind = res.name."""
     from runsim.record.log import TickLog
+    from runsim.sim.mujoco_run import run_channels
 
-    L = res.log
-    rows = len(L["t"])
-    channels = log_channels(L["qacc"].shape[1], L["qpos"].shape[1])
-    dt = res.config.sim.control_dt_s
-    log = TickLog(rows, channels, attrs={"kind": res.name, "dt_s": dt, "torque_limits": res.config.wbc.torque_limits,
-                                         "outcome": res.outcome})
-    for name, cols in channels.items():
-        log.data[name][:] = np.asarray(L[name], dtype=float).reshape(rows, len(cols))
+    rows = len(res.log["t"])
+    channels = run_channels(int(res.attrs["n_preview"]))
+    log = TickLog(0, channels, attrs=dict(res.attrs))
+    if set(channels) != set(res.log):
+        raise RuntimeError(f"log channels of the C++ loop differ from run_channels: {sorted(set(channels) ^ set(res.log))}")
+    log.data = res.log
     log.rows = rows
     return log
 
 
 def run_results(res: RunResult) -> dict[str, Any]:
     """The results.json of a stand/push/swing run: its metrics, outcome and length."""
-    fell = res.metrics.get("fell_at_s", -1.0) >= 0
-    outcome = INTERRUPTED if res.outcome == INTERRUPTED else ("fell" if fell else "completed")
     dt = res.config.sim.control_dt_s
-    return {"name": res.name, "outcome": outcome, "reason": INTERRUPTED if outcome == INTERRUPTED else
-            (f"fell at {res.metrics['fell_at_s']:.3f} s" if fell else "completed"),
+    return {"name": res.name, "outcome": res.outcome, "reason": res.reason,
             "simulated_s": len(res.log["t"]) * dt, "ticks": len(res.log["t"]), "torque_limits": res.config.wbc.torque_limits,
             "wall_s": res.wall_s, **res.metrics}
 

@@ -1,12 +1,16 @@
 /// \file closed_loop.hpp
-/// The closed loop of thesis Fig. 7.1 in C++: KangarooPlant -> RunningController -> MuJoCo, one
-/// 1 kHz tick at a time, with scheduled events (a push) given as data before the run and a
-/// per-tick log into preallocated buffers.
+/// The closed loop of thesis Fig. 7.1 in C++: KangarooPlant -> controller -> MuJoCo, one 1 kHz
+/// tick at a time, with scheduled events (a push) given as data before the run and a per-tick log
+/// into preallocated buffers. The controller is the RunningController (running, hopping, walking:
+/// `runsim mujoco run` and the gait jobs) or the BalanceController (standing balance and the
+/// one-foot swing: `runsim mujoco stand | push | swing`), chosen by the constructor; both fill the
+/// same log (docs/log_format.md) and face the same fall test.
 ///
 /// One tick k (t = k dt):
 ///   mj_step1                   kinematics, M, bias forces, contacts at the current state
 ///   plant.gather               Measurement (dynamics, CoM state, sole contacts)
 ///   controller.step            planner -> swing/contact references -> WBC -> torques
+///                              (balance: CoM PD law, scheduled foot modes -> WBC -> torques)
 ///   push schedule              d.xfrc_applied of the base (PushSettings)
 ///   ctrl = tau; mj_step2       MuJoCo integrates exactly the torques of that tick
 ///   (substeps - 1) x mj_step
@@ -27,6 +31,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include "runsim/control/balance_controller.hpp"
 #include "runsim/control/running_controller.hpp"
 #include "runsim/mujoco/kangaroo_plant.hpp"
 #include "runsim/mujoco/run_log.hpp"
@@ -35,7 +40,9 @@ namespace runsim::mujoco {
 
 /// A constant world-frame horizontal force on the base body's CoM for `duration_s`, starting
 /// at the middle of a stance of `stance_foot` by the planner's phase clock: the first tick at
-/// or after `after_s` at which phase 1 is that foot's stance and t_p,1 >= T_f + T_s / 2.
+/// or after `after_s` at which phase 1 is that foot's stance and t_p,1 >= T_f + T_s / 2. With
+/// the balance controller (no phase clock) it starts at the first tick at or after `after_s`
+/// (`stance_foot` unused).
 struct PushSettings {
   Vec3 force = Vec3::Zero();   ///< N, world frame (zero: no push)
   double duration_s = 0.2;
@@ -97,6 +104,10 @@ class ClosedLoop {
   ClosedLoop(const mjModel* m, mjData* d, planner::PlannerParams planner, const wbc::WbcSettings& wbc,
              const control::ControllerSettings& controller, const LoopSettings& loop, int capacity,
              const mjModel* m_nominal = nullptr);
+  /// The balance loop (stand, push, swing): the BalanceController on the simulated model (no
+  /// nominal model); wbc.dt is the control period. Allocates the log for `capacity` ticks.
+  ClosedLoop(const mjModel* m, mjData* d, const control::BalanceSettings& balance, const wbc::WbcSettings& wbc,
+             const LoopSettings& loop, int capacity);
   ~ClosedLoop();
 
   /// Run up to n more ticks (stops early at a fall or a full log). Returns the status.
@@ -107,7 +118,14 @@ class ClosedLoop {
   /// The value that made the fall test fire (height in m, tilt in deg), NaN otherwise.
   double fall_value() const { return fall_value_; }
   RunLog& log() { return log_; }
+  /// The running controller (precondition: a running loop, running_controller() != nullptr).
   const control::RunningController& controller() const { return *ctrl_; }
+  /// The running controller, nullptr in a balance loop.
+  const control::RunningController* running_controller() const { return ctrl_.get(); }
+  /// The balance controller, nullptr in a running loop.
+  const control::BalanceController* balance_controller() const { return balance_.get(); }
+  /// The WBC of whichever controller drives the loop.
+  const wbc::WholeBodyController& wbc() const { return ctrl_ ? ctrl_->wbc() : balance_->wbc(); }
   const KangarooPlant& plant() const { return plant_; }
   const LoopSettings& settings() const { return settings_; }
   double foot_height() const { return foot_height_; }
@@ -132,6 +150,9 @@ class ClosedLoop {
   const Timing& timing() const { return timing_; }
 
  private:
+  /// Everything but the controller: checks, the plant(s), the noise source, the log.
+  ClosedLoop(const mjModel* m, mjData* d, const LoopSettings& loop, int capacity, double dt, const mjModel* m_nominal,
+             int n_preview);
   void write_log(int k, const Vec3& push_now, const double* qpos0, const double* qvel0);
   /// A standard normal draw: Box-Muller on mt19937_64's output (the same stream on every standard
   /// library, unlike std::normal_distribution).
@@ -156,7 +177,8 @@ class ClosedLoop {
   Vec tau_apply_;
   LoopSettings settings_;
   double foot_height_ = 0.0;
-  std::unique_ptr<control::RunningController> ctrl_;
+  std::unique_ptr<control::RunningController> ctrl_;   ///< the running loop's controller, or null
+  std::unique_ptr<control::BalanceController> balance_;  ///< the balance loop's controller, or null
   control::Measurement meas_;
   RunLog log_;
   Vec qpos0_, qvel0_;
