@@ -19,12 +19,13 @@ def _blocks() -> list[str]:
 
 def test_api_examples_run(capsys):
     blocks = _blocks()
-    assert len(blocks) == 4  # planner, QP, WBC, closed loop
+    assert len(blocks) == 5  # planner, QP, WBC, the stand job's C++ loop, closed loop
     namespace: dict = {"__name__": "api_md"}
     for i, code in enumerate(blocks):
         exec(compile(code, f"{DOC.name}[block {i + 1}]", "exec"), namespace)
     said = capsys.readouterr().out
     assert "t = 3 s: CoM x" in said and "x = [0.25 1.75]" in said and "torques" in said and "completed" in said
+    assert "completed max CoM xy error" in said
 
 
 def test_import_runsim_is_cheap_and_exports_the_public_names():
