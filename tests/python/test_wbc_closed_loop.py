@@ -121,6 +121,17 @@ def test_a_push_too_strong_is_a_fall_that_stops_the_run():
     assert r["outcome"] == "fell" and r["reason"] == res.reason and r["ticks"] == rows
 
 
+def test_same_config_same_log_bit_for_bit(tmp_path):
+    # reproducible: two runs of one config write identical log.npz files (NaN channels included)
+    cfg = StandConfig(duration_s=0.3, push_duration_s=0.1, push_start_s=0.1)
+    paths = []
+    for k in range(2):
+        p = tmp_path / f"log{k}.npz"
+        wbc_sim.to_ticklog(wbc_sim.run_stand(cfg, name="push")).save(p)
+        paths.append(p)
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+
+
 def test_thesis_torque_limits_configuration():
     # the second configuration (1000 on every joint, thesis Fig. 7.6) stands as well
     res = wbc_sim.run_stand(StandConfig(duration_s=2.0, wbc=WbcConfig(torque_limits="thesis")))
