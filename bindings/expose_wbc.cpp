@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "params_binding.hpp"
+#include "runsim/wbc/centroidal_momentum.hpp"
 #include "runsim/wbc/whole_body_controller.hpp"
 
 namespace py = pybind11;
@@ -129,6 +130,8 @@ void expose_wbc(py::module_& parent) {
       .def_readwrite("mu", &WbcSettings::mu, field_doc("mu"))
       .def_readwrite("friction_margin", &WbcSettings::friction_margin, field_doc("friction_margin"))
       .def_property_readonly("mu_qp", &WbcSettings::mu_qp, "the friction pyramid's coefficient, friction_margin * mu")
+      .def_readwrite("w_yaw_momentum", &WbcSettings::w_yaw_momentum, field_doc("w_yaw_momentum"))
+      .def_readwrite("kd_yaw_momentum", &WbcSettings::kd_yaw_momentum, field_doc("kd_yaw_momentum"))
       .def_readwrite("fz_max", &WbcSettings::fz_max, field_doc("fz_max"))
       .def_readwrite("fz_min", &WbcSettings::fz_min, field_doc("fz_min"))
       .def_readwrite("ramp_time", &WbcSettings::ramp_time, field_doc("ramp_time"))
@@ -137,6 +140,12 @@ void expose_wbc(py::module_& parent) {
       .def_readwrite("qp_max_iterations", &WbcSettings::qp_max_iterations, field_doc("qp_max_iterations"));
   bind_field_table(settings_cls);
 
+  m.def(
+      "centroidal_angular_momentum",
+      [](const RowMat& M, const Vec& qdot, const Mat3& R) { return Vec3(wbc::centroidal_angular_momentum(M, qdot, R)); },
+      py::arg("M"), py::arg("qdot"), py::arg("R"),
+      "Centroidal angular momentum (3,), world, kg m^2/s, from the joint-space inertia M (free base "
+      "first: world linear, base-frame angular velocity), qdot and the base rotation R (world from base).");
   constexpr auto ref = py::return_value_policy::reference_internal;
   py::class_<WholeBodyController>(m, "WholeBodyController",
                                   "Inverse-dynamics whole-body controller (thesis ch. 6).")
@@ -147,6 +156,8 @@ void expose_wbc(py::module_& parent) {
       .def_property_readonly("n_act", &WholeBodyController::n_act)
       .def("set_com_acceleration", &WholeBodyController::set_com_acceleration, py::arg("xdd_des"),
            "Desired CoM acceleration (3,), world, m/s^2.")
+      .def("set_com_position", &WholeBodyController::set_com_position, py::arg("com"),
+           "Whole-body CoM (3,), world, m: the yaw-momentum task's moment arms.")
       .def("set_foot_reference", &WholeBodyController::set_foot_reference, py::arg("foot"),
            py::arg("pos"), py::arg("vel"), py::arg("acc"), py::arg("rot"), py::arg("swing_progress"),
            "Swing-foot reference: pos, vel, acc (3,) of the foot point, rot (3, 3) world from "
@@ -178,6 +189,10 @@ void expose_wbc(py::module_& parent) {
                              "contact point positions (3, 8), world, view")
       .def_property_readonly("task_errors", &WholeBodyController::task_errors, ref,
                              "[com N, torso, foot L, foot R, linkage] infinity norms, view")
+      .def_property_readonly("yaw_momentum", &WholeBodyController::yaw_momentum,
+                             "centroidal angular momentum about z of the last update, kg m^2/s")
+      .def_property_readonly("yaw_momentum_rate", &WholeBodyController::yaw_momentum_rate,
+                             "the solution's contact moment about the CoM's vertical, N m")
       .def_property_readonly("qp_status", &WholeBodyController::qp_status)
       .def_property_readonly("qp_iterations", &WholeBodyController::qp_iterations)
       .def_property_readonly("hessian", &WholeBodyController::hessian, ref)

@@ -2,6 +2,8 @@
 # least squares over u = [tau, contact forces, linkage forces], solved by runsim::qp).
 add_library(runsim_wbc
   src/whole_body_controller.cpp
+  src/centroidal_momentum.cpp
+  src/yaw_momentum_task.cpp
 )
 add_library(runsim::wbc ALIAS runsim_wbc)
 target_include_directories(runsim_wbc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -18,7 +20,8 @@ if(RUNSIM_BUILD_TESTS)
   # allocations outside Eigen (std::vector, strings) as well.
   # The source is compiled once so (runsim_wbc_noalloc, on runsim_qp_noalloc), for this test and
   # the controller's.
-  add_library(runsim_wbc_noalloc STATIC src/whole_body_controller.cpp)
+  add_library(runsim_wbc_noalloc STATIC src/whole_body_controller.cpp src/centroidal_momentum.cpp
+    src/yaw_momentum_task.cpp)
   target_include_directories(runsim_wbc_noalloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(runsim_wbc_noalloc PUBLIC runsim_qp_noalloc)
   add_executable(wbc_no_alloc_test tests/whole_body_controller_no_alloc_test.cpp)

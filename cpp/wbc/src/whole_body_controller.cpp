@@ -110,6 +110,13 @@ const std::vector<FieldInfo<WbcSettings>>& WbcSettings::fields() {
                  "fraction of mu the planned corner forces may use (ours; keeps them off MuJoCo's cone, "
                  "where its soft contact creeps; docs/mujoco_run.md, Friction)")
         .gt(0.0).max(1.0);
+    RUNSIM_FIELD(t, w_yaw_momentum, "1/(N m)^2",
+                 "vertical centroidal angular-momentum task weight (ours, issue 12: the contact forces' "
+                 "moment about the CoM tracks -kd_yaw_momentum L_z; 0 = off, the thesis's tasks)")
+        .min(0.0);
+    RUNSIM_FIELD(t, kd_yaw_momentum, "1/s",
+                 "damping of the vertical centroidal angular momentum by the feet (ours, issue 12)")
+        .min(0.0);
     RUNSIM_FIELD(t, fz_max, "N", "max normal force per contact point (our choice)").gt(0.0);
     RUNSIM_FIELD(t, fz_min, "N",
                  "min normal force per contact point in stance (thesis: 0; ours keeps the CoP off the "
@@ -330,6 +337,7 @@ WbcStatus WholeBodyController::update(
                 dJqd_feet.allFinite() && foot_pos.allFinite() && foot_rot.allFinite() &&
                 J_torso.allFinite() && dJqd_torso.allFinite() && torso_rot.allFinite() &&
                 J_link.allFinite() && dJqd_link.allFinite() && finite3(com_acc_des_) &&
+                finite3(com_pos_) &&
                 torso_rot_ref_.allFinite() && finite3(torso_omega_ref_) &&
                 finite3(torso_domega_ref_);
   for (int k = 0; k < kNumFeet; ++k)
@@ -472,6 +480,9 @@ WbcStatus WholeBodyController::update(
     }
   }
 
+  // vertical angular-momentum task (ours, issue 12; yaw_momentum_task.cpp)
+  add_yaw_momentum_task(M, qdot, J_torso);
+
   // regularisation of u (strict convexity); bounds: torque limits, s_k f_z,min <= f_z <=
   // s_k f_z,max on the loaded feet, the linkage forces free
   H.diagonal().head(n_act_).array() += settings_.w_reg_tau;
@@ -543,6 +554,7 @@ WbcStatus WholeBodyController::update(
     e_buf_.noalias() += J_feet.middleRows<6>(6 * k) * qdd_;
     task_errors_(2 + k) = e_buf_.lpNorm<Eigen::Infinity>();
   }
+  yaw_momentum_rate_ = contact_yaw_moment();
   task_errors_(4) = 0.0;
   for (int l = 0; l < model_.n_links; ++l) {
     e_buf_.head<3>() = dJqd_link.segment<3>(3 * l);

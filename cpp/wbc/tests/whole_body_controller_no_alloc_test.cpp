@@ -22,9 +22,9 @@ using runsim::testing::g_counting;
 namespace runsim::wbc {
 namespace {
 
-TEST(WholeBodyControllerNoAlloc, UpdateDoesNotAllocate) {
+void check_update_does_not_allocate(const WbcSettings& settings) {
   const WbcModel model = test::kangaroo_like_model();
-  WholeBodyController c(model);
+  WholeBodyController c(model, settings);
   // set-up may allocate; the same data objects are reused in the loop
   test::TickData t = test::random_tick(11);
   test::TickData nan_tick = t;
@@ -43,6 +43,7 @@ TEST(WholeBodyControllerNoAlloc, UpdateDoesNotAllocate) {
     if (tick == 20) c.set_foot_mode(Foot::kRight, FootMode::kSwing);
     if (tick == 120) c.set_foot_mode(Foot::kRight, FootMode::kStance);
     c.set_com_acceleration(Vec3(0.0, 0.0, 0.01 * tick));
+    c.set_com_position(Vec3(0.001 * tick, 0.0, 0.9));
     const WbcStatus st = (tick % 50 == 49) ? nan_tick.run(c) : t.run(c);
     if (st == WbcStatus::kOk) ++ok; else ++fallback;
   }
@@ -51,6 +52,14 @@ TEST(WholeBodyControllerNoAlloc, UpdateDoesNotAllocate) {
   EXPECT_EQ(g_allocs.load(), 0) << "heap allocations inside update()";
   EXPECT_EQ(fallback, 4);  // the NaN ticks took the fallback path, also without allocating
   EXPECT_EQ(ok, 196);
+}
+
+TEST(WholeBodyControllerNoAlloc, UpdateDoesNotAllocate) { check_update_does_not_allocate(WbcSettings()); }
+
+TEST(WholeBodyControllerNoAlloc, UpdateWithYawMomentumTaskDoesNotAllocate) {
+  WbcSettings s;
+  s.w_yaw_momentum = 1000.0;  // the vertical angular-momentum task's terms (yaw_momentum_task.cpp)
+  check_update_does_not_allocate(s);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
+#include "runsim/wbc/centroidal_momentum.hpp"
 #include "runsim/wbc/whole_body_controller.hpp"
 #include "wbc_test_problem.hpp"
 
@@ -69,9 +70,11 @@ struct Refs {
   Vec3 foot_acc{1.0, 0.5, -2.0};
   Mat3 foot_rot = Mat3(Eigen::AngleAxisd(0.03, Vec3(0.0, 0.0, 1.0)));
   double progress = 0.25;
+  Vec3 com_pos{0.03, -0.02, 0.9};
 
   void apply(WholeBodyController& c) const {
     c.set_com_acceleration(com_acc);
+    c.set_com_position(com_pos);
     c.set_torso_reference(torso_rot, torso_omega, torso_domega);
     c.set_foot_reference(Foot::kRight, foot_pos, foot_vel, foot_acc, foot_rot, progress);
     c.set_foot_reference(Foot::kLeft, foot_pos, foot_vel, foot_acc, foot_rot, progress);
@@ -113,6 +116,23 @@ double cost(const WbcModel& model, const WbcSettings& s, const TickData& t, cons
   }
   // closed linkage: zero constraint acceleration
   G += 0.5 * s.w_link * (t.J_link * qdd + t.dJqd_link).squaredNorm();
+  // vertical angular momentum (centroidal_momentum.hpp): the contact moment about the CoM's
+  // vertical against -kd L_z, L_z through the CMM row (not the WBC's path)
+  if (s.w_yaw_momentum > 0.0) {
+    Vec a(kNv);
+    centroidal_momentum_row_z(t.M, t.J_torso.block<3, 3>(0, 3), a);
+    const double lz = a.dot(t.qdot);
+    double mz = 0.0;
+    for (int k = 0; k < 2; ++k)
+      for (int j = 0; j < 4; ++j) {
+        const Vec3 r = t.foot_pos.row(k).transpose() +
+                       Mat3(t.foot_rot.middleRows<3>(3 * k)) * model.corners[static_cast<std::size_t>(k)].col(j) -
+                       ref.com_pos;
+        const Vec3 f = u.segment<3>(kOffF + 3 * (4 * k + j));
+        mz += r.cross(f).z();
+      }
+    G += 0.5 * s.w_yaw_momentum * std::pow(mz + s.kd_yaw_momentum * lz, 2);
+  }
   // regularisation
   G += 0.5 * s.w_reg_tau * u.head(kAct).squaredNorm();
   G += 0.5 * s.w_reg_force * u.segment(kOffF, 24).squaredNorm();
@@ -180,9 +200,8 @@ TEST(WholeBodyController, EquationOfMotionMapping) {
     }
 }
 
-void check_cost_matches(const double scale[2], unsigned seed) {
+void check_cost_matches(const double scale[2], unsigned seed, const WbcSettings& s = WbcSettings()) {
   const WbcModel model = kangaroo_like_model();
-  WbcSettings s;
   WholeBodyController c(model, s);
   const TickData t = random_tick(seed);
   const Refs ref;
@@ -226,6 +245,55 @@ TEST(WholeBodyController, CostMatchesTaskDefinitionsDoubleStance) {
 TEST(WholeBodyController, CostMatchesTaskDefinitionsRightSwing) {
   const double scale[2] = {1.0, 0.0};
   check_cost_matches(scale, 3);
+}
+
+TEST(WholeBodyController, CostMatchesTaskDefinitionsWithYawMomentumTask) {
+  WbcSettings s;
+  s.w_yaw_momentum = 0.5;
+  s.kd_yaw_momentum = 7.0;
+  const double both[2] = {1.0, 1.0};
+  check_cost_matches(both, 4, s);
+  const double left[2] = {1.0, 0.0};
+  check_cost_matches(left, 5, s);
+}
+
+TEST(WholeBodyController, YawMomentumRowIsTheMomentumsZ) {
+  const TickData t = random_tick(6);
+  const Mat3 R = t.J_torso.block<3, 3>(0, 3);
+  Vec a(kNv);
+  centroidal_momentum_row_z(t.M, R, a);
+  EXPECT_NEAR(a.dot(t.qdot), centroidal_angular_momentum(t.M, t.qdot, R).z(), 1e-12);
+  WholeBodyController c(kangaroo_like_model());
+  Refs().apply(c);
+  ASSERT_EQ(t.run(c), WbcStatus::kOk);
+  EXPECT_NEAR(c.yaw_momentum(), a.dot(t.qdot), 1e-12);
+}
+
+TEST(WholeBodyController, YawMomentumTaskMakesTheContactMomentDampLz) {
+  // the solution's moment of the contact forces about the CoM's vertical follows -kd L_z closer
+  // as the weight grows (the other tasks pull elsewhere); the moment is the one the solution's
+  // forces give, recomputed here
+  const WbcModel model = kangaroo_like_model();
+  const TickData t = random_tick(7);
+  const Refs ref;
+  double prev_err = std::numeric_limits<double>::infinity(), err0 = 0.0;
+  for (double w : {0.0, 1.0, 1e2, 1e4, 1e6, 1e8}) {
+    WbcSettings s;
+    s.w_yaw_momentum = w;
+    s.kd_yaw_momentum = 10.0;
+    WholeBodyController c(model, s);
+    ref.apply(c);
+    ASSERT_EQ(t.run(c), WbcStatus::kOk) << "w " << w;
+    double mz = 0.0;
+    for (int j = 0; j < 8; ++j)
+      mz += (c.contact_points().col(j) - ref.com_pos).cross(Vec3(c.contact_forces().segment<3>(3 * j))).z();
+    EXPECT_NEAR(mz, c.yaw_momentum_rate(), 1e-9 * (1.0 + std::abs(mz)));
+    const double err = std::abs(mz + s.kd_yaw_momentum * c.yaw_momentum());
+    EXPECT_LT(err, prev_err) << "w " << w;
+    prev_err = err;
+    if (w == 0.0) err0 = err;
+  }
+  EXPECT_LT(prev_err, 0.02 * err0);  // at the largest weight
 }
 
 TEST(WholeBodyController, SwingPdLawPullsTowardsReference) {

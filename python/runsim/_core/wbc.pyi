@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import runsim._core.qp
 import typing
-__all__: list[str] = ['Foot', 'FootMode', 'WbcModel', 'WbcSettings', 'WbcStatus', 'WholeBodyController']
+__all__: list[str] = ['Foot', 'FootMode', 'WbcModel', 'WbcSettings', 'WbcStatus', 'WholeBodyController', 'centroidal_angular_momentum']
 class Foot:
     """
     Foot index of the whole-body controller.
@@ -272,6 +272,14 @@ class WbcSettings:
     def kd_torso(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
+    def kd_yaw_momentum(self) -> float:
+        """
+        damping of the vertical centroidal angular momentum by the feet (ours, issue 12), 1/s
+        """
+    @kd_yaw_momentum.setter
+    def kd_yaw_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def kp_foot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         swing-foot position stiffness (Table A.5), 1/s^2
@@ -420,6 +428,14 @@ class WbcSettings:
     @w_torso.setter
     def w_torso(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    @property
+    def w_yaw_momentum(self) -> float:
+        """
+        vertical centroidal angular-momentum task weight (ours, issue 12: the contact forces' moment about the CoM tracks -kd_yaw_momentum L_z; 0 = off, the thesis's tasks), 1/(N m)^2
+        """
+    @w_yaw_momentum.setter
+    def w_yaw_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class WholeBodyController:
     """
     Inverse-dynamics whole-body controller (thesis ch. 6).
@@ -445,6 +461,10 @@ class WholeBodyController:
     def set_com_acceleration(self, xdd_des: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]) -> None:
         """
         Desired CoM acceleration (3,), world, m/s^2.
+        """
+    def set_com_position(self, com: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]) -> None:
+        """
+        Whole-body CoM (3,), world, m: the yaw-momentum task's moment arms.
         """
     def set_foot_mode(self, foot: Foot, mode: FootMode, immediate: bool = False) -> None:
         """
@@ -548,3 +568,17 @@ class WholeBodyController:
     @property
     def upper_bounds(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+    @property
+    def yaw_momentum(self) -> float:
+        """
+        centroidal angular momentum about z of the last update, kg m^2/s
+        """
+    @property
+    def yaw_momentum_rate(self) -> float:
+        """
+        the solution's contact moment about the CoM's vertical, N m
+        """
+def centroidal_angular_momentum(M: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], qdot: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], R: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 3]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    Centroidal angular momentum (3,), world, kg m^2/s, from the joint-space inertia M (free base first: world linear, base-frame angular velocity), qdot and the base rotation R (world from base).
+    """

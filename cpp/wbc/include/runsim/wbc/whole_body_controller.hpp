@@ -166,6 +166,11 @@ struct WbcSettings {
   /// Fraction of mu that the planned corner forces may use (ours): 1 puts them on MuJoCo's cone,
   /// where its soft contact creeps; see docs/mujoco_run.md, "Friction".
   double friction_margin = 0.8;
+  /// Vertical centroidal angular-momentum task (ours, issue 12; centroidal_momentum.hpp): weight of
+  /// (dL_z/dt - Ldot_des)^2 with dL_z/dt the contact forces' moment about the CoM and
+  /// Ldot_des = -kd_yaw_momentum L_z, 1/(N m)^2; 0 = off (the thesis's task set).
+  double w_yaw_momentum = 0.0;
+  double kd_yaw_momentum = 10.0;       ///< damping of L_z by the feet, 1/s
   double fz_max = 1000.0;              ///< max normal force per contact point, N
   /// Min normal force per contact point in stance, N (scaled by s_k like fz_max). The thesis
   /// has 0; a small positive floor keeps the CoP strictly inside the sole, so that the soft,
@@ -225,6 +230,9 @@ class WholeBodyController {
   /// Torso orientation reference: R_ref (world from torso), angular velocity and acceleration.
   void set_torso_reference(const Eigen::Ref<const Mat3>& rot, const Eigen::Ref<const Vec3>& omega,
                            const Eigen::Ref<const Vec3>& domega);
+  /// Whole-body CoM position (world, m): the moment arms of the yaw-momentum task (unused while
+  /// w_yaw_momentum = 0).
+  void set_com_position(const Eigen::Ref<const Vec3>& com) { com_pos_ = com; }
   /// Command a foot to stance or swing. The contact scale s_k then moves towards 1 or 0 by
   /// dt / ramp_time per update() (immediate = true sets it at once, e.g. at start-up).
   void set_foot_mode(Foot foot, FootMode mode, bool immediate = false);
@@ -280,6 +288,11 @@ class WholeBodyController {
   ///  left foot 6D acceleration, right foot 6D acceleration (blend of stance and swing
   ///  targets, m/s^2 and rad/s^2), linkage acceleration (m/s^2)].
   const Eigen::Matrix<double, kNumTaskErrors, 1>& task_errors() const { return task_errors_; }
+  /// Centroidal angular momentum about z measured in the last update() (M, qdot and the base
+  /// rotation J_torso[:, 3:6]; centroidal_momentum.hpp), kg m^2/s, and the contact forces' moment
+  /// about the CoM's vertical that the solution applies, N m (both computed whatever the weight).
+  double yaw_momentum() const { return yaw_momentum_; }
+  double yaw_momentum_rate() const { return yaw_momentum_rate_; }
 
   // ---- the (reduced) QP of the last update(), for tests and diagnostics ----
   /// Number of QP variables and pyramid rows of the last update() (the free variables).
@@ -315,6 +328,12 @@ class WholeBodyController {
   // choose the free variables from the contact scales; rebuild the pyramid rows on a change
   void select_free_variables();
   void translate_conflicts();
+  // the vertical angular-momentum task (yaw_momentum_task.cpp): L_z from M, qdot, J_torso; adds
+  // w (g' f - Ldot_des)^2 over the loaded feet's corner forces to H (upper) and f
+  void add_yaw_momentum_task(const Eigen::Ref<const RowMat>& M, const Eigen::Ref<const Vec>& qdot,
+                             const Eigen::Ref<const RowMat>& J_torso);
+  // dL_z/dt of the solution (the contact forces' moment about the CoM)
+  double contact_yaw_moment() const;
 
   WbcModel model_;
   WbcSettings settings_;
@@ -323,6 +342,8 @@ class WholeBodyController {
 
   // references
   Vec3 com_acc_des_ = Vec3::Zero();
+  Vec3 com_pos_ = Vec3::Zero();
+  double yaw_momentum_ = 0.0, yaw_momentum_rate_ = 0.0;
   std::array<Vec3, kNumFeet> foot_pos_ref_, foot_vel_ref_, foot_acc_ref_;
   std::array<Mat3, kNumFeet> foot_rot_ref_;
   std::array<double, kNumFeet> swing_progress_{};
