@@ -9,6 +9,7 @@ push configs name the key, and both experiments run end to end in their --quick 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -222,6 +223,19 @@ def test_recovered_needs_no_fall_and_convergence():
     assert b == {"lo": 10.0, "hi": 20.0, "censored": False, "non_monotone": [30.0]}
     assert robot_experiments.coarse_brackets(levels, dict.fromkeys(levels, True))["censored"]
     assert robot_experiments.coarse_brackets(levels, dict.fromkeys(levels, False))["lo"] == 0.0
+
+
+def test_without_cop_the_push_sweep_judges_by_no_fall_unless_told_otherwise():
+    sw = robot_experiments.PUSH_SWEEP
+    with_cop = robot_experiments._trial_config(sw, 0.0, 0.2, True, 30.0)
+    without = robot_experiments._trial_config(sw, 0.0, 0.2, False, 30.0)
+    assert with_cop["require_converged"] and not without["require_converged"]
+    assert "without CoP: no fall only" in robot_experiments._criterion(sw)
+    strict = dataclasses.replace(sw, nocop_require_converged=True)
+    assert robot_experiments._trial_config(strict, 0.0, 0.2, False, 30.0)["require_converged"]
+    assert "no fall only" not in robot_experiments._criterion(strict)
+    # the two criteria are different trials (their configs, so their ids, differ): no resume mix-up
+    assert without != robot_experiments._trial_config(strict, 0.0, 0.2, False, 30.0)
 
 
 def test_wilson_interval():

@@ -37,7 +37,9 @@ bit as a straight run (column ``prefix_shared_s``: the simulated time taken from
 
 Without CoP adaptation the run starts with it (from a standstill the CoM starts between the feet
 and needs the CoP in the left foot's box) and switches to a planner without it at the left
-touch-down at ``nocop_switch_s`` = 2.0 s (PlannerSwitchConfig).
+touch-down at ``nocop_switch_s`` = 2.0 s (PlannerSwitchConfig). Its unpushed run does not meet
+"converged" (footstep adjustments scattering by ~20 mm), so those settings count a push as
+recovered when it does not fall through the window (``PushSweep.nocop_require_converged``).
 
 Top speed (thesis ch. 8: up to 2.1 m/s, limited by the torso's yaw moment). One run per commanded
 speed, from a standstill with v_ref stepped to the speed at t = 0 (v_ref is a planner construction
@@ -119,6 +121,10 @@ class PushSweep:
     #: (False: simulate it, and list its recovered levels as non-monotone)
     skip_failed_baseline: bool = True
     require_converged: bool = True
+    #: without CoP adaptation the unpushed run does not converge by the 1 mm rule (its footstep
+    #: adjustments scatter by ~20 mm around ~65 mm on main), so with False (the default) those settings
+    #: count a push as recovered when it does not fall through the window; said in the table and figure
+    nocop_require_converged: bool = False
     push_after_s: float = 3.0
     nocop_switch_s: float = 2.0
 
@@ -325,9 +331,23 @@ push_trial.preload = PRELOAD_MUJOCO  # type: ignore[attr-defined]
 push_trial.prepare = push_prepare  # type: ignore[attr-defined]
 
 
+def _requires_converged(sw: PushSweep, cop: bool) -> bool:
+    return sw.require_converged and (cop or sw.nocop_require_converged)
+
+
+def _criterion(sw: PushSweep) -> str:
+    """The recovery criterion of a sweep, in words (table, figure, console)."""
+    txt = f"no fall for {sw.window_s:g} s after the push"
+    if sw.require_converged:
+        txt += " and converged"
+        if False in sw.cop and not sw.nocop_require_converged:
+            txt += " (without CoP: no fall only, its unpushed run does not converge to 1 mm)"
+    return txt
+
+
 def _trial_config(sw: PushSweep, angle: float, dt: float, cop: bool, j: float) -> dict[str, Any]:
     return {"angle_deg": float(angle) if j > 0 else 0.0, "duration_s": float(dt), "cop_adaptation": bool(cop),
-            "impulse_ns": float(j), "window_s": sw.window_s, "require_converged": sw.require_converged,
+            "impulse_ns": float(j), "window_s": sw.window_s, "require_converged": _requires_converged(sw, cop),
             "push_after_s": sw.push_after_s, "nocop_switch_s": sw.nocop_switch_s}
 
 
@@ -359,8 +379,8 @@ def push_recovery(out: Path | None = None, quick: bool = False, sweep: PushSweep
     sim_s = 3.2 + max(sw.durations_s) + sw.window_s
     timeout = TIMEOUT_PER_SIM_S * sim_s
     print(f"experiment push-recovery: {len(sw.angles_deg)} directions x {len(sw.durations_s)} durations x CoP "
-          f"{list(sw.cop)}; coarse J = {levels[0]:g}..{levels[-1]:g} N s, refined to {sw.tol_ns:g} N s; recovered = no "
-          f"fall for {sw.window_s:g} s after the push{' and converged' if sw.require_converged else ''}; folder {out}")
+          f"{list(sw.cop)}; coarse J = {levels[0]:g}..{levels[-1]:g} N s, refined to {sw.tol_ns:g} N s; recovered = "
+          f"{_criterion(sw)}; folder {out}")
     t0 = time.perf_counter()
     all_ids: list[str] = []
     with _engine() as eng:
@@ -478,8 +498,7 @@ def _push_markdown(sw: PushSweep, summary: list[dict[str, Any]], levels: list[fl
     lines = ["# Experiment: push recovery while running at 0.5 m/s (thesis 7.1, Fig. 7.7)", "",
              f"J_max = largest impulse F dt [N s] (force in brackets) with every tested impulse up to it recovered: coarse "
              f"grid {levels[0]:g}..{levels[-1]:g} N s every {sw.coarse_step_ns:g} N s, then bisection to {sw.tol_ns:g} N s "
-             f"below the first failing level. Recovered = no fall for {sw.window_s:g} s after the push ends"
-             f"{' and converged running at the end' if sw.require_converged else ''} (docs/metrics.md). '*also X' = "
+             f"below the first failing level. Recovered = {_criterion(sw)} (docs/metrics.md). '*also X' = "
              "non-monotone: recovered at X N s although a smaller coarse level failed. Push on the torso CoM, world "
              "frame, mid left stance at 3.155 s; 0 deg = forward, 90 deg = the robot's left. Robot's own limits.", "",
              "| angle [deg] | " + " | ".join(_key(d, c) for d, c in cols) + " |", "|---|" + "---|" * len(cols)]
@@ -550,8 +569,8 @@ def _plot_polar(path: Path, summary: list[dict[str, Any]], sw: PushSweep) -> Pat
         if said:
             ax.text(0.5, -0.42, "thesis (text): " + "\n".join(said), transform=ax.transAxes, ha="center", va="top",
                     fontsize=6.5, wrap=True)
-    fig.suptitle(f"Largest recoverable push impulse at 0.5 m/s (Fig. 7.7), push mid left stance\nrecovered = no fall for "
-                 f"{sw.window_s:g} s{' and converged' if sw.require_converged else ''}; 0 deg = forward, 90 deg = left",
+    fig.suptitle(f"Largest recoverable push impulse at 0.5 m/s (Fig. 7.7), push mid left stance\nrecovered = "
+                 f"{_criterion(sw)}; 0 deg = forward, 90 deg = left",
                  fontsize=9)
     fig.subplots_adjust(bottom=0.36, top=0.86, wspace=0.35)
     fig.savefig(path, dpi=110, bbox_inches="tight")
