@@ -4,8 +4,8 @@
   calls) equals MuJoCo's subtree angular momentum of the root, in random states of the model;
 * its time derivative (finite differences of mj_step with no contact and no gravity torque about
   the CoM) is zero in flight and equals the moment of applied external forces about the CoM;
-* the task's term in the WBC's QP: the solution's contact moment about the CoM follows
-  -kd_yaw_momentum L_z more closely as the weight grows.
+* closed loop (slow): 4 s on mu = 0.5 with the task on, slip per stance < 5 mm after the fourth
+  stance (the QP's cost and the task's pull are tested in cpp/wbc, wbc_test).
 """
 
 from __future__ import annotations
@@ -90,3 +90,27 @@ def test_momentum_rate_by_finite_differences_is_the_external_moment():
     rate = (L1 - L0) / m.opt.timestep
     expect = np.cross(p - c, F)
     np.testing.assert_allclose(rate, expect, rtol=2e-3, atol=2e-3 * np.linalg.norm(expect))
+
+
+# Closed loop on mu = 0.5 with the task on (docs/mujoco_run.md, "Vertical angular momentum"; off by
+# default because it costs the 0.5 m/s run's footstep adjustment and the 2.5 m/s top speed). Observed
+# over 20 s with w 1000, kd 30 (main 350355b + the task): slip 9.2 / 4.7 / 2.1 / 1.7 mm in the first
+# four stances, then 0.9-1.2 mm; the same 4 s with the task off: 9.0 / 10.0 / 11.7 mm after the fourth.
+YAW_TASK_MU05 = {"sim": {"floor_friction": 0.5}, "duration_s": 4.0,
+                 "wbc": {"w_yaw_momentum": 1000.0, "kd_yaw_momentum": 30.0}}
+
+
+@pytest.mark.slow
+def test_yaw_momentum_task_stops_the_slip_on_mu_05():
+    from runsim.analysis.robot_metrics import stance_slip
+    from runsim.config.base import from_dict
+    from runsim.sim import mujoco_run
+
+    cfg = from_dict(mujoco_run.MujocoRunConfig, YAW_TASK_MU05)
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    assert not out.fell, f"fell at {out.fell_at_s} s: {out.reason}"
+    data = {k: np.array(v[: out.log.rows]) for k, v in out.log.data.items()}
+    s = stance_slip(data)
+    assert len(s) >= 6
+    steady = max(x["slip_m"] for x in s[4:])
+    assert steady < 0.005, f"slip per stance {1e3 * steady:.2f} mm after the fourth stance (issue 12 target: < 5 mm)"
