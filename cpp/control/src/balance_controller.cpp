@@ -119,6 +119,7 @@ const Command& BalanceController::step(const Measurement& meas) {
                  s.kd_com.cwiseProduct(ref_.com_vel - meas.com_vel);
   ref_.leg_force = wbc_.model().mass * (ref_.com_acc + Vec3(0.0, 0.0, kGravity));
   wbc_.set_com_acceleration(ref_.com_acc);
+  wbc_.set_com_position(meas.com_pos);  // the yaw-momentum task's moment arms (off unless w_yaw_momentum > 0)
   if (swing) {
     constexpr std::size_t r = 1;
     if (k == lift_k_) {
