@@ -321,7 +321,14 @@ void expose_planner(py::module_& m) {
       RW(foot_length_m)
       RW(foot_width_m)
       RW(region_polygon_edges)
-      RW(cop_adaptation);
+      RW(cop_adaptation)
+      RW(step_timing)
+      RW(stance_time_min_s)
+      RW(stance_time_max_s)
+      RW(timing_step_s)
+      RW(timing_min_gain)
+      RW(timing_freeze_s)
+      RW(timing_cost_min);
 #undef RW
   bind_field_table(params_cls);
 
@@ -356,6 +363,9 @@ void expose_planner(py::module_& m) {
       .def_readonly("phase_time_s", &PlannerOutput::phase_time_s, "t_p,1 at time t, s")
       .def_readonly("tick", &PlannerOutput::tick, "tick of time t: round(t / dt)")
       .def_readonly("phase_tick", &PlannerOutput::phase_tick, "t_p,1 in ticks")
+      .def_readonly("phase_ticks", &PlannerOutput::phase_ticks, "T_p,1 in ticks (step timing may change it)")
+      .def_readonly("next_touchdown_tick", &PlannerOutput::next_touchdown_tick, "tick of phase 2's touch-down")
+      .def_readonly("timing_cost", &PlannerOutput::timing_cost, "footstep cost (eq. 4.1 terms) of the last re-plan")
       .def_property_readonly("cop", vec_view(&PlannerOutput::cop), "force focus point of phase 1 (2,), m")
       .def_readonly("status", &PlannerOutput::status, "PlannerStatus of the producing update")
       .def_readonly("replanned", &PlannerOutput::replanned, "False when the optional near-take-off guard held the plan")

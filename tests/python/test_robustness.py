@@ -83,6 +83,33 @@ def test_forward_push_below_the_measured_limit_is_survived(duration_s, impulse_n
 
 
 @pytest.mark.slow
+def test_left_push_is_survived_with_step_timing_by_a_shorter_stance():
+    # step timing (planner.step_timing, docs/mujoco_run.md "Step-timing adaptation"): 20 N s to the left in
+    # 0.2 s mid left stance (off: falls at 5.48 s, 2.1 s after the push; on: 25 N s recovered over 10 s);
+    # CI-sized: 2.5 s after the push, asserting no fall, that a stance was shortened on whole ticks of
+    # the candidate grid and that every flight kept its 190 ticks
+    from runsim.experiments.robot import push_overrides
+
+    c = {"angle_deg": 90.0, "duration_s": 0.2, "cop_adaptation": True, "impulse_ns": 20.0, "window_s": 2.5,
+         "require_converged": False, "push_after_s": 3.0, "nocop_switch_s": 2.0,
+         "overrides": {"planner.step_timing": True}}
+    cfg = _base_config(push_overrides(c))
+    out = mujoco_run.simulate(cfg, record_frames=False)
+    assert not out.fell, out.reason
+    d = {k: np.array(v[: out.log.rows]) for k, v in out.log.data.items()}
+    sub, pc = d["subphase"][:, 0], d["phase_count"][:, 0]
+    stance, flight = {}, {}
+    for p in np.unique(pc)[1:-1]:  # whole phases only (not the reset's nor the last)
+        stance[int(p)] = int((sub[pc == p] == 1).sum())
+        flight[int(p)] = int((sub[pc == p] == 0).sum())
+    assert set(flight.values()) == {190}, flight
+    assert all((n - 310) % 40 == 0 and 230 <= n <= 310 for n in stance.values()), stance
+    assert min(stance.values()) < 310, stance  # the push shortened a stance
+    first = min(p for p in stance if stance[p] < 310)
+    assert d["t"][pc == first][0, 0] > 3.1, "no stance before the push is adapted"
+
+
+@pytest.mark.slow
 def test_running_without_cop_adaptation_does_not_fall():
     # switched to a planner without CoP adaptation at the left touch-down at 2.0 s, run to 9 s (on the
     # model before the public facts this fell at 7.2 s; now it runs 60 s, docs/mujoco_run.md): no fall,

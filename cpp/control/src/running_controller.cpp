@@ -299,8 +299,9 @@ const Command& RunningController::step(const Measurement& meas) {
     ContactSwitch& sw = sw_[fi];
     if (!walking && sw.stance() && planned && planner_->output().subphase == planner::Subphase::kStance) {
       // running/hopping: the contact ramp ends at the take-off tick, the end of the phase (contact_switch.hpp)
-      const planner::PlannerParams& pp = planner_->params();
-      const int left = pp.flight_ticks() + pp.stance_ticks() - 1 - planner_->output().phase_tick;
+      // phase 1's period from the planner: the step-timing adaptation may have changed it
+      const planner::PlannerOutput& po = planner_->output();
+      const int left = po.phase_ticks - 1 - po.phase_tick;
       if (sw.begin_unload(t, t + left * dt_)) wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kSwing);
     }
     if (walking && sw.unloading()) {  // a hand-over to walking mid-ramp: the foot stays loaded
@@ -311,10 +312,22 @@ const Command& RunningController::step(const Measurement& meas) {
       wbc_.set_foot_reference(kFeet[f], ref_.foot_pos[fi], Vec3::Zero(), Vec3::Zero(), Mat3::Identity(), 0.0);
     if (sw.stance() && planned_prev_[fi] && !planned) {  // planned take-off
       sw.lift(t, swing_time());
+      td_tick_seen_[fi] = -1;
       wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kSwing);
     }
     planned_prev_[fi] = planned;
     if (sw.stance()) continue;
+    if (!walking && !hopping_ && planner_->params().step_timing) {
+      // step timing: the foot in the air lands at phase 2's touch-down, which moves with phase 1's
+      // adapted stance; the swing is re-timed from its lift-off (nothing else of the switch changes)
+      const planner::PlannerOutput& po = planner_->output();
+      if (po.subphase == planner::Subphase::kStance && static_cast<int>(po.stance_foot) != f) {
+        std::int64_t& seen = td_tick_seen_[fi];
+        if (seen >= 0 && po.next_touchdown_tick != seen)
+          sw.lift(sw.lift_off_time(), sw.swing_time() + static_cast<double>(po.next_touchdown_tick - seen) * dt_);
+        seen = po.next_touchdown_tick;
+      }
+    }
     if (sw.step(t, planned, meas.sole_contact[fi])) {
       swing_[fi].landed();
       wbc_.set_foot_mode(kFeet[f], wbc::FootMode::kStance);

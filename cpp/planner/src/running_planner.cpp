@@ -97,6 +97,19 @@ const std::vector<FieldInfo<PlannerParams>>& PlannerParams::fields() {
     RUNSIM_FIELD(t, foot_width_m, "m", "stance-foot support rectangle (CoP region), y").gt(0.0);
     RUNSIM_FIELD(t, region_polygon_edges, "", "edges of the polygon inscribed in the half-ellipse").range(2, 64);
     RUNSIM_FIELD(t, cop_adaptation, "", "footstep 1 free inside the stance foot in stance (sec. 4.2)");
+    RUNSIM_FIELD(t, step_timing, "",
+                 "step-timing adaptation (ours; thesis future work 2): in stance, phase 1's stance duration chosen "
+                 "by the footstep cost of the re-plan");
+    RUNSIM_FIELD(t, stance_time_min_s, "s", "step timing: shortest stance (whole ticks)").gt(0.0);
+    RUNSIM_FIELD(t, stance_time_max_s, "s", "step timing: longest stance (whole ticks)").gt(0.0);
+    RUNSIM_FIELD(t, timing_step_s, "s", "step timing: spacing of the candidate stance durations (whole ticks)").gt(0.0);
+    RUNSIM_FIELD(t, timing_min_gain, "",
+                 "step timing: relative cost decrease needed to change the stance duration (hysteresis)")
+        .range(0.0, 1.0);
+    RUNSIM_FIELD(t, timing_freeze_s, "s", "step timing: no change with less stance than this left").min(0.0);
+    RUNSIM_FIELD(t, timing_cost_min, "",
+                 "step timing: no search while the re-plan's footstep cost (eq. 4.1 terms) is below this")
+        .min(0.0);
     return t.take();
   }();
   return table;
@@ -117,6 +130,17 @@ void PlannerParams::validate() const {
     require(err == nullptr, name, err);
   }
   require(stance_ticks() >= 1, "stance_time_s", "must be at least one tick of dt_s");
+  for (const auto& [name, T] : {std::pair<const char*, double>{"stance_time_min_s", stance_time_min_s},
+                                std::pair<const char*, double>{"stance_time_max_s", stance_time_max_s},
+                                std::pair<const char*, double>{"timing_step_s", timing_step_s}}) {
+    char buf[160];
+    const char* err = whole_ticks_error(T, dt_s, buf, sizeof buf);
+    require(err == nullptr, name, err);
+  }
+  if (step_timing) {
+    require(stance_time_min_s <= stance_time_s, "stance_time_min_s", "must be <= stance_time_s");
+    require(stance_time_max_s >= stance_time_s, "stance_time_max_s", "must be >= stance_time_s");
+  }
 }
 
 RunningPlanner::RunningPlanner(const PlannerParams& p) : params_(p) {
@@ -130,6 +154,11 @@ RunningPlanner::RunningPlanner(const PlannerParams& p) : params_(p) {
   params_.flight_time_s = n_f_ * p.dt_s;
   params_.stance_time_s = n_s_ * p.dt_s;
   t_period_ = n_p_ * p.dt_s;
+  n_s1_ = n_s_;
+  n_s_min_ = whole_ticks(p.stance_time_min_s, p.dt_s);
+  n_s_max_ = whole_ticks(p.stance_time_max_s, p.dt_s);
+  n_step_ = std::max(1, whole_ticks(p.timing_step_s, p.dt_s));
+  n_freeze_ = static_cast<int>(std::ceil(p.timing_freeze_s / p.dt_s - 1e-9));
   out_.n = n_;
   qp_ = std::make_unique<FootstepQp>(params_);
 }
@@ -162,6 +191,7 @@ PlannerStatus RunningPlanner::reset(double t0, const PlannerInput& state, Foot s
   const int s = idx(stance_foot), o = 1 - s;
   // phase 1 starts at its touch-down: the reset tick is phase 1's first stance tick (t_p,1 = T_f)
   phase_start_tick_ = k0 - n_f_;
+  n_s1_ = n_s_;
   stance_foot_ = stance_foot;
   phase_count_ = 0;
   grid_foot0_ = stance_foot;
@@ -210,7 +240,7 @@ bool RunningPlanner::set_velocity(const Vec3& v_ref) {
 
 void RunningPlanner::shift_phase() {
   // take-off of phase 1 (thesis 3.3.1, third case): phase 2 becomes phase 1
-  const std::int64_t k_to = phase_start_tick_ + n_p_;
+  const std::int64_t k_to = phase_start_tick_ + n_p1();
   const double t_to = tick_time(k_to);
   if (params_.gait == Gait::kHopping) {
     for (int f = 0; f < 2; ++f) {
@@ -236,6 +266,7 @@ void RunningPlanner::shift_phase() {
     stance_foot_ = other(stance_foot_);
   }
   phase_start_tick_ = k_to;
+  n_s1_ = n_s_;  // the new phase 1 starts with the nominal stance
   ++phase_count_;
   stance_captured_ = false;
 }
@@ -313,7 +344,7 @@ PlannerStatus RunningPlanner::update(double t, const PlannerInput& state) {
   }
   // take-off case: shift phases until tick k lies in phase 1 (integer clock: exactly n_p ticks)
   int shifts = 0;
-  while (k - phase_start_tick_ >= n_p_) {
+  while (k - phase_start_tick_ >= n_p1()) {
     if (++shifts > kMaxShiftsPerUpdate) {
       out_.status = PlannerStatus::kInvalidInput;
       return out_.status;
@@ -348,11 +379,17 @@ PlannerStatus RunningPlanner::update(double t, const PlannerInput& state) {
   }
   // optional near take-off guard: keep the last plan (see PlannerParams::min_replan_stance_s)
   PlannerStatus status = PlannerStatus::kOk;
-  const double remaining = tick_time(phase_start_tick_ + n_p_) - t;
+  const double remaining = tick_time(phase_start_tick_ + n_p1()) - t;
   const bool freeze = stance && have_plan_ && remaining < params_.min_replan_stance_s &&
                       plan_phase_count_ == phase_count_;
   out_.replanned = !freeze;
-  if (!freeze) status = replan(t, k, state, stance);
+  // step timing: not in the phase begun by a reset (from a standstill or at a gait switch the first
+  // stance starts far from the gait, and its cost says so without a disturbance)
+  const bool timing = params_.step_timing && stance && params_.gait == Gait::kRunning && phase_count_ > 0;
+  if (!freeze) {
+    status = timing ? replan_timing(t, k, state) : replan(t, k, state, stance);
+    out_.timing_cost = plan_cost();
+  }
   evaluate_outputs(t, k);
   out_.status = status;
   return status;
@@ -371,7 +408,7 @@ PlannerStatus RunningPlanner::replan(double t, std::int64_t k, const PlannerInpu
     p1 = state.com_pos;
     v1 = state.com_vel;
     a1 = state.com_acc;
-    ts1 = static_cast<double>(phase_start_tick_ + n_p_ - k) * params_.dt_s - t_off;
+    ts1 = static_cast<double>(phase_start_tick_ + n_p1() - k) * params_.dt_s - t_off;
     t_td1 = t;
   } else {
     const double dTf = static_cast<double>(phase_start_tick_ + n_f_ - k) * params_.dt_s - t_off;
@@ -388,7 +425,8 @@ PlannerStatus RunningPlanner::replan(double t, std::int64_t k, const PlannerInpu
   for (int i = 0; i < n_; ++i) {
     ts[i] = (i == 0) ? ts1 : Ts;
     // phase i's touch-down tick: start + n_f + i n_p (phase 1 in stance: the plan starts at t)
-    t_td[i] = (i == 0) ? t_td1 : tick_time(phase_start_tick_ + n_f_ + static_cast<std::int64_t>(i) * n_p_);
+    t_td[i] = (i == 0) ? t_td1
+                       : tick_time(phase_start_tick_ + n_p1() + n_f_ + static_cast<std::int64_t>(i - 1) * n_p_);
     td_p[i].z() = z;
     td_v[i].z() = zd;
     if (!solve_vertical_phase(z, zd, zdd, ts[i], Tf, params_.z_td_des_m, g, pz[i]))
@@ -458,6 +496,52 @@ PlannerStatus RunningPlanner::replan(double t, std::int64_t k, const PlannerInpu
   have_plan_ = true;
   plan_phase_count_ = phase_count_;
   return status;
+}
+
+double RunningPlanner::plan_cost() const {
+  // eq. 4.1's terms on the committed plan: footstep errors (footstep 1 in stance weighted by
+  // alpha_ft,1) and the final take-off velocity error
+  double c = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    const double w = (i == 0) ? params_.alpha_ft_first_stance : params_.alpha_ft;
+    c += w * (x_ft_.row(i) - x_des_.row(i)).squaredNorm();
+  }
+  c += params_.alpha_v * (to_vel_[n_ - 1].head<2>() - params_.chidot_to_n_des).squaredNorm();
+  return c;
+}
+
+void RunningPlanner::set_stance_ticks(int n_s1) {
+  n_s1_ = n_s1;
+  // the foot in the air lands at phase 2's touch-down
+  FootState& fs = feet_[1 - idx(stance_foot_)];
+  if (!fs.planted) fs.land_tick = phase_start_tick_ + n_p1() + n_f_;
+}
+
+PlannerStatus RunningPlanner::replan_timing(double t, std::int64_t k, const PlannerInput& state) {
+  // the current duration first: its cost is the reference of the hysteresis
+  const int cur = n_s1_;
+  PlannerStatus st = replan(t, k, state, true);
+  const int elapsed = static_cast<int>(k - phase_start_tick_) - n_f_;  // stance ticks before tick k
+  const int left = cur - elapsed;
+  const double c_cur = plan_cost();
+  if (st != PlannerStatus::kOk || left <= n_freeze_ || c_cur < params_.timing_cost_min) return st;
+  double c_best = c_cur;
+  int best = cur;
+  // candidates around the nominal duration, j = -K/2 .. K/2 (the current one skipped)
+  for (int j = -kTimingCandidates / 2; j <= kTimingCandidates / 2; ++j) {
+    const int cand = std::clamp(n_s_ + j * n_step_, n_s_min_, n_s_max_);
+    if (cand == cur || cand - elapsed <= n_freeze_) continue;
+    set_stance_ticks(cand);
+    if (replan(t, k, state, true) != PlannerStatus::kOk) continue;
+    const double c = plan_cost();
+    if (c < c_best) {
+      c_best = c;
+      best = cand;
+    }
+  }
+  if (best == cur || c_best >= (1.0 - params_.timing_min_gain) * c_cur) best = cur;
+  set_stance_ticks(best);
+  return replan(t, k, state, true);
 }
 
 Subphase RunningPlanner::eval_plan(double t_abs, Vec3& pos, Vec3& vel, Vec3& acc) const {
@@ -544,19 +628,21 @@ void RunningPlanner::evaluate_outputs(double t, std::int64_t k) {
   const double te = t + params_.dt_s;
   out_.tick = k;
   out_.phase_tick = static_cast<int>(k - phase_start_tick_);
+  out_.phase_ticks = n_p1();
+  out_.next_touchdown_tick = phase_start_tick_ + n_p1() + n_f_;
   // CoM reference at t + dt (eqs. 3.28-3.29) and leg force F = m (a + [0, 0, g]) (errata 3.1/5.1).
   // The plan is C2 across touch-down and take-off, so its value at a boundary does not depend on
   // the side it is evaluated on; the subphase at t + dt is that of tick k + 1 on the tick clock.
   eval_plan(te, out_.com_pos, out_.com_vel, out_.com_acc);
   {
     std::int64_t u = k + 1 - phase_start_tick_;
-    if (u >= n_p_) u -= n_p_;  // tick k + 1 is the next phase's take-off tick or later
+    if (u >= n_p1()) u -= n_p1();  // tick k + 1 is the next phase's take-off tick or later
     out_.subphase = (u >= n_f_) ? Subphase::kStance : Subphase::kFlight;
   }
   out_.leg_force = params_.mass_kg * (out_.com_acc + Vec3(0.0, 0.0, params_.gravity));
   // feet: stance foot held, swing feet towards their targets
   const bool hop = params_.gait == Gait::kHopping;
-  const std::int64_t k_lift = phase_start_tick_ + n_p_;  // take-off tick of phase 1
+  const std::int64_t k_lift = phase_start_tick_ + n_p1();  // take-off tick of phase 1
   for (int f = 0; f < 2; ++f) {
     Vec2 target;
     if (hop) {

@@ -101,6 +101,15 @@ TEST(PlannerNoAlloc, FootstepQpUpdateDoesNotAllocate) {
   run_closed_loop(hop, 800);
 }
 
+TEST(PlannerNoAlloc, StepTimingSearchDoesNotAllocate) {
+  // step timing searching on every stance tick (no cost threshold): the candidate re-plans and QPs
+  PlannerParams params;
+  params.step_timing = true;
+  params.timing_cost_min = 0.0;
+  params.timing_min_gain = 0.0;
+  run_closed_loop(params, 1000);
+}
+
 TEST(PlannerNoAlloc, WalkingPlannerDoesNotAllocate) {
   // DCM walking planner: start from standing, walk, speed change, stop, stand, hand-over reset,
   // bad input; ideal tracking (the reference at t + dt is the next measured state)

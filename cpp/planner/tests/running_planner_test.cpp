@@ -482,3 +482,105 @@ TEST(RunningPlanner, FieldTableDescribesEveryParameter) {
     }
   }
 }
+
+TEST(RunningPlanner, StepTimingAdaptsOnlyTheKickedStanceOnWholeTicks) {
+  // robot timing (T_f 0.19 s, T_s 0.31 s), ideal tracking; a lateral velocity kick of 0.6 m/s in
+  // the middle of a stance. A twin with step timing off gets the same inputs: until the kick
+  // both are bit-identical (the quiet gait's cost is below timing_cost_min, no search); at the
+  // first tick with another stance duration the chosen plan's cost is below (1 - gain) of the
+  // nominal one's (the twin's); every stance is a whole number of ticks T_s + j timing_step in
+  // [min, max], every flight stays 190 ticks, and the foot in the air lands at phase 2's
+  // (moved) touch-down, on its target
+  PlannerParams off;
+  off.flight_time_s = 0.19;
+  off.stance_time_s = 0.31;
+  PlannerParams on = off;
+  on.step_timing = true;
+  RunningPlanner a(on), b(off);
+  ASSERT_EQ(a.reset(0.0, initial_state(), Foot::kLeft), PlannerStatus::kOk);
+  ASSERT_EQ(b.reset(0.0, initial_state(), Foot::kLeft), PlannerStatus::kOk);
+  const int n_f = 190, n_s = 310, n_step = 40;
+  // the reset tick 0 is phase 1's touch-down: phase j's stance starts at tick 500 (j - 1)
+  const int k_kick = 2500 + n_s / 2;  // mid-stance of phase 6
+  PlannerInput in = feed_back(a.output());
+  bool changed = false, first_checked = false;
+  std::map<int, int> stances, flights;
+  Subphase cur = a.output().subphase;
+  int run = 1;
+  bool first_run = true;
+  int landings = 0;
+  std::int64_t expect_td[2] = {-1, -1};
+  bool contact_prev[2] = {a.output().foot_contact[0], a.output().foot_contact[1]};
+  for (int k = 1; k <= 6000; ++k) {
+    const double t = k * on.dt_s;
+    if (k == k_kick) in.com_vel.y() += 0.6;
+    ASSERT_EQ(a.update(t, in), PlannerStatus::kOk) << "t " << t;
+    const PlannerOutput& o = a.output();
+    if (!changed) {
+      ASSERT_EQ(b.update(t, in), PlannerStatus::kOk);
+      const PlannerOutput& ob = b.output();
+      if (o.phase_ticks != n_f + n_s) {
+        changed = true;
+        EXPECT_GE(k, k_kick) << "the quiet gait keeps its timing";
+        EXPECT_GT(ob.timing_cost, on.timing_cost_min);
+        EXPECT_LE(o.timing_cost, (1.0 - on.timing_min_gain) * ob.timing_cost);
+        first_checked = true;
+      } else if (k < k_kick) {
+        EXPECT_EQ(o.com_pos, ob.com_pos) << "t " << t;
+        EXPECT_EQ(o.foot_pos[0], ob.foot_pos[0]) << "t " << t;
+        EXPECT_EQ(o.foot_pos[1], ob.foot_pos[1]) << "t " << t;
+      }
+    }
+    // the foot in the air lands at phase 2's touch-down tick (stance of phase 1)
+    if (o.subphase == Subphase::kStance && o.phase_tick >= n_f) {
+      EXPECT_EQ(o.next_touchdown_tick, o.tick - o.phase_tick + o.phase_ticks + n_f);
+      expect_td[1 - static_cast<int>(o.stance_foot)] = o.next_touchdown_tick;
+    }
+    for (int f = 0; f < 2; ++f) {
+      if (o.foot_contact[f] && !contact_prev[f] && expect_td[f] >= 0) {
+        ++landings;
+        EXPECT_EQ(o.tick + 1, expect_td[f]) << "foot " << f << " lands at its (moved) touch-down, t " << t;
+      }
+      contact_prev[f] = o.foot_contact[f];
+    }
+    EXPECT_GE(o.phase_ticks - n_f, static_cast<int>(std::lround(on.stance_time_min_s / on.dt_s)));
+    EXPECT_LE(o.phase_ticks - n_f, static_cast<int>(std::lround(on.stance_time_max_s / on.dt_s)));
+    EXPECT_EQ((o.phase_ticks - n_f - n_s) % n_step, 0) << "t " << t;
+    if (o.subphase == cur) {
+      ++run;
+    } else {
+      if (!first_run) (cur == Subphase::kFlight ? flights : stances)[run]++;
+      first_run = false;
+      cur = o.subphase;
+      run = 1;
+    }
+    in = feed_back(o);
+  }
+  EXPECT_TRUE(changed && first_checked) << "the kick should change a stance duration";
+  ASSERT_EQ(flights.size(), 1u);
+  EXPECT_EQ(flights.begin()->first, n_f);
+  EXPECT_GE(stances.size(), 2u) << "an adapted stance besides the nominal one";
+  for (const auto& [len, count] : stances) {
+    EXPECT_EQ((len - n_s) % n_step, 0) << "stance of " << len << " ticks";
+    EXPECT_GE(len, 200);
+    EXPECT_LE(len, 450);
+  }
+  EXPECT_GE(landings, 10);
+  // still running: the CoM height stays near the touch-down height
+  EXPECT_NEAR(in.com_pos.z(), on.z_td_des_m, 0.15);
+}
+
+TEST(RunningPlanner, StepTimingBoundsAreCheckedOnlyWhenOn) {
+  PlannerParams p;
+  p.stance_time_max_s = 0.2;  // below T_s: refused only with step timing on
+  EXPECT_NO_THROW(p.validate());
+  p.step_timing = true;
+  try {
+    p.validate();
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("PlannerParams.stance_time_max_s:", 0), 0u) << e.what();
+  }
+  p.stance_time_max_s = 0.4505;  // not whole ticks
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+}

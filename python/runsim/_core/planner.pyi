@@ -473,6 +473,22 @@ class PlannerParams:
     def region_polygon_edges(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def stance_time_max_s(self) -> float:
+        """
+        step timing: longest stance (whole ticks), s
+        """
+    @stance_time_max_s.setter
+    def stance_time_max_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stance_time_min_s(self) -> float:
+        """
+        step timing: shortest stance (whole ticks), s
+        """
+    @stance_time_min_s.setter
+    def stance_time_min_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def stance_time_s(self) -> float:
         """
         stance time T_s of every phase (whole ticks), s
@@ -487,6 +503,14 @@ class PlannerParams:
         """
     @step_length_max_m.setter
     def step_length_max_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_timing(self) -> bool:
+        """
+        step-timing adaptation (ours; thesis future work 2): in stance, phase 1's stance duration chosen by the footstep cost of the re-plan
+        """
+    @step_timing.setter
+    def step_timing(self, arg0: bool) -> None:
         ...
     @property
     def step_width_max_m(self) -> float:
@@ -519,6 +543,38 @@ class PlannerParams:
         """
     @swing_apex_height_m.setter
     def swing_apex_height_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def timing_cost_min(self) -> float:
+        """
+        step timing: no search while the re-plan's footstep cost (eq. 4.1 terms) is below this
+        """
+    @timing_cost_min.setter
+    def timing_cost_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def timing_freeze_s(self) -> float:
+        """
+        step timing: no change with less stance than this left, s
+        """
+    @timing_freeze_s.setter
+    def timing_freeze_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def timing_min_gain(self) -> float:
+        """
+        step timing: relative cost decrease needed to change the stance duration (hysteresis)
+        """
+    @timing_min_gain.setter
+    def timing_min_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def timing_step_s(self) -> float:
+        """
+        step timing: spacing of the candidate stance durations (whole ticks), s
+        """
+    @timing_step_s.setter
+    def timing_step_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def v_ref(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
@@ -647,6 +703,11 @@ class PlannerOutput:
         number of preview phases
         """
     @property
+    def next_touchdown_tick(self) -> int:
+        """
+        tick of phase 2's touch-down
+        """
+    @property
     def phase_count(self) -> int:
         """
         completed phases since reset
@@ -655,6 +716,11 @@ class PlannerOutput:
     def phase_tick(self) -> int:
         """
         t_p,1 in ticks
+        """
+    @property
+    def phase_ticks(self) -> int:
+        """
+        T_p,1 in ticks (step timing may change it)
         """
     @property
     def phase_time_s(self) -> float:
@@ -695,6 +761,11 @@ class PlannerOutput:
     def tick(self) -> int:
         """
         tick of time t: round(t / dt)
+        """
+    @property
+    def timing_cost(self) -> float:
+        """
+        footstep cost (eq. 4.1 terms) of the last re-plan
         """
     @property
     def touch_down(self) -> numpy.ndarray:

@@ -74,6 +74,10 @@ class RobotPlannerConfig(PlannerConfig):
                                                   doc="Table A.3: [0.2, 0] m/s")
     footstep_mode: str = spec("optimal", choices=("analytic", "optimal"), doc="ch. 7: optimal footsteps")
     min_replan_stance_s: float = spec(0.0, min=0.0, doc="no re-planning in the last part of a stance (planner guard; 0: re-plan every tick, thesis 3.3.1)")
+    stance_time_max_s: float = spec(0.31, gt=0.0,
+                                    doc="step timing (planner.step_timing, off by default): the longest adapted "
+                                        "stance; T_s = 0.31 s at 2 Hz / 62 %, so a push can only shorten a stance "
+                                        "(lengthening cost 40 N s backward in 0.8 s, docs/mujoco_run.md)")
 
 
 def _control_core() -> Any:

@@ -31,6 +31,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <limits>
 #include <memory>
 
@@ -170,6 +171,9 @@ class RunningController {
   std::array<ContactSwitch, 2> sw_;
   std::array<SwingReference, 2> swing_;
   std::array<bool, 2> planned_prev_{true, true};
+  /// Step timing: phase 2's touch-down tick last seen for a foot in the air (-1: not yet seen
+  /// since its lift-off); a change moves the switch's planned touch-down by the same ticks.
+  std::array<std::int64_t, 2> td_tick_seen_{-1, -1};
   std::array<Vec3, 2> ref_pos_{Vec3::Zero(), Vec3::Zero()}, ref_vel_{Vec3::Zero(), Vec3::Zero()},
       ref_acc_{Vec3::Zero(), Vec3::Zero()};
   Vec3 acc_fb_ = Vec3::Zero();

@@ -110,6 +110,24 @@ struct PlannerParams {
   int region_polygon_edges = 16;      ///< edges of the inscribed polygon approximating the half-ellipse arc (>= 2)
   bool cop_adaptation = true;         ///< in stance, footstep 1 free in the support polygon; off: fixed to the stance foot
 
+  // ---- step-timing adaptation (ours; thesis future work 2), off by default ----
+  /// In stance, phase 1's stance duration is chosen every tick among T_s,1 + j timing_step_s
+  /// (|j| <= kTimingCandidates / 2, whole ticks, within [stance_time_min_s, stance_time_max_s])
+  /// by the footstep cost of the re-plan (eq. 4.1's terms: footstep errors + final take-off
+  /// velocity error), searched only while the current cost exceeds timing_cost_min; a new
+  /// duration is taken only if its cost is below (1 - timing_min_gain) of the current one's and
+  /// more than timing_freeze_s of stance is left under both. Later phases keep T_s; the phase
+  /// begun by reset() keeps its timing.
+  bool step_timing = false;
+  double stance_time_min_s = 0.2;     ///< shortest adapted stance (whole ticks)
+  double stance_time_max_s = 0.45;    ///< longest adapted stance (whole ticks)
+  double timing_step_s = 0.04;        ///< spacing of the candidate stance durations (whole ticks)
+  double timing_min_gain = 0.3;       ///< relative cost decrease needed to change the stance duration
+  double timing_freeze_s = 0.05;      ///< no change when less stance than this is left (the unloading ramp)
+  /// No search while the current plan's cost is below this (the unpushed gait keeps its timing;
+  /// its cost is ~1e-2 and below, a push that needs a step change gives 1e3 and above).
+  double timing_cost_min = 100.0;
+
   /// Every member: name, unit, range or choices, doc (built once, at first use; allocates).
   static const std::vector<FieldInfo<PlannerParams>>& fields();
   /// Throws std::invalid_argument "PlannerParams.<field>: ..." for the first bad field: the
@@ -145,6 +163,9 @@ struct PlannerOutput {
   double phase_time_s = 0.0;                           ///< t_p,1 at time t (0 at the start of phase 1's flight)
   std::int64_t tick = 0;                               ///< tick of time t: round(t / dt_s)
   int phase_tick = 0;                                  ///< t_p,1 in ticks (tick - phase 1's start tick)
+  int phase_ticks = 0;                                 ///< T_p,1 in ticks (phase 1's flight + stance; step timing may change it)
+  std::int64_t next_touchdown_tick = 0;                ///< tick of phase 2's touch-down (the swinging foot's landing)
+  double timing_cost = 0.0;                            ///< footstep cost (eq. 4.1's terms) of the last re-plan
   Vec2 cop = Vec2::Zero();                             ///< force focus point of phase 1 = target footstep 1
   PlannerStatus status = PlannerStatus::kOk;           ///< status of the update that produced this output
   bool replanned = true;                               ///< false when the near-take-off guard froze the plan
@@ -155,6 +176,9 @@ struct PlannerOutput {
   Eigen::Matrix<double, 6, kMaxPreview> touch_down = Eigen::Matrix<double, 6, kMaxPreview>::Zero();  ///< [pos; vel]
   Eigen::Matrix<double, 6, kMaxPreview> take_off = Eigen::Matrix<double, 6, kMaxPreview>::Zero();    ///< [pos; vel]
 };
+
+/// Candidate stance durations of the step-timing adaptation (the current one and this many more).
+inline constexpr int kTimingCandidates = 4;
 
 /// The online running planner. Construct once (may allocate, throws std::invalid_argument on bad
 /// parameters); reset() and update() never allocate, throw or print.
@@ -229,6 +253,15 @@ class RunningPlanner {
   void shift_phase();
   void desired_footsteps();
   PlannerStatus replan(double t, std::int64_t k, const PlannerInput& state, bool stance);
+  /// Step timing: choose phase 1's stance ticks n_s1_ by the re-plan's cost; leaves the plan of
+  /// the chosen duration committed.
+  PlannerStatus replan_timing(double t, std::int64_t k, const PlannerInput& state);
+  /// Footstep cost of the committed plan (footstep errors + final take-off velocity error).
+  double plan_cost() const;
+  /// Phase 1's period in ticks.
+  int n_p1() const { return n_f_ + n_s1_; }
+  /// Set phase 1's stance ticks (moves the swinging foot's landing with phase 2's touch-down).
+  void set_stance_ticks(int n_s1);
   PlannerStatus choose_targets(bool stance, const PlannerInput& state);
   void evaluate_outputs(double t, std::int64_t k);
   Subphase eval_plan(double t_abs, Vec3& pos, Vec3& vel, Vec3& acc) const;
@@ -239,6 +272,8 @@ class RunningPlanner {
   PlannerOutput out_;
   int n_ = 0;
   int n_f_ = 0, n_s_ = 0, n_p_ = 0;  ///< T_f, T_s, T_p in ticks
+  int n_s1_ = 0;                     ///< phase 1's stance ticks (n_s_ unless step timing changed it)
+  int n_s_min_ = 0, n_s_max_ = 0, n_step_ = 0, n_freeze_ = 0;  ///< step-timing bounds in ticks
   double t_period_ = 0.0;      ///< T_p = n_p dt
   double t_last_ = 0.0;        ///< time of the last update
   bool started_ = false;
