@@ -66,12 +66,26 @@ bool build_horizontal_phase(const PolyCoeffs<5>& pz, double ts, double z_floor, 
   }
   // null space of B by the column split B = [B_sq | b_last] (errata 3.12)
   const Mat56 B = horizontal_boundary_matrix(ts, hp.l);
-  const Mat5 B_sq = B.leftCols<5>();
-  const Eigen::PartialPivLU<Mat5> lu(B_sq);
-  const double det = lu.determinant();
-  // B_sq's determinant is 2 * 6 T_s * (l-row minor): scale-aware check against its entries
+  // B_sq^-1 in closed form: rows 0-2 of B_sq are e_0', e_1', 2 e_2', so x = B_sq^-1 b has
+  // x_0 = b_0, x_1 = b_1, x_2 = b_2 / 2, and (x_3, x_4) solve the 2 x 2 system of rows 3-4,
+  //   [6 T, 12 T^2; l_3, l_4] (x_3, x_4)' = (b_3 - b_2, b_4 - l_0 b_0 - l_1 b_1 - l_2 b_2 / 2)'
+  // (a 5 x 5 partial-pivoting LU and its inverse cost ~40 % of this function before)
+  const double a11 = 6.0 * ts, a12 = 12.0 * ts * ts, a21 = hp.l(3), a22 = hp.l(4);
+  const double det2 = a11 * a22 - a12 * a21;
+  const double det = 2.0 * det2;  // det(B_sq)
   if (!std::isfinite(det) || std::abs(det) < 1e-300) return false;
-  Mat5 B_sq_inv = lu.inverse();
+  const double inv = 1.0 / det2;
+  Mat5 B_sq_inv = Mat5::Zero();
+  B_sq_inv(0, 0) = 1.0;
+  B_sq_inv(1, 1) = 1.0;
+  B_sq_inv(2, 2) = 0.5;
+  // x_3 = (a22 p - a12 q) / det2, x_4 = (a11 q - a21 p) / det2 with p = b_3 - b_2 and
+  // q = b_4 - l_0 b_0 - l_1 b_1 - l_2 b_2 / 2: the coefficient of each b_k
+  const double pq[5][2] = {{0.0, -hp.l(0)}, {0.0, -hp.l(1)}, {-1.0, -0.5 * hp.l(2)}, {1.0, 0.0}, {0.0, 1.0}};
+  for (int k = 0; k < 5; ++k) {
+    B_sq_inv(3, k) = (a22 * pq[k][0] - a12 * pq[k][1]) * inv;
+    B_sq_inv(4, k) = (a11 * pq[k][1] - a21 * pq[k][0]) * inv;
+  }
   hp.r.head<5>() = -B_sq_inv * B.col(5);
   hp.r(5) = 1.0;
   // projector onto the focus-optimal member of the solution line (eq. 3.16, errata)

@@ -35,6 +35,22 @@ void require(bool ok, const char* what) {
 
 bool finite3(const Vec3& v) { return v.allFinite(); }
 
+/// Whether every entry is finite: x * 0 is 0 for finite x and NaN for NaN/Inf, so the sum is 0
+/// exactly when all are. One contiguous inner vector at a time (vectorised; Eigen's allFinite()
+/// on a strided Ref is a scalar loop).
+template <class M>
+bool all_finite(const M& m) {
+  double acc = 0.0;
+  if constexpr (M::IsVectorAtCompileTime) {
+    acc = (m.array() * 0.0).sum();
+  } else if constexpr (M::IsRowMajor) {
+    for (Eigen::Index i = 0; i < m.rows(); ++i) acc += (m.row(i).array() * 0.0).sum();
+  } else {
+    for (Eigen::Index j = 0; j < m.cols(); ++j) acc += (m.col(j).array() * 0.0).sum();
+  }
+  return acc == 0.0;
+}
+
 }  // namespace
 
 const char* to_string(WbcStatus status) {
@@ -151,14 +167,17 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       n_task_rows_(3 + 6 * kNumFeet + 3 * model.n_links),
       llt_(model.nv),
       A_u_(Mat::Zero(model.nv, nu_)),
-      G_(Mat::Zero(model.nv, nu_ + n_task_rows_ + 1)),
+      Y_(Mat::Zero(model.nv, n_task_rows_)),
+      FY_(6, n_task_rows_),
+      J_feet_(RowMat::Zero(6 * kNumFeet, model.nv)),
+      J_link_(RowMat::Zero(3 * model.n_links, model.nv)),
+      h_(Vec::Zero(model.nv)),
       Q_(Mat::Zero(model.nv, nu_)),
       qdd_mb_(Vec::Zero(model.nv)),
-      Dw_(Mat::Zero(n_task_rows_, nu_)),
+      Dt_(Mat::Zero(nu_, n_task_rows_)),
       dw_(Vec::Zero(n_task_rows_)),
       w_rows_(Vec::Zero(n_task_rows_)),
       a_rows_(Vec::Zero(n_task_rows_)),
-      Jc_(3, model.nv),
       H_(Mat::Zero(nu_, nu_)),
       f_(Vec::Zero(nu_)),
       A_eq_(Mat::Zero(0, nu_)),
@@ -177,6 +196,8 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       solver_(nu_, 0, n_in_) {
   // selection matrix S' (6.2): unit columns at the actuated dofs
   for (int i = 0; i < n_act_; ++i) A_u_(model_.actuated_dofs[static_cast<std::size_t>(i)], i) = 1.0;
+  FY_.setZero();
+  r_c_.setZero();
   for (int k = 0; k < kNumFeet; ++k) {
     foot_pos_ref_[k].setZero();
     foot_vel_ref_[k].setZero();
@@ -233,14 +254,22 @@ void WholeBodyController::reset() {
 }
 
 const Mat& WholeBodyController::Q() const {
+  // A_u = [S' | Jc' | J_link'] of the last update (the S' columns are set once), then M^-1 A_u
+  for (int k = 0; k < kNumFeet; ++k) {
+    for (int j = 0; j < kCornersPerFoot; ++j) {
+      const int c = kCornersPerFoot * k + j;
+      Eigen::Matrix<double, 3, Eigen::Dynamic> Jc = J_feet_.middleRows<3>(6 * k);
+      Jc.noalias() -= skew(r_c_.col(c)) * J_feet_.middleRows<3>(6 * k + 3);
+      A_u_.middleCols<3>(off_f_ + 3 * c) = Jc.transpose();
+    }
+  }
+  if (n_link_rows_ > 0) A_u_.middleCols(off_l_, n_link_rows_) = J_link_.transpose();
   Q_ = llt_.solve(A_u_);
   return Q_;
 }
 
 const Vec& WholeBodyController::qdd_mb() const {
-  // h_L = L^-1 h is the last column of G_ after the forward substitution
-  qdd_mb_ = -G_.col(nu_ + n_task_rows_);
-  llt_.matrixU().solveInPlace(qdd_mb_);
+  qdd_mb_ = -llt_.solve(h_);
   return qdd_mb_;
 }
 
@@ -333,10 +362,10 @@ WbcStatus WholeBodyController::update(
     fallback(WbcStatus::kInvalidInput);
     return status_;
   }
-  bool finite = M.allFinite() && h.allFinite() && qdot.allFinite() && J_feet.allFinite() &&
-                dJqd_feet.allFinite() && foot_pos.allFinite() && foot_rot.allFinite() &&
-                J_torso.allFinite() && dJqd_torso.allFinite() && torso_rot.allFinite() &&
-                J_link.allFinite() && dJqd_link.allFinite() && finite3(com_acc_des_) &&
+  bool finite = all_finite(M) && all_finite(h) && all_finite(qdot) && all_finite(J_feet) &&
+                all_finite(dJqd_feet) && all_finite(foot_pos) && all_finite(foot_rot) &&
+                all_finite(J_torso) && all_finite(dJqd_torso) && all_finite(torso_rot) &&
+                all_finite(J_link) && all_finite(dJqd_link) && finite3(com_acc_des_) &&
                 finite3(com_pos_) &&
                 torso_rot_ref_.allFinite() && finite3(torso_omega_ref_) &&
                 finite3(torso_domega_ref_);
@@ -349,21 +378,20 @@ WbcStatus WholeBodyController::update(
     return status_;
   }
 
-  // contact-point Jacobians Jc_j = J_p - skew(R c_j) J_r (6.3-6.5) into the columns of A_u
+  // contact points: world positions and offsets r_j = R c_j from the foot point (6.3-6.5)
   for (int k = 0; k < kNumFeet; ++k) {
     const Mat3 R = foot_rot.middleRows<3>(3 * k);
     const Vec3 p = foot_pos.row(k).transpose();
     for (int j = 0; j < kCornersPerFoot; ++j) {
       const int c = kCornersPerFoot * k + j;
-      const Vec3 r = R * model_.corners[k].col(j);
-      corners_w_.col(c) = p + r;
-      Jc_ = J_feet.middleRows<3>(6 * k);
-      Jc_.noalias() -= skew(r) * J_feet.middleRows<3>(6 * k + 3);
-      A_u_.middleCols<3>(off_f_ + 3 * c) = Jc_.transpose();
+      r_c_.col(c) = R * model_.corners[k].col(j);
+      corners_w_.col(c) = p + r_c_.col(c);
     }
   }
-  // linkage constraint forces enter through J_link' lambda
-  if (n_link_rows_ > 0) A_u_.middleCols(off_l_, n_link_rows_) = J_link.transpose();
+  // the inputs that Q() and qdd_mb() need later (diagnostics, on demand)
+  J_feet_ = J_feet;
+  if (n_link_rows_ > 0) J_link_ = J_link;
+  h_ = h;
 
   // Cholesky of M = L L' (6.6)
   llt_.compute(M);
@@ -375,17 +403,13 @@ WbcStatus WholeBodyController::update(
   // the QP's variables: swing feet with s_k = 0 drop out (header: reduced QP)
   select_free_variables();
   const int nr = nr_, nt = n_task_rows_;
-  // G = [A_u (free columns) | J' (stacked tasks) | h], then G <- L^-1 G
-  for (int i = 0; i < nr; ++i) G_.col(i) = A_u_.col(free_(i));
-  G_.middleCols<3>(nr) = J_torso.transpose();
-  G_.middleCols(nr + 3, 6 * kNumFeet) = J_feet.transpose();
-  if (n_link_rows_ > 0) G_.middleCols(nr + 3 + 6 * kNumFeet, n_link_rows_) = J_link.transpose();
-  G_.col(nu_ + nt) = h;  // h_L lives in the last column whatever nr is
-  llt_.matrixL().solveInPlace(G_.leftCols(nr + nt));
-  llt_.matrixL().solveInPlace(G_.col(nu_ + nt));
-  const auto B = G_.leftCols(nr);
-  const auto Jt = G_.middleCols(nr, nt);
-  const auto hL = G_.col(nu_ + nt);
+  // Y = M^-1 J' for the stacked tasks (torso, feet, linkage): two triangular solves on nt
+  // columns (header: assembly)
+  auto Y = Y_.leftCols(nt);
+  Y.middleCols<3>(0) = J_torso.transpose();
+  Y.middleCols(3, 6 * kNumFeet) = J_feet.transpose();
+  if (n_link_rows_ > 0) Y.middleCols(3 + 6 * kNumFeet, n_link_rows_) = J_link.transpose();
+  llt_.solveInPlace(Y);
 
   // desired task accelerations and weights, row by row (torso, feet, linkage)
   // torso orientation task: domega_des = domega_ref + kp o e_R + kd o (omega_ref - omega)
@@ -416,12 +440,13 @@ WbcStatus WholeBodyController::update(
     Vec6 a_sw;
     a_sw.head<3>() = foot_acc_ref_[k] + settings_.kd_foot.cwiseProduct(foot_vel_ref_[k] - v.head<3>()) +
                      settings_.kp_foot.cwiseProduct(foot_pos_ref_[k] - p);
-    a_sw.tail<3>() = settings_.kp_foot_rot.cwiseProduct(orientation_error(foot_rot_ref_[k], R)) -
+    const Vec3 e_rot = orientation_error(foot_rot_ref_[k], R);  // shared by both targets
+    a_sw.tail<3>() = settings_.kp_foot_rot.cwiseProduct(e_rot) -
                      settings_.kd_foot_rot.cwiseProduct(v.tail<3>());
     // stance target: zero acceleration plus optional drift feedback (kd_stance, kp_stance_rot)
     Vec6 a_st;
     a_st.head<3>() = -settings_.kd_stance * v.head<3>();
-    a_st.tail<3>() = settings_.kp_stance_rot * orientation_error(foot_rot_ref_[k], R) -
+    a_st.tail<3>() = settings_.kp_stance_rot * e_rot -
                      settings_.kd_stance * v.tail<3>();
     // blended target: (W_st a_st + W_sw a_sw) / (W_st + W_sw), weight W_st + W_sw
     const int r0 = 3 + 6 * k;
@@ -440,24 +465,40 @@ WbcStatus WholeBodyController::update(
     w_rows_.tail(n_link_rows_).setConstant(settings_.w_link);
   }
 
-  // every acceleration task (6.15): D = J Q = Jt' B, d = a - Jdot qdot - J qdd_MB
-  // = a - Jdot qdot + Jt' h_L; weighted rows sqrt(W) D, sqrt(W) d
-  auto Dw = Dw_.topLeftCorner(nt, nr);
-  Dw.noalias() = Jt.transpose() * B;
-  dw_ = a_rows_;
-  dw_.noalias() += Jt.transpose() * hL;
+  // every acceleration task (6.15): D = J M^-1 A_u, d = a - Jdot qdot - J qdd_MB
+  // = a - Jdot qdot + J M^-1 h; weighted by sqrt(W): the columns of Y are scaled, so that
+  // Dt = A_u' Y = (sqrt(W) D)' over the free variables and dw = sqrt(W) d
   for (int i = 0; i < nt; ++i) {
     const double sw = std::sqrt(w_rows_(i));
-    Dw.row(i) *= sw;
-    dw_(i) *= sw;
+    Y.col(i) *= sw;
+    dw_(i) = sw * a_rows_(i);
   }
+  dw_.head(nt).noalias() += Y.transpose() * h;
+  auto Dt = Dt_.topLeftCorner(nr, nt);
+  // torques: A_u's columns are unit vectors (S'), so their rows of Dt are rows of Y
+  for (int i = 0; i < n_act_; ++i) Dt.row(i) = Y.row(model_.actuated_dofs[static_cast<std::size_t>(i)]);
+  // corner forces of a loaded foot: Jc_j Y = J_p Y - skew(r_j) J_r Y from the foot's 6 x nt
+  // product J_foot Y
+  for (int k = 0; k < kNumFeet; ++k) {
+    const int o = foot_off_r_[k];
+    if (o < 0) continue;
+    FY_.leftCols(nt).noalias() = J_feet.middleRows<6>(6 * k) * Y;
+    for (int j = 0; j < kCornersPerFoot; ++j) {
+      const Vec3 r = r_c_.col(kCornersPerFoot * k + j);
+      auto rows = Dt.middleRows<3>(o + 3 * j);
+      rows = FY_.topRows<3>().leftCols(nt);
+      rows.noalias() -= skew(r) * FY_.bottomRows<3>().leftCols(nt);
+    }
+  }
+  // linkage forces: J_link Y
+  if (n_link_rows_ > 0) Dt.bottomRows(n_link_rows_).noalias() = J_link * Y;
   // H = D' W D (upper triangle: one rank-nt update), f = -D' W d
   auto H = H_.topLeftCorner(nr, nr);
   auto f = f_.head(nr);
   H.setZero();
-  H.selfadjointView<Eigen::Upper>().rankUpdate(Dw.transpose());
-  f.setZero();
-  f.noalias() -= Dw.transpose() * dw_;
+  H.selfadjointView<Eigen::Upper>().rankUpdate(Dt);
+  f.noalias() = Dt * dw_.head(nt);
+  f = -f;
 
   // CoM task (6.9-6.10): sum_j f_j = m (xdd_des + [0 0 g]') with weight w_com per axis,
   // over the contacts of the loaded feet (the others carry no force)
@@ -539,10 +580,23 @@ WbcStatus WholeBodyController::update(
   tau_prev_ = tau_;
   status_ = WbcStatus::kOk;
 
-  // predicted acceleration (6.6): qdd = qdd_MB + Q u = L^-T (B x - h_L)
-  qdd_ = -hL;
-  qdd_.noalias() += B * x;
-  llt_.matrixU().solveInPlace(qdd_);
+  // predicted acceleration (6.6): qdd = M^-1 (A_u u - h), with A_u u = S' tau + sum_k J_k'
+  // [sum_j f_j; sum_j r_j x f_j] + J_link' lambda (Jc_j' f = J_p' f + J_r' (r_j x f))
+  qdd_ = -h;
+  for (int i = 0; i < n_act_; ++i) qdd_(model_.actuated_dofs[static_cast<std::size_t>(i)]) += u_(i);
+  for (int k = 0; k < kNumFeet; ++k) {
+    if (foot_off_r_[k] < 0) continue;
+    Vec6 w = Vec6::Zero();
+    for (int j = 0; j < kCornersPerFoot; ++j) {
+      const int c = kCornersPerFoot * k + j;
+      const Vec3 fc = u_.segment<3>(off_f_ + 3 * c);
+      w.head<3>() += fc;
+      w.tail<3>() += r_c_.col(c).cross(fc);
+    }
+    qdd_.noalias() += J_feet.middleRows<6>(6 * k).transpose() * w;
+  }
+  if (n_link_rows_ > 0) qdd_.noalias() += J_link.transpose() * u_.tail(n_link_rows_);
+  llt_.solveInPlace(qdd_);
   Vec3 fsum = Vec3::Zero();
   for (int c = 0; c < kNumContacts; ++c) fsum += u_.segment<3>(off_f_ + 3 * c);
   task_errors_(0) = (fsum - f_leg).lpNorm<Eigen::Infinity>();

@@ -52,9 +52,14 @@
 /// where MuJoCo's soft contact already creeps.
 ///
 /// Assembly (ours): with M = L L', the tasks are stacked (torso, feet, linkage: n_t rows J)
-/// and one forward substitution gives B = L^-1 A_u, Jt = L^-1 J' and h_L = L^-1 h, so that
-///   D = J Q = Jt' B,   J qdd_MB = -Jt' h_L,   qdd = L^-T (B u - h_L),
-/// and H = D' W D is one symmetric rank-n_t update (upper triangle, mirrored).
+/// and two triangular solves on their n_t columns give Y = M^-1 J' (nv x n_t), so that
+///   D' = A_u' Y,   J qdd_MB = -Y' h,   qdd = M^-1 (A_u u - h).
+/// A_u is never formed: its torque columns are unit vectors (those rows of D' are rows of Y),
+/// a foot's corner columns are Jc_j' = (J_p - skew(r_j) J_r)' (rows J_p Y - skew(r_j) J_r Y from
+/// the foot's 6 x n_t product J_foot Y), the linkage's J_link' (rows J_link Y). H = D' W D is
+/// one symmetric rank-n_t update of the sqrt(W)-scaled D' (upper triangle, mirrored). This is
+/// about half the flops of forming L^-1 A_u for every free column (n_t + n_r columns solved,
+/// then an n_t x nv x n_r product) and skips the unloaded foot's Jacobians.
 ///
 /// Real-time contract: the constructor sizes every buffer; update() does not allocate, throw
 /// or print, and never leaves NaN in its outputs: on bad input or QP failure it reports a
@@ -355,15 +360,18 @@ class WholeBodyController {
   // workspace (sized in the constructor)
   int n_task_rows_;  // stacked acceleration-task rows: torso 3, feet 12, linkage 3 n_links
   Eigen::LLT<Mat> llt_;
-  Mat A_u_;          // nv x nu, full layout
-  Mat G_;            // nv x (nu + n_task_rows + 1): [A_u (free cols) | J' | h], then L^-1 of it
+  mutable Mat A_u_;  // nv x nu, full layout (diagnostics, on demand: Q())
+  Mat Y_;            // nv x n_task_rows: M^-1 J' of the stacked tasks, columns scaled by sqrt(W)
+  Eigen::Matrix<double, 6, Eigen::Dynamic> FY_;  // 6 x n_task_rows: one foot's J_foot Y
+  RowMat J_feet_, J_link_;  // copies of the last update's Jacobians (for Q())
+  Vec h_;            // copy of the last update's h (for qdd_mb())
   mutable Mat Q_;    // nv x nu (diagnostics, on demand)
   mutable Vec qdd_mb_;  // nv (diagnostics, on demand)
-  Mat Dw_;           // n_task_rows x nu: sqrt(W) D over the free variables
+  Mat Dt_;           // nu x n_task_rows: (sqrt(W) D)' over the free variables
   Vec dw_;           // n_task_rows: sqrt(W) d
   Vec w_rows_;       // n_task_rows: task weights
   Vec a_rows_;       // n_task_rows: desired task accelerations minus Jdot qdot
-  Eigen::Matrix<double, 3, Eigen::Dynamic> Jc_;  // 3 x nv, one contact point's Jacobian
+  Eigen::Matrix<double, 3, kNumContacts> r_c_;  // contact-point offsets R c_j from the foot point
   Eigen::Matrix<double, 3, kNumContacts> corners_w_;
   Mat H_;            // nu x nu (top-left qp_n() block used)
   Vec f_;            // nu
