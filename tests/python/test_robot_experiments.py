@@ -253,8 +253,17 @@ def test_top_speed_quick_end_to_end(tmp_path):
 
     assert robot_experiments.top_speed(out=tmp_path, quick=True) == 0
     s = json.loads((tmp_path / "sweep.json").read_text())
-    runs = pq.read_table(tmp_path / "speed_trials.parquet").to_pylist()
-    assert [r["speed_mps"] for r in runs] == [0.5, 1.0, 1.5] and all(r["status"] == "ok" for r in runs)
+    every = pq.read_table(tmp_path / "speed_trials.parquet").to_pylist()
+    runs = [r for r in every if r["start"] == "ramp"]
+    stepped = [r for r in every if r["start"] == "step"]
+    assert [r["speed_mps"] for r in runs] == [0.5, 1.0, 1.5] and all(r["status"] == "ok" for r in every)
+    assert [r["speed_mps"] for r in stepped] == [0.5, 1.0, 1.5]
+    for r in stepped:  # v_ref stepped at t = 0: 2 s to settle, then the 2 s hold
+        assert r["fell"] or r["simulated_s"] == pytest.approx(robot_experiments.STEP_SETTLE_S + 2.0)
+        assert r["held"] == ((not r["fell"]) and r["mean_speed_hold_mps"] >= 0.95 * r["speed_mps"])
+    held_s = [r["held"] for r in stepped]
+    k_s = held_s.index(False) if False in held_s else len(stepped)
+    assert s["top_step"]["robot"]["top_speed_mps"] == (stepped[k_s - 1]["speed_mps"] if k_s else None)
     top = s["top"]["robot"]
     # the top speed is the last of an unbroken run of held speeds from the lowest
     held = [r["held"] for r in runs]

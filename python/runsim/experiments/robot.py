@@ -42,11 +42,12 @@ touch-down at ``nocop_switch_s`` = 2.0 s (PlannerSwitchConfig). Its unpushed run
 recovered when it does not fall through the window (``PushSweep.nocop_require_converged``).
 
 Top speed (thesis ch. 8: up to 2.1 m/s, limited by the torso's yaw moment). One run per commanded
-speed, from a standstill with v_ref stepped to the speed at t = 0 (v_ref is a planner construction
-parameter: a ramped v_ref needs a per-tick v_ref in the closed loop, not there yet), 0.5 ... 2.5 m/s
-for 10 s each, robot's own limits and the thesis's 1000 N m; top speed = the highest speed held
-10 s without falling with every lower grid speed also held; the first failing speed is diagnosed
-(fall reason, torso yaw, saturated actuators, WBC and planner failures).
+speed, 0.5 ... 3.0 m/s, from a standstill: the command ramps at 0.25 m/s^2 (a [schedule]) and is
+then held 10 s, with the robot's own limits and the thesis's 1000 N m; and the same grid with the
+command stepped at t = 0 (the planner's v_ref, no schedule; robot limits), judged over the 10 s
+after ``STEP_SETTLE_S`` = 2 s. Held = no fall and a mean speed over the hold of at least 0.95 of
+the command; top speed = the highest speed held with every lower grid speed also held; the first
+failing speed is diagnosed (fall reason, torso yaw, saturated actuators, WBC and planner failures).
 
 Monte Carlo (robustness at 0.5 m/s). N trials, each drawing (``numpy.random.default_rng(seed)``,
 in the main process, so each trial's config holds its draws): model mass x U(0.9, 1.1), torso CoM
@@ -90,6 +91,9 @@ TOP_SPEED_ACC_MPS2 = 0.25
 TOP_SPEED_HOLD_S = 10.0
 TOP_SPEED_HELD_RATIO = 0.95
 QUICK_SPEEDS_MPS = (0.5, 1.0, 1.5)
+#: top speed with a stepped command (issue 11: "a ramped v_ref from standstill (and a step)"): v_ref
+#: at the speed from t = 0 (no [schedule]); held is judged over the hold after this settling time
+STEP_SETTLE_S = 2.0
 QUICK_SPEED_ACC_MPS2, QUICK_SPEED_HOLD_S = 1.0, 2.0
 #: a trial that runs longer than this many times its simulated time is killed (recorded as timeout)
 TIMEOUT_PER_SIM_S = 30.0
@@ -586,10 +590,16 @@ def speed_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     from runsim.sim.mujoco_run import simulate
 
     v, acc, hold = float(config["speed_mps"]), float(config["acc_mps2"]), float(config["hold_s"])
-    ramp = v / acc
-    cfg = _base_config({"schedule": {"acc_mps2": acc, "segments": [{"t_s": 0.0, "gait": "running",
-                                                                     "v_mps": [v, 0.0, 0.0]}]},
-                        "duration_s": ramp + hold, "wbc.torque_limits": config["limits"]})
+    start = config.get("start", "ramp")
+    if start == "step":  # v_ref stepped at t = 0 (the planner's own v_ref, no schedule); hold after settling
+        ramp = STEP_SETTLE_S
+        cfg = _base_config({"planner.v_ref_mps": [v, 0.0, 0.0], "duration_s": ramp + hold,
+                            "wbc.torque_limits": config["limits"]})
+    else:
+        ramp = v / acc
+        cfg = _base_config({"schedule": {"acc_mps2": acc, "segments": [{"t_s": 0.0, "gait": "running",
+                                                                         "v_mps": [v, 0.0, 0.0]}]},
+                            "duration_s": ramp + hold, "wbc.torque_limits": config["limits"]})
     out = simulate(cfg, record_frames=False)
     rows = out.log.rows
     D = {k: v[:rows] for k, v in out.log.data.items()}
@@ -605,7 +615,7 @@ def speed_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     peak = np.max(ratio, axis=0)
     mean_hold = float(np.mean(D["com_vel"][win, 0])) if np.any(win) else float("nan")
     completed = (not out.fell) and rows * dt >= ramp + hold - 0.5 * dt
-    return {"speed_mps": v, "limits": config["limits"], "fell": bool(out.fell),
+    return {"speed_mps": v, "limits": config["limits"], "start": start, "fell": bool(out.fell),
             "fell_at_s": out.fell_at_s, "reason": out.reason, "simulated_s": rows * dt,
             "held": bool(completed and mean_hold >= TOP_SPEED_HELD_RATIO * v),
             "mean_speed_hold_mps": mean_hold,
@@ -663,14 +673,18 @@ def top_speed(out: Path | None = None, quick: bool = False) -> int:
     store = ResultStore(out)
     trials = [Trial(fn_name(speed_trial), {"speed_mps": v, "limits": lim, "acc_mps2": acc, "hold_s": dur}, 0)
               for lim in limits for v in speeds]
+    # the same grid with the command stepped at t = 0 (robot limits), the start used before the ramp
+    steps = [Trial(fn_name(speed_trial), {"speed_mps": v, "limits": limits[0], "acc_mps2": acc, "hold_s": dur,
+                                          "start": "step"}, 0) for v in speeds]
     t0 = time.perf_counter()
     with _engine() as eng:
         workers = eng.n_workers
-        res = eng.run(speed_trial, trials, store, desc="top speed",
-                      timeout_s=TIMEOUT_PER_SIM_S * (dur + speeds[-1] / acc))
+        res = eng.run(speed_trial, trials + steps, store, desc="top speed",
+                      timeout_s=TIMEOUT_PER_SIM_S * (dur + max(speeds[-1] / acc, STEP_SETTLE_S)))
     wall = time.perf_counter() - t0
-    store.consolidate(order=[t.id for t in trials], name="speed_trials.parquet")
+    store.consolidate(order=[t.id for t in trials + steps], name="speed_trials.parquet")
     by = {(t.config["limits"], t.config["speed_mps"]): res.rows[t.id] for t in trials}
+    by_step = {t.config["speed_mps"]: res.rows[t.id] for t in steps}
     summary: dict[str, Any] = {"quick": quick, "hold_s": dur, "acc_mps2": acc, "held_ratio": TOP_SPEED_HELD_RATIO,
                                "speeds_mps": list(speeds), "wall_s": wall,
                                "workers": workers, "thesis_top_speed_mps": THESIS_TOP_SPEED_MPS, "top": {}}
@@ -709,7 +723,23 @@ def top_speed(out: Path | None = None, quick: bool = False) -> int:
                      + (f"; the first failing run, {first_fail['cfg.speed_mps']:.2f} m/s: "
                         + (_diagnose(first_fail) if ok_fail else f"trial {first_fail['status']}: {first_fail['error']}")
                         if first_fail else "; every run of the grid was held"))
-    lines += ["", f"{len(trials)} runs in {wall:.0f} s wall on {workers} workers. Table: speed_trials.parquet. "
+    top_step, fail_step = None, None
+    for v in speeds:
+        r = by_step[v]
+        if r["status"] != "ok" or not r["held"]:
+            fail_step = r
+            break
+        top_step = v
+    summary["top_step"] = {limits[0]: {"top_speed_mps": top_step,
+                                       "first_failing_speed_mps": fail_step["cfg.speed_mps"] if fail_step else None,
+                                       "diagnosis": _diagnose(fail_step) if fail_step and fail_step["status"] == "ok" else None,
+                                       "held_speeds": [v for v in speeds if by_step[v].get("held")]}}
+    lines.append(f"- **stepped command** ({limits[0]} limits; v_ref at the speed from t = 0, held judged over the "
+                 f"{dur:g} s after {STEP_SETTLE_S:g} s): top speed {top_step if top_step is not None else '-'} m/s"
+                 + (f"; the first failing run, {fail_step['cfg.speed_mps']:.2f} m/s: "
+                    + (_diagnose(fail_step) if fail_step["status"] == "ok" else f"trial {fail_step['status']}")
+                    if fail_step else "; every run of the grid was held"))
+    lines += ["", f"{len(trials) + len(steps)} runs in {wall:.0f} s wall on {workers} workers. Table: speed_trials.parquet. "
               f"Command: `runsim experiment top-speed{' --quick' if quick else ''}`."]
     (out / "sweep.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
     v_top = summary["top"][limits[0]]["top_speed_mps"] or speeds[0]
@@ -720,7 +750,7 @@ def top_speed(out: Path | None = None, quick: bool = False) -> int:
     (out / "results.json").write_text(json.dumps({**summary, "runs": reps}, indent=2, default=float) + "\n")
     lines[-1] += f" The top-speed run as a full run folder: {name}."
     (out / "results.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines[-len(limits) - 2:]))
+    print("\n".join(lines[-len(limits) - 3:]))
     print(f"results in {out}/results.md ({wall:.0f} s)")
     return 0
 
