@@ -20,6 +20,7 @@
 /// unconstrained minimiser plus the equality constraints (and, warm, a guessed working set
 /// whose negative multipliers are dropped one at a time), computed in closed form:
 ///   w = R^-T (c - N' x0),   x = x0 + J1 w,   u = R^-1 w,   x0 = -H^-1 f.
+#include "runsim/common/finite.hpp"
 #include "runsim/qp/qp_solver.hpp"
 
 #include <Eigen/Cholesky>
@@ -63,23 +64,7 @@ constexpr double kRefineRate = 0.5;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Whether every entry is finite: x * 0 is 0 for finite x and NaN for NaN/Inf, so the sum is 0
-/// exactly when all entries are finite. Summed one contiguous inner vector (column of a
-/// column-major, row of a row-major matrix) at a time, which vectorises; a 2-D reduction over
-/// a strided Ref did not (measured: 1.4 us of a 17 us footstep solve).
-template <class M>
-bool all_finite(const M& m) {
-  if (m.size() == 0) return true;
-  double acc = 0.0;
-  if constexpr (M::IsVectorAtCompileTime) {
-    acc = (m.array() * 0.0).sum();
-  } else if constexpr (M::IsRowMajor) {
-    for (Eigen::Index i = 0; i < m.rows(); ++i) acc += (m.row(i).array() * 0.0).sum();
-  } else {
-    for (Eigen::Index j = 0; j < m.cols(); ++j) acc += (m.col(j).array() * 0.0).sum();
-  }
-  return acc == 0.0;
-}
+using runsim::all_finite;  // runsim/common/finite.hpp
 
 /// out(i) = ||row i of m||^2, traversing m in its storage order (contiguous, vectorised).
 template <class M, class V>

@@ -1,5 +1,6 @@
 /// \file whole_body_controller.cpp
 /// The inverse-dynamics QP of thesis ch. 6: see whole_body_controller.hpp for the maths.
+#include "runsim/common/finite.hpp"
 #include "runsim/wbc/whole_body_controller.hpp"
 
 #include <Eigen/Geometry>
@@ -35,21 +36,7 @@ void require(bool ok, const char* what) {
 
 bool finite3(const Vec3& v) { return v.allFinite(); }
 
-/// Whether every entry is finite: x * 0 is 0 for finite x and NaN for NaN/Inf, so the sum is 0
-/// exactly when all are. One contiguous inner vector at a time (vectorised; Eigen's allFinite()
-/// on a strided Ref is a scalar loop).
-template <class M>
-bool all_finite(const M& m) {
-  double acc = 0.0;
-  if constexpr (M::IsVectorAtCompileTime) {
-    acc = (m.array() * 0.0).sum();
-  } else if constexpr (M::IsRowMajor) {
-    for (Eigen::Index i = 0; i < m.rows(); ++i) acc += (m.row(i).array() * 0.0).sum();
-  } else {
-    for (Eigen::Index j = 0; j < m.cols(); ++j) acc += (m.col(j).array() * 0.0).sum();
-  }
-  return acc == 0.0;
-}
+using runsim::all_finite;  // runsim/common/finite.hpp
 
 }  // namespace
 
