@@ -363,9 +363,12 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
     U.triangularView<Eigen::Lower>() = H.transpose();
     for (int i = 0; i < n; ++i) U(i, i) = (H(i, i) + reg) * (1.0 + delta);
     {
+      // Eigen's unblocked kernel directly: the same arithmetic as LLT for n < 32 (where LLT
+      // calls it), without LLT's extra pass for the L1 norm (an rcond estimate never used
+      // here), and at n >= 32 (the WBC's double stance, 42) without the 8-column blocking,
+      // whose triangular solves and rank updates go through the packed GEMM kernels
       Eigen::Ref<Mat> ref(U);
-      Eigen::LLT<Eigen::Ref<Mat>, Eigen::Lower> llt(ref);
-      ok = llt.info() == Eigen::Success;
+      ok = Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(ref) < 0;
     }
     for (int i = 0; i < n && ok; ++i)
       ok = U(i, i) * U(i, i) >= kPivotRel * (H(i, i) + reg) && std::isfinite(U(i, i));
