@@ -643,6 +643,27 @@ def _diagnose(r: dict[str, Any]) -> str:
             f"WBC / planner failure ticks {r['wbc_not_ok_ticks']} / {r['planner_not_ok_ticks']}")
 
 
+def _top_of(speeds: tuple[float, ...], rows: dict[float, dict[str, Any]]) -> tuple[dict[str, Any], str, str]:
+    """Top speed of one series (speed -> trial row): the highest speed held with every lower one
+    held, the first failing run diagnosed. Returns its summary entry and, for results.md, the top
+    speed as text and the sentence on the first failing run."""
+    top, fail = None, None
+    for v in speeds:
+        r = rows[v]
+        if r["status"] != "ok" or not r["held"]:
+            fail = r
+            break
+        top = v
+    ok_fail = fail is not None and fail["status"] == "ok"
+    entry = {"top_speed_mps": top, "first_failing_speed_mps": fail["cfg.speed_mps"] if fail else None,
+             "diagnosis": _diagnose(fail) if ok_fail else None,
+             "held_speeds": [v for v in speeds if rows[v].get("held")]}
+    after = ((f"; the first failing run, {fail['cfg.speed_mps']:.2f} m/s: "
+              + (_diagnose(fail) if ok_fail else f"trial {fail['status']}: {fail['error']}"))
+             if fail else "; every run of the grid was held")
+    return entry, f"{top if top is not None else '-'} m/s", after
+
+
 def _representative(out: Path, name: str, overrides: dict[str, Any]) -> dict[str, Any]:
     """One full run folder (log.npz, results, plots) of a sweep's notable setting."""
     from runsim.sim.mujoco_run import run_main
@@ -708,37 +729,12 @@ def top_speed(out: Path | None = None, quick: bool = False) -> int:
         lines.append(f"| {v:.2f} | " + " | ".join(cells) + " |")
     lines.append("")
     for lim in limits:
-        top, first_fail = None, None
-        for v in speeds:
-            r = by[(lim, v)]
-            if r["status"] != "ok" or not r["held"]:
-                first_fail = r
-                break
-            top = v
-        ok_fail = first_fail is not None and first_fail["status"] == "ok"
-        summary["top"][lim] = {"top_speed_mps": top, "first_failing_speed_mps": first_fail["cfg.speed_mps"] if first_fail else None,
-                               "diagnosis": _diagnose(first_fail) if ok_fail else None,
-                               "held_speeds": [v for v in speeds if by[(lim, v)].get("held")]}
-        lines.append(f"- **{lim} limits**: top speed {top if top is not None else '-'} m/s (thesis {THESIS_TOP_SPEED_MPS} m/s)"
-                     + (f"; the first failing run, {first_fail['cfg.speed_mps']:.2f} m/s: "
-                        + (_diagnose(first_fail) if ok_fail else f"trial {first_fail['status']}: {first_fail['error']}")
-                        if first_fail else "; every run of the grid was held"))
-    top_step, fail_step = None, None
-    for v in speeds:
-        r = by_step[v]
-        if r["status"] != "ok" or not r["held"]:
-            fail_step = r
-            break
-        top_step = v
-    summary["top_step"] = {limits[0]: {"top_speed_mps": top_step,
-                                       "first_failing_speed_mps": fail_step["cfg.speed_mps"] if fail_step else None,
-                                       "diagnosis": _diagnose(fail_step) if fail_step and fail_step["status"] == "ok" else None,
-                                       "held_speeds": [v for v in speeds if by_step[v].get("held")]}}
+        summary["top"][lim], top, after = _top_of(speeds, {v: by[(lim, v)] for v in speeds})
+        lines.append(f"- **{lim} limits**: top speed {top} (thesis {THESIS_TOP_SPEED_MPS} m/s){after}")
+    entry, top, after = _top_of(speeds, by_step)
+    summary["top_step"] = {limits[0]: entry}
     lines.append(f"- **stepped command** ({limits[0]} limits; v_ref at the speed from t = 0, held judged over the "
-                 f"{dur:g} s after {STEP_SETTLE_S:g} s): top speed {top_step if top_step is not None else '-'} m/s"
-                 + (f"; the first failing run, {fail_step['cfg.speed_mps']:.2f} m/s: "
-                    + (_diagnose(fail_step) if fail_step["status"] == "ok" else f"trial {fail_step['status']}")
-                    if fail_step else "; every run of the grid was held"))
+                 f"{dur:g} s after {STEP_SETTLE_S:g} s): top speed {top}{after}")
     lines += ["", f"{len(trials) + len(steps)} runs in {wall:.0f} s wall on {workers} workers. Table: speed_trials.parquet. "
               f"Command: `runsim experiment top-speed{' --quick' if quick else ''}`."]
     (out / "sweep.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
