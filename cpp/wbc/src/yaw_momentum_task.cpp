@@ -23,25 +23,27 @@ void WholeBodyController::add_yaw_momentum_task(const Eigen::Ref<const RowMat>& 
   // f -= w g target, over the loaded feet's corner forces
   auto H = H_.topLeftCorner(nr_, nr_);
   auto f = f_.head(nr_);
+  // each loaded corner's coefficients g, once, with the QP row of its x force
+  constexpr int kCorners = kNumFeet * kCornersPerFoot;
+  Eigen::Vector2d g[kCorners];
+  int row[kCorners];
+  int n = 0;
   for (int k = 0; k < kNumFeet; ++k) {
-    const int o = foot_off_r_[k];
-    if (o < 0) continue;
-    for (int j = 0; j < kCornersPerFoot; ++j) {
-      const Eigen::Vector2d g = yaw_moment_coefficients(corners_w_.col(kCornersPerFoot * k + j), com_pos_);
-      const int i = o + 3 * j;
-      f(i) -= w * g(0) * target;
-      f(i + 1) -= w * g(1) * target;
-      for (int k2 = 0; k2 < kNumFeet; ++k2) {
-        const int o2 = foot_off_r_[k2];
-        if (o2 < 0) continue;
-        for (int j2 = 0; j2 < kCornersPerFoot; ++j2) {
-          const Eigen::Vector2d g2 = yaw_moment_coefficients(corners_w_.col(kCornersPerFoot * k2 + j2), com_pos_);
-          const int i2 = o2 + 3 * j2;
-          for (int a = 0; a < 2; ++a)
-            for (int b = 0; b < 2; ++b)
-              if (i + a <= i2 + b) H(i + a, i2 + b) += w * g(a) * g2(b);
-        }
-      }
+    if (foot_off_r_[k] < 0) continue;
+    for (int j = 0; j < kCornersPerFoot; ++j, ++n) {
+      g[n] = yaw_moment_coefficients(corners_w_.col(kCornersPerFoot * k + j), com_pos_);
+      row[n] = foot_off_r_[k] + 3 * j;
+    }
+  }
+  for (int c = 0; c < n; ++c) {
+    const int i = row[c];
+    f(i) -= w * g[c](0) * target;
+    f(i + 1) -= w * g[c](1) * target;
+    for (int c2 = 0; c2 < n; ++c2) {
+      const int i2 = row[c2];
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b)
+          if (i + a <= i2 + b) H(i + a, i2 + b) += w * g[c](a) * g[c2](b);
     }
   }
 }
