@@ -5,7 +5,15 @@
 /// problem. Prints median, p10, p90, p99 (microseconds) and iterations.
 ///
 /// Usage: qp_bench [sequences=5] [repeats=3]
+///        qp_bench --replay FILE [repeats=5] [mode=both|warm|cold] [family name part]
 ///        qp_bench --dump-footstep FILE [push_dvy_mps=0] [t_start_s=5] [ticks=300]
+///
+/// --replay: the problems written by `bench_qp.py --dump-replay FILE` (every family of the
+/// Python benchmark, the closed-loop captures included), each sequence solved by a persistent
+/// warm solver and a truly cold one (reset() before each solve), interleaved per problem (the
+/// first problem of a sequence untimed), `repeats` passes; prints per family the median and
+/// p10-p90 of each (us), hot caches (no Python, no other solver in between). mode=warm or
+/// cold solves only that runner (for perf record).
 ///
 /// --dump-footstep (built when runsim::planner exists): runs the C++ RunningPlanner (default
 /// PlannerParams with footstep_mode kOptimal) in the ideal-tracking loop of the planner
@@ -132,9 +140,117 @@ int dump_footstep(const char* path, double push_dvy, double t_start, int ticks) 
 }
 #endif
 
+/// See the file comment (--replay).
+int replay(const char* path, int repeats, const char* mode, const char* only) {
+  std::vector<std::string> names;
+  {
+    std::FILE* fn = std::fopen((std::string(path) + ".names").c_str(), "r");
+    if (!fn) return 1;
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, fn)) {
+      std::string s(buf);
+      while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+      names.push_back(s);
+    }
+    std::fclose(fn);
+  }
+  std::FILE* fp = std::fopen(path, "rb");
+  if (!fp) return 1;
+  std::fseek(fp, 0, SEEK_END);
+  const long bytes = std::ftell(fp);
+  std::fseek(fp, 0, SEEK_SET);
+  std::vector<double> v(static_cast<size_t>(bytes) / sizeof(double));
+  if (std::fread(v.data(), sizeof(double), v.size(), fp) != v.size()) return 1;
+  std::fclose(fp);
+  // fam -> seq -> problems
+  std::vector<std::vector<std::vector<QpProblem>>> fam(names.size());
+  size_t o = 0;
+  auto take = [&](Eigen::Index k) {
+    Eigen::Map<const Eigen::VectorXd> m(v.data() + o, k);
+    o += static_cast<size_t>(k);
+    return Eigen::VectorXd(m);
+  };
+  while (o < v.size()) {
+    const int n = int(v[o]), ne = int(v[o + 1]), ni = int(v[o + 2]), fi = int(v[o + 3]), si = int(v[o + 4]);
+    o += 5;
+    QpProblem p;
+    p.H = Eigen::Map<const Eigen::MatrixXd>(take(n * n).data(), n, n);
+    p.f = take(n);
+    p.A_eq = Eigen::Map<const Eigen::Matrix<double, -1, -1, Eigen::RowMajor>>(take(ne * n).data(), ne, n);
+    p.b_eq = take(ne);
+    p.A = Eigen::Map<const Eigen::Matrix<double, -1, -1, Eigen::RowMajor>>(take(ni * n).data(), ni, n);
+    p.l = take(ni);
+    p.u = take(ni);
+    p.lb = take(n);
+    p.ub = take(n);
+    take(n);
+    if ((p.lb.array() == -INFINITY).all() && (p.ub.array() == INFINITY).all()) {
+      p.lb.resize(0);
+      p.ub.resize(0);
+    }
+    auto& seqs = fam[static_cast<size_t>(fi)];
+    if (static_cast<int>(seqs.size()) <= si) seqs.resize(static_cast<size_t>(si) + 1);
+    seqs[static_cast<size_t>(si)].push_back(std::move(p));
+  }
+  const bool do_warm = std::strcmp(mode, "cold") != 0, do_cold = std::strcmp(mode, "warm") != 0;
+  std::printf("| family | warm median us (p10-p90) | cold median us (p10-p90) | iterations w/c | refinement steps mean w/c | not optimal w/c |\n|---|---|---|---|---|---|\n");
+  for (size_t f = 0; f < fam.size(); ++f) {
+    if (only != nullptr && names[f].find(only) == std::string::npos) continue;
+    std::vector<double> tw, tc, iw, ic;
+    int fw = 0, fc = 0;
+    double rw = 0.0, rc = 0.0;
+    for (int r = 0; r < repeats; ++r) {
+      for (const auto& seq : fam[f]) {
+        int mn = 1, me = 0, mi = 0;
+        for (const auto& p : seq) {
+          mn = std::max(mn, int(p.f.size()));
+          me = std::max(me, int(p.b_eq.size()));
+          mi = std::max(mi, int(p.l.size()));
+        }
+        QpSolver warm(mn, me, mi), cold(mn, me, mi);
+        for (size_t t = 0; t < seq.size(); ++t) {
+          QpStatus st;
+          if (do_cold) {
+            cold.reset();
+            const double a = time_solve(cold, seq[t], st);
+            if (t > 0) {
+              tc.push_back(a);
+              ic.push_back(cold.iterations());
+              rc += cold.kkt().refinement_steps;
+              fc += st != QpStatus::kOptimal;
+            }
+          }
+          if (do_warm) {
+            const double b = time_solve(warm, seq[t], st);
+            if (t > 0) {
+              tw.push_back(b);
+              iw.push_back(warm.iterations());
+              rw += warm.kkt().refinement_steps;
+              fw += st != QpStatus::kOptimal;
+            }
+          }
+        }
+      }
+    }
+    auto cell = [](const std::vector<double>& t) {
+      char b[64];
+      if (t.empty()) return std::string("-");
+      std::snprintf(b, sizeof b, "%.2f (%.2f-%.2f)", pct(t, 0.5), pct(t, 0.1), pct(t, 0.9));
+      return std::string(b);
+    };
+    std::printf("| %s | %s | %s | %.0f/%.0f | %.2f/%.2f | %d/%d |\n", names[f].c_str(), cell(tw).c_str(),
+                cell(tc).c_str(), iw.empty() ? 0.0 : pct(iw, 0.5), ic.empty() ? 0.0 : pct(ic, 0.5),
+                tw.empty() ? 0.0 : rw / tw.size(), tc.empty() ? 0.0 : rc / tc.size(), fw, fc);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 2 && std::strcmp(argv[1], "--replay") == 0)
+    return replay(argv[2], argc > 3 ? std::atoi(argv[3]) : 5, argc > 4 ? argv[4] : "both",
+                  argc > 5 ? argv[5] : nullptr);
   if (argc > 2 && std::strcmp(argv[1], "--dump-footstep") == 0) {
 #ifdef RUNSIM_QP_BENCH_PLANNER
     return dump_footstep(argv[2], argc > 3 ? std::atof(argv[3]) : 0.0, argc > 4 ? std::atof(argv[4]) : 5.0,

@@ -690,6 +690,25 @@ def _agree(r: dict[str, Any]) -> str:
     return f"{ek['ours warm']:.0e}/{ek['ours cold']:.0e}, {ek['daqp warm']:.0e}/{ek['daqp cold']:.0e}"
 
 
+def dump_replay(path: str, quick: bool, closed_loop: bool) -> None:
+    """Write every family's sequences for ``qp_bench --replay`` (benchmarks/cpp/qp_bench.cpp):
+    per problem the record of ``--dump-footstep`` with the header n, n_eq, n_in, family index,
+    sequence index (instead of the tick) and zeros for the planner's solution; the family names,
+    one a line, into PATH.names."""
+    fam = families(quick, closed_loop)
+    with open(path, "wb") as fp:
+        for fi, seqs in enumerate(fam.values()):
+            for si, seq in enumerate(seqs):
+                for p in seq:
+                    n, ne, ni = p.n, p.A_eq.shape[0], p.A.shape[0]
+                    lb = p.lb if p.lb.size else np.full(n, -INF)
+                    ub = p.ub if p.ub.size else np.full(n, INF)
+                    rec = [np.array([n, ne, ni, fi, si], float), p.H.T.ravel(), p.f, p.A_eq.ravel(), p.b_eq,
+                           p.A.ravel(), p.l, p.u, lb, ub, np.zeros(n)]
+                    np.concatenate(rec).astype(np.float64).tofile(fp)
+    Path(path + ".names").write_text("".join(f"{k}\n" for k in fam))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="short sequences (about a minute)")
@@ -697,7 +716,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-closed-loop", action="store_true", help="skip the MuJoCo WBC capture")
     ap.add_argument("--import-footstep", nargs="+", metavar="NAME=FILE",
                     help="convert qp_bench --dump-footstep files into benchmarks/data/footstep_qp.npz and exit")
+    ap.add_argument("--dump-replay", metavar="FILE",
+                    help="write the families' problems for qp_bench --replay FILE and exit")
     a = ap.parse_args(argv)
+    if a.dump_replay:
+        dump_replay(a.dump_replay, a.quick, not a.no_closed_loop)
+        print(f"wrote {a.dump_replay} and {a.dump_replay}.names")
+        return 0
     if a.import_footstep:
         files = dict(s.split("=", 1) for s in a.import_footstep)
         save_footstep(import_footstep(files), DATA / "footstep_qp.npz")

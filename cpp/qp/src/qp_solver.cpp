@@ -156,6 +156,8 @@ QpSolver::QpSolver(int max_n, int max_eq, int max_in) {
   max_c_ = max_eq + max_in + max_n;
 
   chol_.setZero(max_n, max_n);
+  inv_diag_.setZero(max_n);
+  tmp2_.setZero(max_n);
   j0_.setZero(max_n, max_n);
   j_.setZero(max_n, max_n);
   r_.setZero(max_n, max_n);
@@ -375,12 +377,28 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
     prox_shift_ = delta;
   }
   if (!ok) return QpStatus::kNotPositiveDefinite;
+  // U = L' into the strictly upper triangle; L stays in the lower one: each triangular solve
+  // then runs over contiguous columns as axpys (U x = y with U's columns, L y = b with L's)
   U.triangularView<Eigen::StrictlyUpper>() = U.transpose();
-  U.triangularView<Eigen::StrictlyLower>().setZero();
+  // J0 = U^-1 is formed only when a solve needs it explicitly (ensure_j0(): an active-set
+  // iteration, or verify()'s fast path); until then every product with J0 or J0' is a
+  // triangular solve with U (j0_times, j0t_times), n^2/2 multiply-adds each instead of the
+  // n^3/3 of the inverse: a warm solve that ends with 0 iterations (the WBC's standing and
+  // flight ticks, most footstep ticks) never forms it
+  for (int i = 0; i < n; ++i) inv_diag_[i] = 1.0 / U(i, i);
+  j0_valid_ = false;
+  hinv_est_ = 0.0;
+  hinv_bound_ = -1.0;
+  cache_valid_ = true;
+  return QpStatus::kOptimal;
+}
+
+void QpSolver::ensure_j0() {
+  if (j0_valid_) return;
+  const int n = n_;
+  const auto U = chol_.topLeftCorner(n, n);
   // J0 = U^-1 = L^-T explicitly, so that every later product with it is a plain matrix-vector
-  // product (measured: triangular solves with U in their place cost more than the inverse
-  // saves, on the WBC QPs as on the generated ones). Column by column from the columns before
-  // it (LAPACK dtrti2):
+  // product. Column by column from the columns before it (LAPACK dtrti2):
   //   V(:, j) = (e_j - sum_{k<j} V(:, k) U(k, j)) / U(j, j).
   // V(0:j, 0:j) is upper triangular with zeros stored below, so the sum is one dense
   // matrix-vector product (twice the flops of the triangular one, in a far better kernel at
@@ -390,7 +408,7 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   J0.setZero();
   double fro2 = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double d = 1.0 / U(j, j);
+    const double d = inv_diag_[j];
     auto vj = J0.col(j);
     if (j > 0) vj.head(j).noalias() = (-d) * (J0.topLeftCorner(j, j) * U.col(j).head(j));
     vj[j] = d;
@@ -399,8 +417,87 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   // ||H^-1||_2 = ||J0||_2^2 <= ||J0||_F^2 (at most n times too large): the forward-error bound
   // of verify()'s fast path
   hinv_est_ = fro2;
-  cache_valid_ = true;
-  return QpStatus::kOptimal;
+  j0_valid_ = true;
+}
+
+double QpSolver::hinv_bound() {
+  // An upper bound of ||H^-1||_2 = ||U^-1||_2^2 without U^-1: ||U^-1||_2^2 <= ||U^-1||_1
+  // ||U^-1||_inf, and for a triangular U each of those is at most the same norm of the inverse
+  // of its comparison matrix M(U) (|U_ii| on the diagonal, -|U_ij| off it), whose inverse is
+  // entrywise >= |U^-1| (Higham, Accuracy and Stability, thm. 8.12), so that
+  // ||M(U)^-1||_inf = ||M(U)^-1 e||_inf: two triangular solves with |U|. Rigorous, and within a
+  // small factor of ||J0||_F^2 on the well-conditioned QPs (footstep, WBC-like with few
+  // small eigenvalues); on ill-conditioned ones both bounds are far too large for the fast
+  // path anyway. With J0 formed, ||J0||_F^2 >= ||J0||_2^2 instead.
+  if (j0_valid_) return hinv_est_;  // J0 at hand (the cold path): no further solves
+  if (hinv_bound_ >= 0.0) return hinv_bound_;
+  const int n = n_;
+  const double* u = chol_.data();
+  const Eigen::Index ld = chol_.outerStride();
+  double* a = tmp2_.data();
+  // M(U)^-T e = M(L)^-1 e (forward, column-oriented with L's columns):
+  // a_j = (1 + sum_{k<j} |L_jk| a_k) / L_jj
+  double n1 = 0.0;
+  for (int i = 0; i < n; ++i) a[i] = 1.0;
+  for (int j = 0; j < n; ++j) {
+    const double aj = a[j] * inv_diag_[j];
+    a[j] = aj;
+    n1 = std::max(n1, aj);
+    const int m = n - 1 - j;
+    if (m > 0) Eigen::Map<Vec>(a + j + 1, m) += aj * Eigen::Map<const Vec>(u + j * ld + j + 1, m).cwiseAbs();
+  }
+  // M(U)^-1 e (backward, column-oriented): b_j = (1 + sum_{k>j} |U_jk| b_k) / U_jj
+  double* b = w_.data();
+  for (int i = 0; i < n; ++i) b[i] = 1.0;
+  double ninf = 0.0;
+  for (int j = n - 1; j >= 0; --j) {
+    const double xj = b[j] * inv_diag_[j];
+    b[j] = xj;
+    ninf = std::max(ninf, xj);
+    if (j > 0) Eigen::Map<Vec>(b, j) += xj * Eigen::Map<const Vec>(u + j * ld, j).cwiseAbs();
+  }
+  hinv_bound_ = n1 * ninf;
+  return hinv_bound_;
+}
+
+void QpSolver::j0_times(double* v) const {
+  // v <- J0 v = U^-1 v: back substitution, column-oriented (contiguous axpys with the columns
+  // of U, multiplied by the stored reciprocal pivots)
+  const int n = n_;
+  if (j0_valid_) {
+    Eigen::Map<Vec> vv(v, n);
+    tmp2_.head(n).noalias() = j0_.topLeftCorner(n, n) * vv;
+    vv = tmp2_.head(n);
+    return;
+  }
+  const double* u = chol_.data();
+  const Eigen::Index ld = chol_.outerStride();
+  for (int j = n - 1; j >= 0; --j) {
+    const double xj = v[j] * inv_diag_[j];
+    v[j] = xj;
+    if (j > 0 && xj != 0.0) Eigen::Map<Vec>(v, j) -= xj * Eigen::Map<const Vec>(u + j * ld, j);
+  }
+}
+
+void QpSolver::j0t_times(double* v, int first) const {
+  // v <- J0' v = U^-T v = L^-1 v: forward substitution, column-oriented (contiguous axpys with
+  // the columns of L, the lower triangle of chol_); v(0:first) is zero on entry (a bound's
+  // e_j: its rows before j stay zero)
+  const int n = n_;
+  if (j0_valid_) {
+    Eigen::Map<Vec> vv(v, n);
+    tmp2_.head(n).noalias() = j0_.topLeftCorner(n, n).transpose() * vv;
+    vv = tmp2_.head(n);
+    return;
+  }
+  const double* l = chol_.data();
+  const Eigen::Index ld = chol_.outerStride();
+  for (int j = first; j < n; ++j) {
+    const double yj = v[j] * inv_diag_[j];
+    v[j] = yj;
+    const int m = n - 1 - j;
+    if (m > 0 && yj != 0.0) Eigen::Map<Vec>(v + j + 1, m) -= yj * Eigen::Map<const Vec>(l + j * ld + j + 1, m);
+  }
 }
 
 template <class MatA>
@@ -457,6 +554,7 @@ void QpSolver::ensure_j() {
   if (!j_lazy_) return;
   j_lazy_ = false;
   const int n = n_;
+  ensure_j0();
   j_.topLeftCorner(n, n) = j0_.topLeftCorner(n, n);
   for (int k = 0; k < q_; ++k) apply_reflector_to_j(k, true);
 }
@@ -541,7 +639,8 @@ void QpSolver::solve_working_set(const Problem<MatA>& p, int q) {
       const double sv = beta * v.dot(y.tail(n - k));
       y.tail(n - k) -= sv * v;
     }
-    x_.head(n).noalias() += j0_.topLeftCorner(n, n) * y;
+    j0_times(y.data());
+    x_.head(n) += y;
   } else {
     x_.head(n).noalias() += j_.topLeftCorner(n, q) * w_.head(q);
   }
@@ -630,10 +729,14 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
   // x0 = -H^-1 f = -J0 J0' f (J0 is upper triangular, stored dense with zeros below: plain
   // matrix-vector products, the kernels the rest of the solve uses; triangular kernels were
   // measured slower in the benchmark's interleaved, cache-cold setting)
-  const auto J0 = j0_.topLeftCorner(n, n);
   j_lazy_ = true;
-  tmp_.head(n).noalias() = J0.transpose() * f;
-  x0_.head(n).noalias() = -J0 * tmp_.head(n);
+  // a cold start adds every member row by row through J (normal_times_j): J0 is needed anyway
+  const bool use_warm =
+      settings_.warm_start && warm_valid_ && warm_n_in_ == n_in && (warm_n_ < 0 || warm_n_ == n);
+  if (!use_warm) ensure_j0();
+  x0_.head(n) = -f;
+  j0t_times(x0_.data(), 0);
+  j0_times(x0_.data());
 
   pending_g_ = -1;
   auto add_member = [&](int g, int sign, bool eq_type, double mult) {
@@ -669,8 +772,6 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
     ++n_cand;
   }
   const int n_cand_eq = n_cand;
-  const bool use_warm =
-      settings_.warm_start && warm_valid_ && warm_n_in_ == n_in && (warm_n_ < 0 || warm_n_ == n);
   if (use_warm) {
     for (int k = 0; k < num_warm_; ++k) {
       int g;
@@ -699,14 +800,18 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
   for (int c = 0; c < (blocked ? n_cand : 0); ++c) {
     const int g = cand_g_[c];
     auto col = mcand_.col(c).head(n);
+    int first = 0;
+    const double sg = cand_sign_[c];
     if (g < p.n_eq) {
-      col.noalias() = J0.transpose() * A_eq.row(g).transpose();
+      col = sg * A_eq.row(g).transpose();
     } else if (g < p.first_box()) {
-      col.noalias() = J0.transpose() * A.row(g - p.n_eq).transpose();
+      col = sg * A.row(g - p.n_eq).transpose();
     } else {
-      col = j0_.row(g - p.first_box()).head(n).transpose();  // J0' e_j
+      first = g - p.first_box();  // J0' e_j: zero above row j
+      col.setZero();
+      col[first] = sg;
     }
-    if (cand_sign_[c] < 0) col = -col;
+    j0t_times(col.data(), first);
   }
   // column-by-column Householder QR of M with the dependence test
   int q_eq = 0;
@@ -1141,7 +1246,8 @@ double QpSolver::refinement_step(const Problem<MatA>& p) {
     }
   };
   if (j_lazy_) {
-    ref_t_.head(n).noalias() = j0_.topLeftCorner(n, n).transpose() * ref_rx_.head(n);
+    ref_t_.head(n) = ref_rx_.head(n);
+    j0t_times(ref_t_.data(), 0);
     apply_reflections(ref_t_.head(n), true);
   } else {
     ref_t_.head(n).noalias() = j_.topLeftCorner(n, n).transpose() * ref_rx_.head(n);
@@ -1158,7 +1264,8 @@ double QpSolver::refinement_step(const Problem<MatA>& p) {
   }
   if (j_lazy_) {
     apply_reflections(y, false);
-    ref_t_.head(n).noalias() = j0_.topLeftCorner(n, n) * y;  // dx
+    ref_t_.head(n) = y;
+    j0_times(ref_t_.data());  // dx
   } else {
     ref_t_.head(n).noalias() = j_.topLeftCorner(n, n) * y;  // dx
   }
@@ -1174,6 +1281,7 @@ void QpSolver::refactorize_working_set(const Problem<MatA>& p) {
   // the rounding accumulated by the updates: J = J0, then one reflection per member
   const int q = q_;
   j_lazy_ = false;
+  ensure_j0();
   j_.topLeftCorner(p.n, p.n) = j0_.topLeftCorner(p.n, p.n);
   q_ = 0;
   for (int k = 0; k < q; ++k) {
@@ -1216,7 +1324,7 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
     put_multipliers(p);
     compute_kkt(p);
     kkt_ready_ = true;
-    const double bound = hinv_est_ * kkt_.stationarity / xs;
+    const double bound = hinv_bound() * kkt_.stationarity / xs;
     if (kkt_.primal <= st.feasibility_tol && dual_worst(k_neg) <= st.dual_tol * stat_scale_ &&
         kkt_.stationarity <= st.stationarity_tol * stat_scale_ && bound <= st.accuracy_tol) {
       fast_path_last_ = true;

@@ -224,6 +224,14 @@ class QpSolver {
   /// Cholesky of H + reg I and J0 = L^-T (cached while H is bit-identical): kOptimal on
   /// success, kInvalidInput for NaN/Inf in H, kNotPositiveDefinite.
   QpStatus factorize(const Eigen::Ref<const Mat>& H);
+  /// Form J0 = U^-1 explicitly (and hinv_est_) for the cached factorisation, once.
+  void ensure_j0();
+  /// Upper bound of ||H^-1||_2 for verify()'s fast path (computed once per factorisation).
+  double hinv_bound();
+  /// v <- J0 v (back substitution with U unless J0 is formed), v of size n.
+  void j0_times(double* v) const;
+  /// v <- J0' v (forward substitution with U' from row `first` on, v(0:first) being zero).
+  void j0t_times(double* v, int first) const;
   template <class MatA>
   void normal_times_j(const Problem<MatA>& p, int g, int sign);
   double make_reflector(bool keep);
@@ -263,7 +271,10 @@ class QpSolver {
 
   // factorisation (Goldfarb-Idnani): H = L L', J = L^-T Q, J' N = [R; 0], N = active normals
   Mat chol_;      ///< max_n x max_n: U = L' (upper) of the last H, column-major
-  Mat j0_;        ///< max_n x max_n: U^-1 = L^-T of the last H (cached while H is unchanged)
+  Mat j0_;        ///< max_n x max_n: U^-1 = L^-T of the last H, when j0_valid_ (ensure_j0())
+  Vec inv_diag_;  ///< max_n: 1 / U(i, i) of the cached factorisation
+  mutable Vec tmp2_;  ///< max_n: scratch of j0_times / j0t_times
+  bool j0_valid_ = false;  ///< j0_ (and hinv_est_) belong to the cached factorisation
   Mat j_;         ///< max_n x max_n: J, updated on every add and drop
   Mat r_;         ///< max_n x max_n: R, upper triangular, q_ x q_ in use
   Mat h_cache_;   ///< max_n x max_n: copy of the H that j0_ belongs to
@@ -276,6 +287,7 @@ class QpSolver {
   double reg_cache_ = 0.0;
   int n_cache_ = -1;
   bool cache_valid_ = false;
+  double hinv_bound_ = -1.0;  ///< hinv_bound() of the cached factorisation (< 0: not yet)
   double hinv_est_ = 0.0;  ///< ||J0||_F^2 >= ||(H + shift)^-1||_2 of the cached factorisation
   /// Whether the last verify() passed its fast path; if not, the next ones skip it (refine at
   /// once) except every 16th, which tries it again
