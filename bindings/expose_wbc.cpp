@@ -132,6 +132,17 @@ void expose_wbc(py::module_& parent) {
       .def_property_readonly("mu_qp", &WbcSettings::mu_qp, "the friction pyramid's coefficient, friction_margin * mu")
       .def_readwrite("w_yaw_momentum", &WbcSettings::w_yaw_momentum, field_doc("w_yaw_momentum"))
       .def_readwrite("kd_yaw_momentum", &WbcSettings::kd_yaw_momentum, field_doc("kd_yaw_momentum"))
+      .def_readwrite("low_friction_mu", &WbcSettings::low_friction_mu, field_doc("low_friction_mu"))
+      .def_readwrite("w_yaw_momentum_low_friction", &WbcSettings::w_yaw_momentum_low_friction,
+                     field_doc("w_yaw_momentum_low_friction"))
+      .def_readwrite("kd_yaw_momentum_low_friction", &WbcSettings::kd_yaw_momentum_low_friction,
+                     field_doc("kd_yaw_momentum_low_friction"))
+      .def_property_readonly("low_friction", &WbcSettings::low_friction,
+                             "mu < low_friction_mu: the yaw-momentum task's low-friction pair applies")
+      .def_property_readonly("yaw_momentum_weight", &WbcSettings::yaw_momentum_weight,
+                             "the yaw-momentum task's weight in force")
+      .def_property_readonly("yaw_momentum_damping", &WbcSettings::yaw_momentum_damping,
+                             "the yaw-momentum task's damping in force")
       .def_readwrite("fz_max", &WbcSettings::fz_max, field_doc("fz_max"))
       .def_readwrite("fz_min", &WbcSettings::fz_min, field_doc("fz_min"))
       .def_readwrite("ramp_time", &WbcSettings::ramp_time, field_doc("ramp_time"))

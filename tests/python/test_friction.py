@@ -112,12 +112,13 @@ def test_stance_slip_of_a_known_motion():
 
 
 # The mu = 0.5 run (docs/mujoco_run.md, "Friction"): the run config's defaults with only the floor
-# changed. Observed slip per stance over 20 s (the model to the public facts, main 1604256): 12.4 mm
-# in the first four stances (the start) and 8.5-11.2 mm steady; the target is 5 mm (missed: the stance foot must supply the yaw moment that
-# reverses the robot's vertical angular momentum after each touch-down, see the docs). Bounds with margin.
+# changed. Told mu = 0.5 < wbc.low_friction_mu, the WBC runs the yaw-momentum task (w 1000, kd 30).
+# Observed slip per stance over 20 s (main 69535cc + that switch): 9.2 / 4.7 / 2.1 / 1.7 mm in the
+# first four stances (the start), then 0.9-1.2 mm; the target is < 5 mm. Before the switch
+# (the task off) 12.4 mm at the start and 8.5-11.2 mm steady. Bounds with margin at the start.
 MU05_SETTINGS = {"sim": {"floor_friction": MU_FLOOR}, "duration_s": 4.0}
 SLIP_START_TOL_M = 0.02
-SLIP_STEADY_TOL_M = 0.015
+SLIP_STEADY_TOL_M = 0.005
 
 
 @pytest.mark.slow

@@ -120,6 +120,16 @@ const std::vector<FieldInfo<WbcSettings>>& WbcSettings::fields() {
     RUNSIM_FIELD(t, kd_yaw_momentum, "1/s",
                  "damping of the vertical centroidal angular momentum by the feet (ours, issue 12)")
         .min(0.0);
+    RUNSIM_FIELD(t, low_friction_mu, "",
+                 "below this known floor friction mu the yaw-momentum task runs with its low-friction weight "
+                 "and damping (ours, issue 12's Monte Carlo; 0 = never)")
+        .min(0.0).max(5.0);
+    RUNSIM_FIELD(t, w_yaw_momentum_low_friction, "1/(N m)^2",
+                 "yaw-momentum task weight when mu < low_friction_mu (ours; mujoco_run_low_friction's)")
+        .min(0.0);
+    RUNSIM_FIELD(t, kd_yaw_momentum_low_friction, "1/s",
+                 "yaw-momentum damping when mu < low_friction_mu (ours; mujoco_run_low_friction's)")
+        .min(0.0);
     RUNSIM_FIELD(t, fz_max, "N", "max normal force per contact point (our choice)").gt(0.0);
     RUNSIM_FIELD(t, fz_min, "N",
                  "min normal force per contact point in stance (thesis: 0; ours keeps the CoP off the "

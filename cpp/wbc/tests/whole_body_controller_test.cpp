@@ -118,7 +118,7 @@ double cost(const WbcModel& model, const WbcSettings& s, const TickData& t, cons
   G += 0.5 * s.w_link * (t.J_link * qdd + t.dJqd_link).squaredNorm();
   // vertical angular momentum (centroidal_momentum.hpp): the contact moment about the CoM's
   // vertical against -kd L_z, L_z through the CMM row (not the WBC's path)
-  if (s.w_yaw_momentum > 0.0) {
+  if (s.yaw_momentum_weight() > 0.0) {
     Vec a(kNv);
     centroidal_momentum_row_z(t.M, t.J_torso.block<3, 3>(0, 3), a);
     const double lz = a.dot(t.qdot);
@@ -131,7 +131,7 @@ double cost(const WbcModel& model, const WbcSettings& s, const TickData& t, cons
         const Vec3 f = u.segment<3>(kOffF + 3 * (4 * k + j));
         mz += r.cross(f).z();
       }
-    G += 0.5 * s.w_yaw_momentum * std::pow(mz + s.kd_yaw_momentum * lz, 2);
+    G += 0.5 * s.yaw_momentum_weight() * std::pow(mz + s.yaw_momentum_damping() * lz, 2);
   }
   // regularisation
   G += 0.5 * s.w_reg_tau * u.head(kAct).squaredNorm();
@@ -255,6 +255,50 @@ TEST(WholeBodyController, CostMatchesTaskDefinitionsWithYawMomentumTask) {
   check_cost_matches(both, 4, s);
   const double left[2] = {1.0, 0.0};
   check_cost_matches(left, 5, s);
+}
+
+TEST(WholeBodyController, LowFrictionFloorSwitchesTheYawMomentumTaskToItsOwnPair) {
+  // below low_friction_mu the task's weight and damping are the low-friction pair, above it the
+  // plain pair (here off); the cost still equals the tasks' definition with the pair in force
+  WbcSettings s;
+  s.w_yaw_momentum = 0.0;
+  s.w_yaw_momentum_low_friction = 0.7;
+  s.kd_yaw_momentum_low_friction = 12.0;
+  s.mu = 0.5;
+  ASSERT_TRUE(s.low_friction());
+  EXPECT_EQ(s.yaw_momentum_weight(), 0.7);
+  EXPECT_EQ(s.yaw_momentum_damping(), 12.0);
+  const double both[2] = {1.0, 1.0};
+  check_cost_matches(both, 8, s);
+  const double left[2] = {1.0, 0.0};
+  check_cost_matches(left, 9, s);
+  // the same floor told as mu = low_friction_mu is not a low-friction one (strict <), nor any with
+  // low_friction_mu = 0; then the task is off and the solution is the one without it
+  WbcSettings at = s, never = s, off = s;
+  at.mu = at.low_friction_mu;
+  never.low_friction_mu = 0.0;
+  off.w_yaw_momentum_low_friction = 0.0;
+  EXPECT_FALSE(at.low_friction());
+  EXPECT_FALSE(never.low_friction());
+  EXPECT_EQ(never.yaw_momentum_weight(), 0.0);
+  const WbcModel model = kangaroo_like_model();
+  const TickData t = random_tick(10);
+  const Refs ref;
+  WholeBodyController c_never(model, never), c_off(model, off), c_low(model, s);
+  for (WholeBodyController* c : {&c_never, &c_off, &c_low}) {
+    ref.apply(*c);
+    ASSERT_EQ(t.run(*c), WbcStatus::kOk);
+  }
+  EXPECT_EQ((c_never.contact_forces() - c_off.contact_forces()).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT((c_low.contact_forces() - c_off.contact_forces()).cwiseAbs().maxCoeff(), 1e-6);
+  // and the low-friction solution damps L_z more than the one without the task
+  auto err = [&](const WholeBodyController& c) {
+    double mz = 0.0;
+    for (int j = 0; j < 8; ++j)
+      mz += (c.contact_points().col(j) - ref.com_pos).cross(Vec3(c.contact_forces().segment<3>(3 * j))).z();
+    return std::abs(mz + s.kd_yaw_momentum_low_friction * c.yaw_momentum());
+  };
+  EXPECT_LT(err(c_low), err(c_off));
 }
 
 TEST(WholeBodyController, YawMomentumRowIsTheMomentumsZ) {

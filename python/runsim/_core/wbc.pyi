@@ -280,6 +280,14 @@ class WbcSettings:
     def kd_yaw_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def kd_yaw_momentum_low_friction(self) -> float:
+        """
+        yaw-momentum damping when mu < low_friction_mu (ours; mujoco_run_low_friction's), 1/s
+        """
+    @kd_yaw_momentum_low_friction.setter
+    def kd_yaw_momentum_low_friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def kp_foot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         swing-foot position stiffness (Table A.5), 1/s^2
@@ -310,6 +318,19 @@ class WbcSettings:
         """
     @kp_torso.setter
     def kp_torso(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def low_friction(self) -> bool:
+        """
+        mu < low_friction_mu: the yaw-momentum task's low-friction pair applies
+        """
+    @property
+    def low_friction_mu(self) -> float:
+        """
+        below this known floor friction mu the yaw-momentum task runs with its low-friction weight and damping (ours, issue 12's Monte Carlo; 0 = never)
+        """
+    @low_friction_mu.setter
+    def low_friction_mu(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def mu(self) -> float:
@@ -436,6 +457,24 @@ class WbcSettings:
     @w_yaw_momentum.setter
     def w_yaw_momentum(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    @property
+    def w_yaw_momentum_low_friction(self) -> float:
+        """
+        yaw-momentum task weight when mu < low_friction_mu (ours; mujoco_run_low_friction's), 1/(N m)^2
+        """
+    @w_yaw_momentum_low_friction.setter
+    def w_yaw_momentum_low_friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def yaw_momentum_damping(self) -> float:
+        """
+        the yaw-momentum task's damping in force
+        """
+    @property
+    def yaw_momentum_weight(self) -> float:
+        """
+        the yaw-momentum task's weight in force
+        """
 class WholeBodyController:
     """
     Inverse-dynamics whole-body controller (thesis ch. 6).

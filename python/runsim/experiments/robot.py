@@ -58,6 +58,12 @@ The success rate is reported with a 95 % Wilson interval, overall and per factor
 The model errors, noise and delay are ``[perturb]`` (runsim.sim.perturb), applied by the closed
 loop with the model errors unknown to the controller; each row says whether the loop applied them
 (``perturb_applied``) and whether the robot fell before the push (``fell_before_push``).
+The drawn floor friction is unknown to the controller: it is told ``controller_mu`` (default
+:data:`MC_CONTROLLER_MU` = 1, the nominal floor; ``sim.floor_friction``, with the floor that times
+``perturb.floor_friction`` = drawn / controller_mu, so the floor is the drawn one whatever it is
+told). Told 0.5, the distribution's lowest, its WBC runs the yaw-momentum task of a low-friction
+floor (wbc.low_friction_mu): measured in docs/mujoco_run.md, "Monte Carlo: the friction the
+controller is told".
 """
 
 from __future__ import annotations
@@ -79,7 +85,7 @@ from runsim.record.log import make_run_dir, start_run
 from runsim.sweep.jobs import PRELOAD_MUJOCO
 
 __all__ = ["PushSweep", "PUSH_SWEEP", "QUICK_PUSH_SWEEP", "THESIS_PUSH", "THESIS_PUSH_MAX", "push_start_s", "push_trial",
-           "push_recovery", "speed_trial", "top_speed", "mc_trial", "monte_carlo", "draw_mc_configs", "wilson",
+           "push_recovery", "speed_trial", "top_speed", "mc_trial", "mc_push_config", "monte_carlo", "draw_mc_configs", "wilson",
            "coarse_brackets", "recovered"]
 
 ANGLES_DEG = tuple(range(0, 360, 15))
@@ -761,10 +767,20 @@ MC_FACTORS = {
 }
 
 
+#: The floor friction a Monte-Carlo trial's controller is told by default (sim.floor_friction): the
+#: nominal floor; the drawn value it does not know (module docstring). 0.5 (the lowest drawn, which a
+#: controller made for those floors could know) was measured and is no better (docs/mujoco_run.md).
+MC_CONTROLLER_MU = 1.0
+
+
 def draw_mc_configs(n: int, seed: int, window_s: float = 10.0, require_converged: bool = True,
-                    overrides: dict[str, Any] | None = None) -> list[dict[str, Any]]:
+                    overrides: dict[str, Any] | None = None,
+                    controller_mu: float = MC_CONTROLLER_MU) -> list[dict[str, Any]]:
     """The n trial configs of a Monte-Carlo run (module docstring); the same (n, seed) gives the same list.
-    ``overrides``: run-config keys set in every trial (dotted, e.g. {"com_estimator.enabled": False})."""
+    ``overrides``: run-config keys set in every trial (dotted, e.g. {"com_estimator.enabled": False});
+    ``controller_mu``: the floor friction the controller is told (the drawn floor is the same whatever it is)."""
+    if not (0.0 < controller_mu <= 5.0):
+        raise ValueError(f"controller_mu: must be in (0, 5], got {controller_mu!r}")
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):
@@ -776,6 +792,8 @@ def draw_mc_configs(n: int, seed: int, window_s: float = 10.0, require_converged
              "push_duration_s": rng.uniform(0.2, 0.8)}
         f = {k: round(float(v), 6) if not isinstance(v, int) else v for k, v in f.items()}
         c = {"factors": f, "window_s": window_s, "require_converged": require_converged, "push_after_s": 3.0}
+        if controller_mu != 1.0:  # only then: the default's trial configs (and ids) stay as before
+            c["controller_mu"] = float(controller_mu)
         if overrides:
             c["overrides"] = dict(overrides)
         out.append(c)
@@ -784,16 +802,25 @@ def draw_mc_configs(n: int, seed: int, window_s: float = 10.0, require_converged
 
 def mc_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:
     """One Monte-Carlo trial: the push and perturbations of config['factors']; seed = the noise seed."""
+    return _run_recovery(mc_push_config(config, seed))
+
+
+def mc_push_config(config: dict[str, Any], seed: int) -> dict[str, Any]:
+    """The push-trial config (keys of :func:`push_trial`, plus perturb and overrides) of a Monte-Carlo
+    trial config. The controller is told the floor friction config['controller_mu'] (1.0 if absent) and
+    the floor is the drawn one: sim.floor_friction = controller_mu, perturb.floor_friction = drawn /
+    controller_mu."""
     f = config["factors"]
+    told = float(config.get("controller_mu", 1.0))
     c = {"angle_deg": f["push_angle_deg"], "duration_s": f["push_duration_s"], "cop_adaptation": True,
          "impulse_ns": f["push_impulse_ns"], "window_s": config["window_s"], "require_converged": config["require_converged"],
          "push_after_s": config["push_after_s"], "nocop_switch_s": 2.0,
          "perturb": {"mass_scale": f["mass_scale"], "torso_com_offset_m": [f["torso_com_dx_m"], f["torso_com_dy_m"],
                                                                            f["torso_com_dz_m"]],
-                     "floor_friction": f["floor_friction"], "com_noise_m": f["com_noise_m"],
+                     "floor_friction": f["floor_friction"] / told, "com_noise_m": f["com_noise_m"],
                      "com_vel_noise_mps": f["com_vel_noise_mps"], "actuation_delay_ticks": f["actuation_delay_ticks"],
-                     "seed": int(seed)}, "overrides": config.get("overrides", {})}
-    return _run_recovery(c)
+                     "seed": int(seed)}, "overrides": {"sim.floor_friction": told, **config.get("overrides", {})}}
+    return c
 
 
 mc_trial.preload = PRELOAD_MUJOCO  # type: ignore[attr-defined]
@@ -859,7 +886,7 @@ def _plot_mc(path: Path, per: dict[str, list[dict[str, Any]]], overall: tuple[fl
 
 
 def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = None, seed: int = 0,
-                overrides: dict[str, Any] | None = None) -> int:
+                overrides: dict[str, Any] | None = None, controller_mu: float = MC_CONTROLLER_MU) -> int:
     """Robustness at 0.5 m/s: N random trials (model errors, friction, noise, delay, a push); success rate."""
     import pyarrow.parquet as pq
 
@@ -869,7 +896,8 @@ def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = No
     n = n if n is not None else (4 if quick else 1000)
     window = 1.5 if quick else 10.0
     out = _out("experiment-monte-carlo", out, quick)
-    configs = draw_mc_configs(n, seed, window_s=window, require_converged=not quick, overrides=overrides)
+    configs = draw_mc_configs(n, seed, window_s=window, require_converged=not quick, overrides=overrides,
+                              controller_mu=controller_mu)
     trials = [Trial(fn_name(mc_trial), c, i) for i, c in enumerate(configs)]
     print(f"experiment monte-carlo: {n} trials at 0.5 m/s (seed {seed}); recovered = no fall for {window:g} s after the "
           f"push{'' if quick else ' and converged'}; folder {out}")
@@ -900,6 +928,7 @@ def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = No
              f"({k_nf} of {len(rows)}), 95 % Wilson interval [{100 * lo_nf:.1f}, {100 * hi_nf:.1f}] %.", "", f"Model errors, friction, noise and delay applied by the closed loop in {applied} of {len(rows)} trials"
              + ("" if applied == len(rows) else " (runsim.sim.perturb hooks not called by the loop yet: only the push acts)"),
              "", f"Fell before the push (the model errors, noise and delay alone): {early} of {len(rows)}.",
+             "", f"The controller is told a floor friction of {controller_mu:g} (sim.floor_friction), not the drawn one.",
              "", "| factor | drawn | bins: success rate [95 % CI] (n) |", "|---|---|---|"]
     for name, cells in per.items():
         txt = "; ".join(f"{c['lo']:.3g}..{c['hi']:.3g}: {100 * c['rate']:.0f} % [{100 * c['ci95'][0]:.0f}, "
@@ -908,7 +937,8 @@ def monte_carlo(out: Path | None = None, quick: bool = False, n: int | None = No
     lines += ["", f"{len(trials)} trials in {wall:.0f} s wall on {workers} workers. Table: mc_trials.parquet; figure: "
               f"{fig.name if fig else '-'}. Command: `runsim experiment monte-carlo{' --quick' if quick else ''}`."]
     (out / "results.md").write_text("\n".join(lines) + "\n")
-    (out / "results.json").write_text(json.dumps({"n": n, "seed": seed, "ok": len(rows), "success": k, "rate": rate,
+    (out / "results.json").write_text(json.dumps({"n": n, "seed": seed, "controller_mu": controller_mu,
+                                                  "ok": len(rows), "success": k, "rate": rate,
                                                   "fell_before_push": early, "no_fall": k_nf,
                                                   "no_fall_rate": k_nf / len(rows) if rows else math.nan,
                                                   "no_fall_ci95": [lo_nf, hi_nf],

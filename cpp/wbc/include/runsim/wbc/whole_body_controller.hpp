@@ -176,6 +176,16 @@ struct WbcSettings {
   /// Ldot_des = -kd_yaw_momentum L_z, 1/(N m)^2; 0 = off (the thesis's task set).
   double w_yaw_momentum = 0.0;
   double kd_yaw_momentum = 10.0;       ///< damping of L_z by the feet, 1/s
+  /// Low-friction floors (ours, issue 12's Monte Carlo): when the floor friction the controller
+  /// knows, mu, is below low_friction_mu, the yaw-momentum task runs with
+  /// w_yaw_momentum_low_friction and kd_yaw_momentum_low_friction in place of w_yaw_momentum and
+  /// kd_yaw_momentum (0 = never). On mu = 0.5 the task stops the soles' yaw slip; on mu = 1 it
+  /// costs footstep placement and the 2.5 m/s top speed, so there it stays as w_yaw_momentum says
+  /// (docs/mujoco_run.md, "Vertical angular momentum" and "Monte Carlo: the friction the controller
+  /// is told").
+  double low_friction_mu = 0.75;
+  double w_yaw_momentum_low_friction = 1000.0;  ///< the task's weight below low_friction_mu, 1/(N m)^2
+  double kd_yaw_momentum_low_friction = 30.0;   ///< its damping below low_friction_mu, 1/s
   double fz_max = 1000.0;              ///< max normal force per contact point, N
   /// Min normal force per contact point in stance, N (scaled by s_k like fz_max). The thesis
   /// has 0; a small positive floor keeps the CoP strictly inside the sole, so that the soft,
@@ -190,6 +200,12 @@ struct WbcSettings {
 
   /// The friction pyramid's coefficient, friction_margin mu.
   double mu_qp() const { return friction_margin * mu; }
+  /// The floor is a low-friction one (mu < low_friction_mu): the yaw-momentum task's low-friction
+  /// weight and damping apply.
+  bool low_friction() const { return mu < low_friction_mu; }
+  /// The yaw-momentum task's weight and damping in force (low_friction() picks the pair).
+  double yaw_momentum_weight() const { return low_friction() ? w_yaw_momentum_low_friction : w_yaw_momentum; }
+  double yaw_momentum_damping() const { return low_friction() ? kd_yaw_momentum_low_friction : kd_yaw_momentum; }
 
   /// Every member: name, unit, range, doc (built once, at first use; allocates). The defaults
   /// are the initialisers above.
