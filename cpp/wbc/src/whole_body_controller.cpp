@@ -162,10 +162,10 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       off_f_(n_act_),
       off_l_(n_act_ + 3 * kNumContacts),
       n_task_rows_(3 + 6 * kNumFeet + 3 * model.n_links),
-      llt_(model.nv),
+      L_(Mat::Zero(model.nv, model.nv)),
       A_u_(Mat::Zero(model.nv, nu_)),
-      Y_(Mat::Zero(model.nv, n_task_rows_)),
-      FY_(6, n_task_rows_),
+      Yt_(Mat::Zero(n_task_rows_, model.nv)),
+      FYt_(n_task_rows_, 6),
       J_feet_(RowMat::Zero(6 * kNumFeet, model.nv)),
       J_link_(RowMat::Zero(3 * model.n_links, model.nv)),
       h_(Vec::Zero(model.nv)),
@@ -193,7 +193,7 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       solver_(nu_, 0, n_in_) {
   // selection matrix S' (6.2): unit columns at the actuated dofs
   for (int i = 0; i < n_act_; ++i) A_u_(model_.actuated_dofs[static_cast<std::size_t>(i)], i) = 1.0;
-  FY_.setZero();
+  FYt_.setZero();
   r_c_.setZero();
   for (int k = 0; k < kNumFeet; ++k) {
     foot_pos_ref_[k].setZero();
@@ -261,12 +261,16 @@ const Mat& WholeBodyController::Q() const {
     }
   }
   if (n_link_rows_ > 0) A_u_.middleCols(off_l_, n_link_rows_) = J_link_.transpose();
-  Q_ = llt_.solve(A_u_);
+  Q_ = A_u_;
+  L_.triangularView<Eigen::Lower>().solveInPlace(Q_);
+  L_.transpose().triangularView<Eigen::Upper>().solveInPlace(Q_);
   return Q_;
 }
 
 const Vec& WholeBodyController::qdd_mb() const {
-  qdd_mb_ = -llt_.solve(h_);
+  qdd_mb_ = -h_;
+  L_.triangularView<Eigen::Lower>().solveInPlace(qdd_mb_);
+  L_.transpose().triangularView<Eigen::Upper>().solveInPlace(qdd_mb_);
   return qdd_mb_;
 }
 
@@ -390,9 +394,10 @@ WbcStatus WholeBodyController::update(
   if (n_link_rows_ > 0) J_link_ = J_link;
   h_ = h;
 
-  // Cholesky of M = L L' (6.6)
-  llt_.compute(M);
-  if (llt_.info() != Eigen::Success) {
+  // Cholesky of M = L L' (6.6): Eigen's unblocked kernel, the one LLT calls below 32 columns
+  // (the same factor), without LLT's L1-norm pass (header: assembly)
+  L_ = M;
+  if (Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(L_) >= 0) {
     fallback(WbcStatus::kMassMatrixNotPd);
     return status_;
   }
@@ -400,13 +405,23 @@ WbcStatus WholeBodyController::update(
   // the QP's variables: swing feet with s_k = 0 drop out (header: reduced QP)
   select_free_variables();
   const int nr = nr_, nt = n_task_rows_;
-  // Y = M^-1 J' for the stacked tasks (torso, feet, linkage): two triangular solves on nt
-  // columns (header: assembly)
-  auto Y = Y_.leftCols(nt);
-  Y.middleCols<3>(0) = J_torso.transpose();
-  Y.middleCols(3, 6 * kNumFeet) = J_feet.transpose();
-  if (n_link_rows_ > 0) Y.middleCols(3 + 6 * kNumFeet, n_link_rows_) = J_link.transpose();
-  llt_.solveInPlace(Y);
+  // Y' = J M^-1 for the stacked tasks (torso, feet, linkage), held transposed (nt x nv): the
+  // substitutions Z = J L^-T (Z L' = J) and Y' = Z L^-1 (Y' L = Z), column by column of J,
+  // each column an axpy of length nt (header: assembly)
+  auto Yt = Yt_.topRows(nt);
+  Yt.topRows<3>() = J_torso;
+  Yt.middleRows(3, 6 * kNumFeet) = J_feet;
+  if (n_link_rows_ > 0) Yt.middleRows(3 + 6 * kNumFeet, n_link_rows_) = J_link;
+  for (int i = 0; i < nv_; ++i) {
+    auto yi = Yt.col(i);
+    for (int k = 0; k < i; ++k) yi -= L_(i, k) * Yt.col(k);
+    yi /= L_(i, i);
+  }
+  for (int i = nv_ - 1; i >= 0; --i) {
+    auto yi = Yt.col(i);
+    for (int k = i + 1; k < nv_; ++k) yi -= L_(k, i) * Yt.col(k);
+    yi /= L_(i, i);
+  }
 
   // desired task accelerations and weights, row by row (torso, feet, linkage)
   // torso orientation task: domega_des = domega_ref + kp o e_R + kd o (omega_ref - omega)
@@ -463,32 +478,37 @@ WbcStatus WholeBodyController::update(
   }
 
   // every acceleration task (6.15): D = J M^-1 A_u, d = a - Jdot qdot - J qdd_MB
-  // = a - Jdot qdot + J M^-1 h; weighted by sqrt(W): the columns of Y are scaled, so that
+  // = a - Jdot qdot + J M^-1 h; weighted by sqrt(W): the rows of Y' are scaled, so that
   // Dt = A_u' Y = (sqrt(W) D)' over the free variables and dw = sqrt(W) d
   for (int i = 0; i < nt; ++i) {
     const double sw = std::sqrt(w_rows_(i));
-    Y.col(i) *= sw;
+    Yt.row(i) *= sw;
     dw_(i) = sw * a_rows_(i);
   }
-  dw_.head(nt).noalias() += Y.transpose() * h;
+  dw_.head(nt).noalias() += Yt * h;
   auto Dt = Dt_.topLeftCorner(nr, nt);
   // torques: A_u's columns are unit vectors (S'), so their rows of Dt are rows of Y
-  for (int i = 0; i < n_act_; ++i) Dt.row(i) = Y.row(model_.actuated_dofs[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < n_act_; ++i)
+    Dt.row(i) = Yt.col(model_.actuated_dofs[static_cast<std::size_t>(i)]).transpose();
   // corner forces of a loaded foot: Jc_j Y = J_p Y - skew(r_j) J_r Y from the foot's 6 x nt
-  // product J_foot Y
+  // product J_foot Y (formed transposed, Y' J_foot', column by column of Y')
+  auto FYt = FYt_.topRows(nt);
   for (int k = 0; k < kNumFeet; ++k) {
     const int o = foot_off_r_[k];
     if (o < 0) continue;
-    FY_.leftCols(nt).noalias() = J_feet.middleRows<6>(6 * k) * Y;
+    FYt.noalias() = Yt.lazyProduct(J_feet.middleRows<6>(6 * k).transpose());
     for (int j = 0; j < kCornersPerFoot; ++j) {
       const Vec3 r = r_c_.col(kCornersPerFoot * k + j);
       auto rows = Dt.middleRows<3>(o + 3 * j);
-      rows = FY_.topRows<3>().leftCols(nt);
-      rows.noalias() -= skew(r) * FY_.bottomRows<3>().leftCols(nt);
+      rows = FYt.leftCols<3>().transpose();
+      rows.noalias() -= skew(r) * FYt.rightCols<3>().transpose();
     }
   }
   // linkage forces: J_link Y
-  if (n_link_rows_ > 0) Dt.bottomRows(n_link_rows_).noalias() = J_link * Y;
+  if (n_link_rows_ > 0) {
+    FYt.leftCols(n_link_rows_).noalias() = Yt.lazyProduct(J_link.transpose());
+    Dt.bottomRows(n_link_rows_) = FYt.leftCols(n_link_rows_).transpose();
+  }
   // H = D' W D (upper triangle: one rank-nt update), f = -D' W d
   auto H = H_.topLeftCorner(nr, nr);
   auto f = f_.head(nr);
@@ -593,7 +613,8 @@ WbcStatus WholeBodyController::update(
     qdd_.noalias() += J_feet.middleRows<6>(6 * k).transpose() * w;
   }
   if (n_link_rows_ > 0) qdd_.noalias() += J_link.transpose() * u_.tail(n_link_rows_);
-  llt_.solveInPlace(qdd_);
+  L_.triangularView<Eigen::Lower>().solveInPlace(qdd_);
+  L_.transpose().triangularView<Eigen::Upper>().solveInPlace(qdd_);
   Vec3 fsum = Vec3::Zero();
   for (int c = 0; c < kNumContacts; ++c) fsum += u_.segment<3>(off_f_ + 3 * c);
   task_errors_(0) = (fsum - f_leg).lpNorm<Eigen::Infinity>();
