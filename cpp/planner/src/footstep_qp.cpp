@@ -50,31 +50,39 @@ FootstepQp::FootstepQp(const PlannerParams& p)
     arc_(0, j) = L_max_ * std::cos(th);
     arc_(1, j) = W_min_ + b * std::sin(th);
   }
+  // the arc's edge normals and offsets for both sides (k = +1, -1): the same arithmetic that
+  // add_region_rows did per call before
+  for (int side = 0; side < 2; ++side) {
+    const double k = side == 0 ? 1.0 : -1.0;
+    const Vec2 c(0.0, k * W_min_);
+    for (int j = 0; j < edges_; ++j) {
+      const Vec2 v0(arc_(0, j), k * arc_(1, j)), v1(arc_(0, j + 1), k * arc_(1, j + 1));
+      const Vec2 e = v1 - v0;
+      Vec2 nrm(e.y(), -e.x());
+      if (nrm.dot(0.5 * (v0 + v1) - c) < 0.0) nrm = -nrm;  // outward
+      nrm.normalize();
+      arc_nrm_[side].col(j) = nrm;
+      arc_rhs_[side](j) = nrm.dot(v0);
+    }
+  }
+  row_nrm_.setZero(2, max_in_);
 }
 
 FootstepQp::~FootstepQp() = default;
 
 int FootstepQp::iterations() const { return solver_->iterations(); }
 
-void FootstepQp::add_row(const Vec2& nrm, double rhs, int i, int prev_var, const Vec2& prev_const,
+void FootstepQp::add_row(const Vec2& nrm, double rhs, int prev_var, const Vec2& prev_const,
                          const HorizonAffine& aff, int shift_row, const Vec2& const_shift,
                          double tf) {
-  // row: nrm' (chi_i - chi_prev - Delta chi_i) <= rhs, with every term affine in z
-  const int n = n_var_ / 2, r = n_in_++;
-  A_.row(r).head(n_var_).setZero();
+  // row: nrm' (chi_i - chi_prev - Delta chi_i) <= rhs, with every term affine in z; here the
+  // bound, the coefficients in fill_rows
+  const int r = n_in_++;
+  row_nrm_.col(r) = nrm;
   double ub = rhs;
-  A_(r, i) += nrm.x();
-  A_(r, n + i) += nrm.y();
-  if (prev_var >= 0) {
-    A_(r, prev_var) -= nrm.x();
-    A_(r, n + prev_var) -= nrm.y();
-  } else {
-    ub += nrm.dot(prev_const);
-  }
+  if (prev_var < 0) ub += nrm.dot(prev_const);
   if (shift_row >= 0) {
     // Delta chi_i = T_f chidot_TO,i-1 = T_f (G_v X + h_v) per axis (errata 4.3)
-    A_.row(r).segment(0, n) -= tf * nrm.x() * aff.G.row(shift_row).head(n);
-    A_.row(r).segment(n, n) -= tf * nrm.y() * aff.G.row(shift_row).head(n);
     ub += tf * (nrm.x() * aff.h(shift_row, 0) + nrm.y() * aff.h(shift_row, 1));
   } else {
     ub += nrm.dot(const_shift);
@@ -83,35 +91,53 @@ void FootstepQp::add_row(const Vec2& nrm, double rhs, int i, int prev_var, const
   u_(r) = ub;
 }
 
+void FootstepQp::fill_rows(int r0, int i, int prev_var, const HorizonAffine& aff, int shift_row,
+                           double tf) {
+  // coefficient of z_c (axis a) in row r: n_a [c = i] - n_a [c = prev] - tf n_a G_v(c), each
+  // entry with the arithmetic of the former row-wise assembly (0 + n, 0 - n, then - (tf n) G),
+  // written down A_'s contiguous columns
+  const int n = n_var_ / 2, r1 = n_in_;
+  for (int a = 0; a < 2; ++a) {
+    for (int c = 0; c < n; ++c) {
+      double* col = &A_(0, a * n + c);
+      const double g = shift_row >= 0 ? aff.G(shift_row, c) : 0.0;
+      for (int r = r0; r < r1; ++r) {
+        const double nv = row_nrm_(a, r);
+        double v = c == i ? 0.0 + nv : (c == prev_var ? 0.0 - nv : 0.0);
+        if (shift_row >= 0) v -= (tf * nv) * g;
+        col[r] = v;
+      }
+    }
+  }
+}
+
 void FootstepQp::add_region_rows(int i, const HorizonAffine& aff, const FootstepQpInputs& in) {
   // previous footstep: a constant (physical stance foot, or the last stance foot in flight) or z
   const bool prev_is_const = (i == 0) || (i == 1 && in.stance);
   const int prev_var = prev_is_const ? -1 : i - 1;
   const int shift_row = (i == 0) ? -1 : 2 * (i - 1) + 1;
+  const int r0 = n_in_;
   if (in.hopping) {
     // rectangle 2 L_max x 2 W_max around the previous hop centre shifted by the flight travel
     const Vec2 ex(1.0, 0.0), ey(0.0, 1.0);
-    add_row(ex, L_max_, i, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
-    add_row(-ex, L_max_, i, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
-    add_row(ey, W_max_, i, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
-    add_row(-ey, W_max_, i, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
+    add_row(ex, L_max_, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
+    add_row(-ex, L_max_, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
+    add_row(ey, W_max_, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
+    add_row(-ey, W_max_, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
+    fill_rows(r0, i, prev_var, aff, shift_row, in.tf);
     return;
   }
   // k = +1 when the previous footstep is the right foot (errata 4.3); footstep j is the right foot
   // iff (j even) == right_first, and footstep 0's predecessor is the other foot
   const bool prev_right = (i == 0) ? !in.right_first : (((i - 1) % 2 == 0) == in.right_first);
   const double k = prev_right ? 1.0 : -1.0;
-  const Vec2 c(0.0, k * W_min_);
-  for (int j = 0; j < edges_; ++j) {
-    const Vec2 v0(arc_(0, j), k * arc_(1, j)), v1(arc_(0, j + 1), k * arc_(1, j + 1));
-    const Vec2 e = v1 - v0;
-    Vec2 nrm(e.y(), -e.x());
-    if (nrm.dot(0.5 * (v0 + v1) - c) < 0.0) nrm = -nrm;  // outward
-    nrm.normalize();
-    add_row(nrm, nrm.dot(v0), i, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
-  }
+  const int side = prev_right ? 0 : 1;
+  for (int j = 0; j < edges_; ++j)
+    add_row(arc_nrm_[side].col(j), arc_rhs_[side](j), prev_var, in.prev, aff, shift_row,
+            in.flight_shift, in.tf);
   // the cut through the centre: k dy >= W_min  <=>  -k dy <= -W_min
-  add_row(Vec2(0.0, -k), -W_min_, i, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
+  add_row(Vec2(0.0, -k), -W_min_, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
+  fill_rows(r0, i, prev_var, aff, shift_row, in.tf);
 }
 
 qp::QpStatus FootstepQp::solve(const HorizonAffine& aff, const FootstepQpInputs& in) {

@@ -16,6 +16,7 @@
 /// Hopping regions: rectangles 2 L_max x 2 W_max around the previous hop centre + Delta chi_i.
 #pragma once
 
+#include <array>
 #include <memory>
 
 #include "runsim/planner/horizon.hpp"
@@ -64,8 +65,11 @@ class FootstepQp {
 
  private:
   void add_region_rows(int i, const HorizonAffine& aff, const FootstepQpInputs& in);
-  void add_row(const Vec2& normal, double rhs, int i, int prev_var, const Vec2& prev_const,
+  void add_row(const Vec2& normal, double rhs, int prev_var, const Vec2& prev_const,
                const HorizonAffine& aff, int shift_row, const Vec2& const_shift, double tf);
+  // the coefficients of rows r0 .. n_in_ - 1 (one footstep's, normals in row_nrm_), written
+  // column by column into the column-major A_
+  void fill_rows(int r0, int i, int prev_var, const HorizonAffine& aff, int shift_row, double tf);
 
   double alpha_ft_, alpha_ft_first_stance_, alpha_v_;
   double L_max_, W_min_, W_max_;
@@ -78,6 +82,11 @@ class FootstepQp {
   int n_in_ = 0, n_eq_ = 0, n_var_ = 0;
   FootstepMat x_ = FootstepMat::Zero();
   Eigen::Matrix<double, 2, 65> arc_;  ///< unit half-ellipse arc vertices (k = +1), columns
+  /// Outward unit normals of the arc's edges and their offsets n' v_0, for k = +1 (index 0) and
+  /// k = -1 (index 1): fixed by the parameters, computed once.
+  std::array<Eigen::Matrix<double, 2, 64>, 2> arc_nrm_;
+  std::array<Eigen::Matrix<double, 1, 64>, 2> arc_rhs_;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> row_nrm_;  ///< normal of each inequality row (2 x max_in_)
 };
 
 }  // namespace runsim::planner
