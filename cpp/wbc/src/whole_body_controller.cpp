@@ -30,6 +30,80 @@ Vec3 orientation_error(const Mat3& rot_ref, const Mat3& rot) {
   return aa.angle() * aa.axis();
 }
 
+// Y' := Y' M^-1 in place with M = L L': Y' is nt x n (column-major, leading dimension ld), L lower
+// triangular n x n (column-major, leading dimension n). Forward Z L' = Y' (column i: z_i = (y_i -
+// sum_{k<i} L(i,k) z_k) / L(i,i)), then backward Y' L = Z (y_i = (z_i - sum_{k>i} L(k,i) y_k) /
+// L(i,i), from the last column). Columns in blocks of kB, so that each finished column is read
+// once per block: a column is nt contiguous doubles, every update an axpy down it.
+constexpr int kB = 4;
+void right_solve_spd(double* y, int ld, int nt, const double* l, int n) {
+  int i = 0;
+  for (; i + kB <= n; i += kB) {
+    for (int k = 0; k < i; ++k) {
+      const double* yk = y + k * ld;
+      double c[kB];
+      for (int b = 0; b < kB; ++b) c[b] = l[i + b + k * n];
+      for (int r = 0; r < nt; ++r) {
+        const double v = yk[r];
+        for (int b = 0; b < kB; ++b) y[(i + b) * ld + r] -= c[b] * v;
+      }
+    }
+    for (int b = 0; b < kB; ++b) {
+      double* yb = y + (i + b) * ld;
+      for (int q = 0; q < b; ++q) {
+        const double c = l[i + b + (i + q) * n];
+        const double* yq = y + (i + q) * ld;
+        for (int r = 0; r < nt; ++r) yb[r] -= c * yq[r];
+      }
+      const double d = l[i + b + (i + b) * n];
+      for (int r = 0; r < nt; ++r) yb[r] /= d;
+    }
+  }
+  for (; i < n; ++i) {
+    double* yi = y + i * ld;
+    for (int k = 0; k < i; ++k) {
+      const double c = l[i + k * n];
+      const double* yk = y + k * ld;
+      for (int r = 0; r < nt; ++r) yi[r] -= c * yk[r];
+    }
+    const double d = l[i + i * n];
+    for (int r = 0; r < nt; ++r) yi[r] /= d;
+  }
+  int e = n;  // columns e .. n - 1 are done
+  for (; e - kB >= 0; e -= kB) {
+    const int s = e - kB;
+    for (int k = e; k < n; ++k) {
+      const double* yk = y + k * ld;
+      double c[kB];
+      for (int b = 0; b < kB; ++b) c[b] = l[k + (s + b) * n];
+      for (int r = 0; r < nt; ++r) {
+        const double v = yk[r];
+        for (int b = 0; b < kB; ++b) y[(s + b) * ld + r] -= c[b] * v;
+      }
+    }
+    for (int b = kB - 1; b >= 0; --b) {
+      double* yb = y + (s + b) * ld;
+      for (int q = b + 1; q < kB; ++q) {
+        const double c = l[s + q + (s + b) * n];
+        const double* yq = y + (s + q) * ld;
+        for (int r = 0; r < nt; ++r) yb[r] -= c * yq[r];
+      }
+      const double d = l[s + b + (s + b) * n];
+      for (int r = 0; r < nt; ++r) yb[r] /= d;
+    }
+  }
+  for (int j = e - 1; j >= 0; --j) {
+    double* yj = y + j * ld;
+    for (int k = j + 1; k < n; ++k) {
+      const double c = l[k + j * n];
+      const double* yk = y + k * ld;
+      for (int r = 0; r < nt; ++r) yj[r] -= c * yk[r];
+    }
+    const double d = l[j + j * n];
+    for (int r = 0; r < nt; ++r) yj[r] /= d;
+  }
+}
+
 void require(bool ok, const char* what) {
   if (!ok) throw std::invalid_argument(what);
 }
@@ -406,22 +480,13 @@ WbcStatus WholeBodyController::update(
   select_free_variables();
   const int nr = nr_, nt = n_task_rows_;
   // Y' = J M^-1 for the stacked tasks (torso, feet, linkage), held transposed (nt x nv): the
-  // substitutions Z = J L^-T (Z L' = J) and Y' = Z L^-1 (Y' L = Z), column by column of J,
-  // each column an axpy of length nt (header: assembly)
+  // substitutions Z = J L^-T (Z L' = J) and Y' = Z L^-1 (Y' L = Z), column by column of J in
+  // blocks of 4, each update an axpy of length nt (header: assembly)
   auto Yt = Yt_.topRows(nt);
   Yt.topRows<3>() = J_torso;
   Yt.middleRows(3, 6 * kNumFeet) = J_feet;
   if (n_link_rows_ > 0) Yt.middleRows(3 + 6 * kNumFeet, n_link_rows_) = J_link;
-  for (int i = 0; i < nv_; ++i) {
-    auto yi = Yt.col(i);
-    for (int k = 0; k < i; ++k) yi -= L_(i, k) * Yt.col(k);
-    yi /= L_(i, i);
-  }
-  for (int i = nv_ - 1; i >= 0; --i) {
-    auto yi = Yt.col(i);
-    for (int k = i + 1; k < nv_; ++k) yi -= L_(k, i) * Yt.col(k);
-    yi /= L_(i, i);
-  }
+  right_solve_spd(Yt_.data(), static_cast<int>(Yt_.outerStride()), nt, L_.data(), nv_);
 
   // desired task accelerations and weights, row by row (torso, feet, linkage)
   // torso orientation task: domega_des = domega_ref + kp o e_R + kd o (omega_ref - omega)
@@ -491,12 +556,12 @@ WbcStatus WholeBodyController::update(
   for (int i = 0; i < n_act_; ++i)
     Dt.row(i) = Yt.col(model_.actuated_dofs[static_cast<std::size_t>(i)]).transpose();
   // corner forces of a loaded foot: Jc_j Y = J_p Y - skew(r_j) J_r Y from the foot's 6 x nt
-  // product J_foot Y (formed transposed, Y' J_foot', column by column of Y')
+  // product J_foot Y (formed transposed, Y' J_foot')
   auto FYt = FYt_.topRows(nt);
   for (int k = 0; k < kNumFeet; ++k) {
     const int o = foot_off_r_[k];
     if (o < 0) continue;
-    FYt.noalias() = Yt.lazyProduct(J_feet.middleRows<6>(6 * k).transpose());
+    FYt.noalias() = Yt * J_feet.middleRows<6>(6 * k).transpose();
     for (int j = 0; j < kCornersPerFoot; ++j) {
       const Vec3 r = r_c_.col(kCornersPerFoot * k + j);
       auto rows = Dt.middleRows<3>(o + 3 * j);
@@ -506,7 +571,7 @@ WbcStatus WholeBodyController::update(
   }
   // linkage forces: J_link Y
   if (n_link_rows_ > 0) {
-    FYt.leftCols(n_link_rows_).noalias() = Yt.lazyProduct(J_link.transpose());
+    FYt.leftCols(n_link_rows_).noalias() = Yt * J_link.transpose();
     Dt.bottomRows(n_link_rows_) = FYt.leftCols(n_link_rows_).transpose();
   }
   // H = D' W D (upper triangle: one rank-nt update), f = -D' W d

@@ -61,10 +61,10 @@
 /// about half the flops of forming L^-1 A_u for every free column (n_t + n_r columns solved,
 /// then an n_t x nv x n_r product) and skips the unloaded foot's Jacobians. Y is held
 /// transposed, Y' = J M^-1 (n_t x nv, column-major): the two substitutions J L^-T and
-/// (J L^-T) L^-1 then run column by column of J, i.e. as contiguous axpys of length n_t, and
-/// M's Cholesky is Eigen's unblocked kernel (the one LLT uses below 32 columns) without LLT's
-/// L1-norm pass. (Eigen's dynamic-size triangular solve on Y's 21 columns went through its
-/// blocked GEMM path and cost about as much as the WBC's QP factorisation.)
+/// (J L^-T) L^-1 then run column by column of J in blocks of 4 columns, as contiguous axpys of
+/// length n_t, and M's Cholesky is Eigen's unblocked kernel (the one LLT uses below 32 columns)
+/// without LLT's L1-norm pass. Measured alone (22 x 22, 21 task rows, -O3): Eigen's LLT and
+/// dynamic triangular solve on Y's columns 1.2 + 4.3 us, these 1.1 + 2.6 us.
 ///
 /// Real-time contract: the constructor sizes every buffer; update() does not allocate, throw
 /// or print, and never leaves NaN in its outputs: on bad input or QP failure it reports a
