@@ -48,14 +48,23 @@ bool build_horizontal_phase(const PolyCoeffs<5>& pz, double ts, double z_floor, 
                             HorizontalPhase& hp) {
   if (!(ts > 0.0) || n_f < 1 || n_f > kMaxFocusSamples) return false;
   hp.ts = ts;
-  // sample the force-focus rows d(t_k)' at interior midpoints (errata 3.13: 0/0 at the ends)
+  // sample the force-focus rows d(t_k)' at interior midpoints (errata 3.13: 0/0 at the ends):
+  // focus_row's arithmetic, with the powers 1, t, ..., t^5 formed once per sample (t_pos<6>;
+  // t_pos<5>, t_acc<5> and t_acc<6> hold the same products of the same powers) and z''(t) + g
+  // evaluated once for the check and the row
   Eigen::Matrix<double, kMaxFocusSamples, 6> d;
   const double h = ts / n_f;
   for (int k = 0; k < n_f; ++k) {
     const double t = (k + 0.5) * h;
-    const double zdd_g = t_acc<5>(t) * pz + g;
+    const Row6 pos6 = t_pos<6>(t);
+    Row6 acc6;
+    acc6 << 0.0, 0.0, 2 * pos6(0), 6 * pos6(1), 12 * pos6(2), 20 * pos6(3);
+    const Eigen::Matrix<double, 1, 5> pos5 = pos6.head<5>(), acc5 = acc6.head<5>();
+    const double zdd_g = acc5 * pz + g;
     if (!(std::abs(zdd_g) >= kMinVerticalLegAccel)) return false;
-    d.row(k) = focus_row(pz, t, z_floor, g);
+    const double z = pos5 * pz;
+    const double w = (z - z_floor) / zdd_g;
+    d.row(k) = pos6 - w * acc6;
   }
   // mean focus-point row l' (errata 3.14) and M = int k k' dt by the midpoint rule (eq. 3.15)
   hp.l = d.topRows(n_f).colwise().mean();
