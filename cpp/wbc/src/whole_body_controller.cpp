@@ -30,80 +30,6 @@ Vec3 orientation_error(const Mat3& rot_ref, const Mat3& rot) {
   return aa.angle() * aa.axis();
 }
 
-// Y' := Y' M^-1 in place with M = L L': Y' is nt x n (column-major, leading dimension ld), L lower
-// triangular n x n (column-major, leading dimension n). Forward Z L' = Y' (column i: z_i = (y_i -
-// sum_{k<i} L(i,k) z_k) / L(i,i)), then backward Y' L = Z (y_i = (z_i - sum_{k>i} L(k,i) y_k) /
-// L(i,i), from the last column). Columns in blocks of kB, so that each finished column is read
-// once per block: a column is nt contiguous doubles, every update an axpy down it.
-constexpr int kB = 4;
-void right_solve_spd(double* y, int ld, int nt, const double* l, int n) {
-  int i = 0;
-  for (; i + kB <= n; i += kB) {
-    for (int k = 0; k < i; ++k) {
-      const double* yk = y + k * ld;
-      double c[kB];
-      for (int b = 0; b < kB; ++b) c[b] = l[i + b + k * n];
-      for (int r = 0; r < nt; ++r) {
-        const double v = yk[r];
-        for (int b = 0; b < kB; ++b) y[(i + b) * ld + r] -= c[b] * v;
-      }
-    }
-    for (int b = 0; b < kB; ++b) {
-      double* yb = y + (i + b) * ld;
-      for (int q = 0; q < b; ++q) {
-        const double c = l[i + b + (i + q) * n];
-        const double* yq = y + (i + q) * ld;
-        for (int r = 0; r < nt; ++r) yb[r] -= c * yq[r];
-      }
-      const double d = l[i + b + (i + b) * n];
-      for (int r = 0; r < nt; ++r) yb[r] /= d;
-    }
-  }
-  for (; i < n; ++i) {
-    double* yi = y + i * ld;
-    for (int k = 0; k < i; ++k) {
-      const double c = l[i + k * n];
-      const double* yk = y + k * ld;
-      for (int r = 0; r < nt; ++r) yi[r] -= c * yk[r];
-    }
-    const double d = l[i + i * n];
-    for (int r = 0; r < nt; ++r) yi[r] /= d;
-  }
-  int e = n;  // columns e .. n - 1 are done
-  for (; e - kB >= 0; e -= kB) {
-    const int s = e - kB;
-    for (int k = e; k < n; ++k) {
-      const double* yk = y + k * ld;
-      double c[kB];
-      for (int b = 0; b < kB; ++b) c[b] = l[k + (s + b) * n];
-      for (int r = 0; r < nt; ++r) {
-        const double v = yk[r];
-        for (int b = 0; b < kB; ++b) y[(s + b) * ld + r] -= c[b] * v;
-      }
-    }
-    for (int b = kB - 1; b >= 0; --b) {
-      double* yb = y + (s + b) * ld;
-      for (int q = b + 1; q < kB; ++q) {
-        const double c = l[s + q + (s + b) * n];
-        const double* yq = y + (s + q) * ld;
-        for (int r = 0; r < nt; ++r) yb[r] -= c * yq[r];
-      }
-      const double d = l[s + b + (s + b) * n];
-      for (int r = 0; r < nt; ++r) yb[r] /= d;
-    }
-  }
-  for (int j = e - 1; j >= 0; --j) {
-    double* yj = y + j * ld;
-    for (int k = j + 1; k < n; ++k) {
-      const double c = l[k + j * n];
-      const double* yk = y + k * ld;
-      for (int r = 0; r < nt; ++r) yj[r] -= c * yk[r];
-    }
-    const double d = l[j + j * n];
-    for (int r = 0; r < nt; ++r) yj[r] /= d;
-  }
-}
-
 void require(bool ok, const char* what) {
   if (!ok) throw std::invalid_argument(what);
 }
@@ -236,10 +162,10 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       off_f_(n_act_),
       off_l_(n_act_ + 3 * kNumContacts),
       n_task_rows_(3 + 6 * kNumFeet + 3 * model.n_links),
-      L_(Mat::Zero(model.nv, model.nv)),
+      llt_(model.nv),
       A_u_(Mat::Zero(model.nv, nu_)),
-      Yt_(Mat::Zero(n_task_rows_, model.nv)),
-      FYt_(n_task_rows_, 6),
+      Y_(Mat::Zero(model.nv, n_task_rows_)),
+      FY_(6, n_task_rows_),
       J_feet_(RowMat::Zero(6 * kNumFeet, model.nv)),
       J_link_(RowMat::Zero(3 * model.n_links, model.nv)),
       h_(Vec::Zero(model.nv)),
@@ -267,7 +193,7 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       solver_(nu_, 0, n_in_) {
   // selection matrix S' (6.2): unit columns at the actuated dofs
   for (int i = 0; i < n_act_; ++i) A_u_(model_.actuated_dofs[static_cast<std::size_t>(i)], i) = 1.0;
-  FYt_.setZero();
+  FY_.setZero();
   r_c_.setZero();
   for (int k = 0; k < kNumFeet; ++k) {
     foot_pos_ref_[k].setZero();
@@ -335,16 +261,12 @@ const Mat& WholeBodyController::Q() const {
     }
   }
   if (n_link_rows_ > 0) A_u_.middleCols(off_l_, n_link_rows_) = J_link_.transpose();
-  Q_ = A_u_;
-  L_.triangularView<Eigen::Lower>().solveInPlace(Q_);
-  L_.transpose().triangularView<Eigen::Upper>().solveInPlace(Q_);
+  Q_ = llt_.solve(A_u_);
   return Q_;
 }
 
 const Vec& WholeBodyController::qdd_mb() const {
-  qdd_mb_ = -h_;
-  L_.triangularView<Eigen::Lower>().solveInPlace(qdd_mb_);
-  L_.transpose().triangularView<Eigen::Upper>().solveInPlace(qdd_mb_);
+  qdd_mb_ = -llt_.solve(h_);
   return qdd_mb_;
 }
 
@@ -468,10 +390,9 @@ WbcStatus WholeBodyController::update(
   if (n_link_rows_ > 0) J_link_ = J_link;
   h_ = h;
 
-  // Cholesky of M = L L' (6.6): Eigen's unblocked kernel, the one LLT calls below 32 columns
-  // (the same factor), without LLT's L1-norm pass (header: assembly)
-  L_ = M;
-  if (Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(L_) >= 0) {
+  // Cholesky of M = L L' (6.6)
+  llt_.compute(M);
+  if (llt_.info() != Eigen::Success) {
     fallback(WbcStatus::kMassMatrixNotPd);
     return status_;
   }
@@ -479,14 +400,13 @@ WbcStatus WholeBodyController::update(
   // the QP's variables: swing feet with s_k = 0 drop out (header: reduced QP)
   select_free_variables();
   const int nr = nr_, nt = n_task_rows_;
-  // Y' = J M^-1 for the stacked tasks (torso, feet, linkage), held transposed (nt x nv): the
-  // substitutions Z = J L^-T (Z L' = J) and Y' = Z L^-1 (Y' L = Z), column by column of J in
-  // blocks of 4, each update an axpy of length nt (header: assembly)
-  auto Yt = Yt_.topRows(nt);
-  Yt.topRows<3>() = J_torso;
-  Yt.middleRows(3, 6 * kNumFeet) = J_feet;
-  if (n_link_rows_ > 0) Yt.middleRows(3 + 6 * kNumFeet, n_link_rows_) = J_link;
-  right_solve_spd(Yt_.data(), static_cast<int>(Yt_.outerStride()), nt, L_.data(), nv_);
+  // Y = M^-1 J' for the stacked tasks (torso, feet, linkage): two triangular solves on nt
+  // columns (header: assembly)
+  auto Y = Y_.leftCols(nt);
+  Y.middleCols<3>(0) = J_torso.transpose();
+  Y.middleCols(3, 6 * kNumFeet) = J_feet.transpose();
+  if (n_link_rows_ > 0) Y.middleCols(3 + 6 * kNumFeet, n_link_rows_) = J_link.transpose();
+  llt_.solveInPlace(Y);
 
   // desired task accelerations and weights, row by row (torso, feet, linkage)
   // torso orientation task: domega_des = domega_ref + kp o e_R + kd o (omega_ref - omega)
@@ -543,37 +463,32 @@ WbcStatus WholeBodyController::update(
   }
 
   // every acceleration task (6.15): D = J M^-1 A_u, d = a - Jdot qdot - J qdd_MB
-  // = a - Jdot qdot + J M^-1 h; weighted by sqrt(W): the rows of Y' are scaled, so that
+  // = a - Jdot qdot + J M^-1 h; weighted by sqrt(W): the columns of Y are scaled, so that
   // Dt = A_u' Y = (sqrt(W) D)' over the free variables and dw = sqrt(W) d
   for (int i = 0; i < nt; ++i) {
     const double sw = std::sqrt(w_rows_(i));
-    Yt.row(i) *= sw;
+    Y.col(i) *= sw;
     dw_(i) = sw * a_rows_(i);
   }
-  dw_.head(nt).noalias() += Yt * h;
+  dw_.head(nt).noalias() += Y.transpose() * h;
   auto Dt = Dt_.topLeftCorner(nr, nt);
   // torques: A_u's columns are unit vectors (S'), so their rows of Dt are rows of Y
-  for (int i = 0; i < n_act_; ++i)
-    Dt.row(i) = Yt.col(model_.actuated_dofs[static_cast<std::size_t>(i)]).transpose();
+  for (int i = 0; i < n_act_; ++i) Dt.row(i) = Y.row(model_.actuated_dofs[static_cast<std::size_t>(i)]);
   // corner forces of a loaded foot: Jc_j Y = J_p Y - skew(r_j) J_r Y from the foot's 6 x nt
-  // product J_foot Y (formed transposed, Y' J_foot')
-  auto FYt = FYt_.topRows(nt);
+  // product J_foot Y
   for (int k = 0; k < kNumFeet; ++k) {
     const int o = foot_off_r_[k];
     if (o < 0) continue;
-    FYt.noalias() = Yt * J_feet.middleRows<6>(6 * k).transpose();
+    FY_.leftCols(nt).noalias() = J_feet.middleRows<6>(6 * k) * Y;
     for (int j = 0; j < kCornersPerFoot; ++j) {
       const Vec3 r = r_c_.col(kCornersPerFoot * k + j);
       auto rows = Dt.middleRows<3>(o + 3 * j);
-      rows = FYt.leftCols<3>().transpose();
-      rows.noalias() -= skew(r) * FYt.rightCols<3>().transpose();
+      rows = FY_.topRows<3>().leftCols(nt);
+      rows.noalias() -= skew(r) * FY_.bottomRows<3>().leftCols(nt);
     }
   }
   // linkage forces: J_link Y
-  if (n_link_rows_ > 0) {
-    FYt.leftCols(n_link_rows_).noalias() = Yt * J_link.transpose();
-    Dt.bottomRows(n_link_rows_) = FYt.leftCols(n_link_rows_).transpose();
-  }
+  if (n_link_rows_ > 0) Dt.bottomRows(n_link_rows_).noalias() = J_link * Y;
   // H = D' W D (upper triangle: one rank-nt update), f = -D' W d
   auto H = H_.topLeftCorner(nr, nr);
   auto f = f_.head(nr);
@@ -678,8 +593,7 @@ WbcStatus WholeBodyController::update(
     qdd_.noalias() += J_feet.middleRows<6>(6 * k).transpose() * w;
   }
   if (n_link_rows_ > 0) qdd_.noalias() += J_link.transpose() * u_.tail(n_link_rows_);
-  L_.triangularView<Eigen::Lower>().solveInPlace(qdd_);
-  L_.transpose().triangularView<Eigen::Upper>().solveInPlace(qdd_);
+  llt_.solveInPlace(qdd_);
   Vec3 fsum = Vec3::Zero();
   for (int c = 0; c < kNumContacts; ++c) fsum += u_.segment<3>(off_f_ + 3 * c);
   task_errors_(0) = (fsum - f_leg).lpNorm<Eigen::Infinity>();

@@ -59,12 +59,7 @@
 /// the foot's 6 x n_t product J_foot Y), the linkage's J_link' (rows J_link Y). H = D' W D is
 /// one symmetric rank-n_t update of the sqrt(W)-scaled D' (upper triangle, mirrored). This is
 /// about half the flops of forming L^-1 A_u for every free column (n_t + n_r columns solved,
-/// then an n_t x nv x n_r product) and skips the unloaded foot's Jacobians. Y is held
-/// transposed, Y' = J M^-1 (n_t x nv, column-major): the two substitutions J L^-T and
-/// (J L^-T) L^-1 then run column by column of J in blocks of 4 columns, as contiguous axpys of
-/// length n_t, and M's Cholesky is Eigen's unblocked kernel (the one LLT uses below 32 columns)
-/// without LLT's L1-norm pass. Measured alone (22 x 22, 21 task rows, -O3): Eigen's LLT and
-/// dynamic triangular solve on Y's columns 1.2 + 4.3 us, these 1.1 + 2.6 us.
+/// then an n_t x nv x n_r product) and skips the unloaded foot's Jacobians.
 ///
 /// Real-time contract: the constructor sizes every buffer; update() does not allocate, throw
 /// or print, and never leaves NaN in its outputs: on bad input or QP failure it reports a
@@ -380,10 +375,10 @@ class WholeBodyController {
 
   // workspace (sized in the constructor)
   int n_task_rows_;  // stacked acceleration-task rows: torso 3, feet 12, linkage 3 n_links
-  Mat L_;            // nv x nv: Cholesky factor of M = L L' (lower triangle)
+  Eigen::LLT<Mat> llt_;
   mutable Mat A_u_;  // nv x nu, full layout (diagnostics, on demand: Q())
-  Mat Yt_;           // n_task_rows x nv: (M^-1 J')' = J M^-1 of the stacked tasks, rows scaled by sqrt(W)
-  Eigen::Matrix<double, Eigen::Dynamic, 6> FYt_;  // n_task_rows x 6: one foot's (J_foot Y)'
+  Mat Y_;            // nv x n_task_rows: M^-1 J' of the stacked tasks, columns scaled by sqrt(W)
+  Eigen::Matrix<double, 6, Eigen::Dynamic> FY_;  // 6 x n_task_rows: one foot's J_foot Y
   RowMat J_feet_, J_link_;  // copies of the last update's Jacobians (for Q())
   Vec h_;            // copy of the last update's h (for qdd_mb())
   mutable Mat Q_;    // nv x nu (diagnostics, on demand)
