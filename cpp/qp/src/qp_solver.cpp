@@ -730,10 +730,8 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
   // matrix-vector products, the kernels the rest of the solve uses; triangular kernels were
   // measured slower in the benchmark's interleaved, cache-cold setting)
   j_lazy_ = true;
-  // a cold start adds every member row by row through J (normal_times_j): J0 is needed anyway
   const bool use_warm =
       settings_.warm_start && warm_valid_ && warm_n_in_ == n_in && (warm_n_ < 0 || warm_n_ == n);
-  if (!use_warm) ensure_j0();
   x0_.head(n) = -f;
   j0t_times(x0_.data(), 0);
   j0_times(x0_.data());
