@@ -221,8 +221,9 @@ class QpSolver {
   struct Problem;
   template <class MatA>
   bool validate(const Problem<MatA>& p) const;
-  /// Cholesky of H + reg I and J0 = L^-T (cached while H is bit-identical): kOptimal on
-  /// success, kInvalidInput for NaN/Inf in H, kNotPositiveDefinite.
+  /// Cholesky of H + reg I, L and U = L' (cached while H is bit-identical; J0 = L^-T only on
+  /// demand, ensure_j0()): kOptimal on success, kInvalidInput for NaN/Inf in H,
+  /// kNotPositiveDefinite.
   QpStatus factorize(const Eigen::Ref<const Mat>& H);
   /// Form J0 = U^-1 explicitly (and hinv_est_) for the cached factorisation, once.
   void ensure_j0();
@@ -270,7 +271,7 @@ class QpSolver {
   bool has_box_ = false;
 
   // factorisation (Goldfarb-Idnani): H = L L', J = L^-T Q, J' N = [R; 0], N = active normals
-  Mat chol_;      ///< max_n x max_n: U = L' (upper) of the last H, column-major
+  Mat chol_;      ///< max_n x max_n: U = L' in the upper triangle, L in the lower one (last H)
   Mat j0_;        ///< max_n x max_n: U^-1 = L^-T of the last H, when j0_valid_ (ensure_j0())
   Vec inv_diag_;  ///< max_n: 1 / U(i, i) of the cached factorisation
   mutable Vec tmp2_;  ///< max_n: scratch of j0_times / j0t_times
