@@ -328,7 +328,11 @@ void expose_planner(py::module_& m) {
       RW(timing_step_s)
       RW(timing_min_gain)
       RW(timing_freeze_s)
-      RW(timing_cost_min);
+      RW(timing_cost_min)
+      RW(lateral_recovery)
+      RW(lateral_width_min_m)
+      RW(lateral_cost_min)
+      RW(lateral_timing);
 #undef RW
   bind_field_table(params_cls);
 
@@ -366,6 +370,8 @@ void expose_planner(py::module_& m) {
       .def_readonly("phase_ticks", &PlannerOutput::phase_ticks, "T_p,1 in ticks (step timing may change it)")
       .def_readonly("next_touchdown_tick", &PlannerOutput::next_touchdown_tick, "tick of phase 2's touch-down")
       .def_readonly("timing_cost", &PlannerOutput::timing_cost, "footstep cost (eq. 4.1 terms) of the last re-plan")
+      .def_readonly("lateral_cost", &PlannerOutput::lateral_cost, "its lateral (y) share")
+      .def_readonly("lateral_recovery", &PlannerOutput::lateral_recovery, "the lateral recovery is on")
       .def_property_readonly("cop", vec_view(&PlannerOutput::cop), "force focus point of phase 1 (2,), m")
       .def_readonly("status", &PlannerOutput::status, "PlannerStatus of the producing update")
       .def_readonly("replanned", &PlannerOutput::replanned, "False when the optional near-take-off guard held the plan")

@@ -127,3 +127,40 @@ def test_running_without_cop_adaptation_does_not_fall():
     foot = d["stance_foot"][stance, 0].astype(int)
     placed = d["ref_foot_pos"][stance].reshape(-1, 2, 3)[np.arange(foot.size), foot, :2]
     np.testing.assert_allclose(d["cop"][stance], placed, atol=1e-6)
+
+
+@pytest.mark.slow
+def test_left_push_towards_the_stance_side_is_caught_with_the_lateral_recovery():
+    # lateral recovery (planner.lateral_recovery, docs/mujoco_run.md "Lateral pushes: the lateral
+    # recovery"): 30 N s to the left in 0.2 s mid left stance, the side the right foot must catch it
+    # from. Off, that foot may not land across W_min and its stance pumps the CoM outwards: falls
+    # 0.9 s after the push. On (width -0.05 m, lateral timing): no fall through 3 s after the push,
+    # the right foot lands left of W_min from the stance foot, that stance is shortened, and the
+    # lateral CoM speed is back within the unpushed gait's sway at the end
+    from runsim.experiments.robot import push_overrides
+
+    def run(on):
+        c = {"angle_deg": 90.0, "duration_s": 0.2, "cop_adaptation": True, "impulse_ns": 30.0, "window_s": 3.0,
+             "require_converged": False, "push_after_s": 3.0, "nocop_switch_s": 2.0,
+             "overrides": {"planner.lateral_recovery": on, "planner.lateral_width_min_m": -0.05}}
+        cfg = _base_config(push_overrides(c))
+        out = mujoco_run.simulate(cfg, record_frames=False)
+        return cfg, out, {k: np.array(v[: out.log.rows]) for k, v in out.log.data.items()}
+
+    _, off, _ = run(False)
+    assert off.fell and off.fell_at_s < 5.0, (off.fell, off.fell_at_s)
+    cfg, out, d = run(True)
+    assert not out.fell, out.reason
+    t, fc, fp = d["t"][:, 0], d["foot_contact_actual"] > 0.5, d["foot_pos"]
+    start = out.log.attrs["push_start_s"]
+    # the first right touch-down after the push: left of the left (stance) foot's line minus W_min
+    td = np.flatnonzero(fc[1:, 1] & ~fc[:-1, 1]) + 1
+    k = td[t[td] > start][0]
+    assert fp[k, 4] > fp[k, 1] - cfg.planner.step_width_min_m + 0.1, (fp[k, 4], fp[k, 1])
+    # that stance is shorter than T_s (whole ticks of the candidate grid)
+    sub, pc = d["subphase"][:, 0], d["phase_count"][:, 0]
+    p = pc[k + 20]
+    n = int((sub[pc == p] == 1).sum())
+    assert n < 310 and (310 - n) % 40 == 0, n
+    # back within the unpushed sway (about 0.3 m/s) over the last stride
+    assert np.abs(d["com_vel"][t > t[-1] - 0.5, 1]).max() < 0.6

@@ -317,7 +317,7 @@ const Command& RunningController::step(const Measurement& meas) {
     }
     planned_prev_[fi] = planned;
     if (sw.stance()) continue;
-    if (!walking && !hopping_ && planner_->params().step_timing) {
+    if (!walking && !hopping_ && planner_->params().adapts_timing()) {
       // step timing: the foot in the air lands at phase 2's touch-down, which moves with phase 1's
       // adapted stance; the swing is re-timed from its lift-off (nothing else of the switch changes)
       const planner::PlannerOutput& po = planner_->output();

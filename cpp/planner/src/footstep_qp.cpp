@@ -25,6 +25,7 @@ FootstepQp::FootstepQp(const PlannerParams& p)
       L_max_(p.step_length_max_m),
       W_min_(p.step_width_min_m),
       W_max_(p.step_width_max_m),
+      W_rel_(p.lateral_width_min_m),
       cop_adaptation_(p.cop_adaptation),
       edges_(p.region_polygon_edges) {
   if (edges_ < 2 || edges_ > 64)
@@ -50,19 +51,30 @@ FootstepQp::FootstepQp(const PlannerParams& p)
     arc_(0, j) = L_max_ * std::cos(th);
     arc_(1, j) = W_min_ + b * std::sin(th);
   }
+  // the same arc with the lateral recovery's width W_rel_ < W_max
+  Eigen::Matrix<double, 2, 65> arc_rel;
+  const double b_rel = W_max_ - W_rel_;
+  for (int j = 0; j <= edges_; ++j) {
+    const double th = M_PI * j / edges_;
+    arc_rel(0, j) = arc_(0, j);
+    arc_rel(1, j) = W_rel_ + b_rel * std::sin(th);
+  }
   // the arc's edge normals and offsets for both sides (k = +1, -1): the same arithmetic that
-  // add_region_rows did per call before
-  for (int side = 0; side < 2; ++side) {
+  // add_region_rows did per call before; indices 2, 3 with W_rel_
+  for (int idx = 0; idx < 4; ++idx) {
+    const int side = idx % 2;
+    const bool rel = idx >= 2;
+    const auto& arc = rel ? arc_rel : arc_;
     const double k = side == 0 ? 1.0 : -1.0;
-    const Vec2 c(0.0, k * W_min_);
+    const Vec2 c(0.0, k * (rel ? W_rel_ : W_min_));
     for (int j = 0; j < edges_; ++j) {
-      const Vec2 v0(arc_(0, j), k * arc_(1, j)), v1(arc_(0, j + 1), k * arc_(1, j + 1));
+      const Vec2 v0(arc(0, j), k * arc(1, j)), v1(arc(0, j + 1), k * arc(1, j + 1));
       const Vec2 e = v1 - v0;
       Vec2 nrm(e.y(), -e.x());
       if (nrm.dot(0.5 * (v0 + v1) - c) < 0.0) nrm = -nrm;  // outward
       nrm.normalize();
-      arc_nrm_[side].col(j) = nrm;
-      arc_rhs_[side](j) = nrm.dot(v0);
+      arc_nrm_[idx].col(j) = nrm;
+      arc_rhs_[idx](j) = nrm.dot(v0);
     }
   }
   row_nrm_.setZero(2, max_in_);
@@ -131,12 +143,13 @@ void FootstepQp::add_region_rows(int i, const HorizonAffine& aff, const Footstep
   // iff (j even) == right_first, and footstep 0's predecessor is the other foot
   const bool prev_right = (i == 0) ? !in.right_first : (((i - 1) % 2 == 0) == in.right_first);
   const double k = prev_right ? 1.0 : -1.0;
-  const int side = prev_right ? 0 : 1;
+  const int side = (prev_right ? 0 : 1) + (in.relaxed_width ? 2 : 0);
+  const double w_min = in.relaxed_width ? W_rel_ : W_min_;
   for (int j = 0; j < edges_; ++j)
     add_row(arc_nrm_[side].col(j), arc_rhs_[side](j), prev_var, in.prev, aff, shift_row,
             in.flight_shift, in.tf);
   // the cut through the centre: k dy >= W_min  <=>  -k dy <= -W_min
-  add_row(Vec2(0.0, -k), -W_min_, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
+  add_row(Vec2(0.0, -k), -w_min, prev_var, in.prev, aff, shift_row, in.flight_shift, in.tf);
   fill_rows(r0, i, prev_var, aff, shift_row, in.tf);
 }
 

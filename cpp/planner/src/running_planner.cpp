@@ -110,6 +110,17 @@ const std::vector<FieldInfo<PlannerParams>>& PlannerParams::fields() {
     RUNSIM_FIELD(t, timing_cost_min, "",
                  "step timing: no search while the re-plan's footstep cost (eq. 4.1 terms) is below this")
         .min(0.0);
+    RUNSIM_FIELD(t, lateral_recovery, "",
+                 "lateral recovery (ours, issue 12): while the lateral footstep cost is large, the regions use "
+                 "lateral_width_min_m instead of W_min (and, with lateral_timing, the stance duration is adapted)");
+    RUNSIM_FIELD(t, lateral_width_min_m, "m",
+                 "lateral recovery: W_min while it is on (negative: the next foot may cross the stance foot's line)")
+        .range(-0.5, 0.5);
+    RUNSIM_FIELD(t, lateral_cost_min, "",
+                 "lateral recovery: on while the re-plan's lateral footstep cost (eq. 4.1's y terms) is at least this")
+        .min(0.0);
+    RUNSIM_FIELD(t, lateral_timing, "",
+                 "lateral recovery: also adapt phase 1's stance duration (the step-timing search, gated on the lateral cost)");
     return t.take();
   }();
   return table;
@@ -122,6 +133,7 @@ void PlannerParams::validate() const {
   validate_fields(*this, fields(), "PlannerParams");
   require(z_floor_m < z_td_des_m, "z_floor_m", "must be below z_td_des_m");
   require(step_width_max_m > step_width_min_m, "step_width_max_m", "must be > step_width_min_m");
+  require(step_width_max_m > lateral_width_min_m, "lateral_width_min_m", "must be < step_width_max_m");
   require(min_replan_stance_s < stance_time_s, "min_replan_stance_s", "must be in [0, stance_time_s)");
   for (const auto& [name, T] : {std::pair<const char*, double>{"stance_time_s", stance_time_s},
                                 std::pair<const char*, double>{"flight_time_s", flight_time_s}}) {
@@ -137,7 +149,7 @@ void PlannerParams::validate() const {
     const char* err = whole_ticks_error(T, dt_s, buf, sizeof buf);
     require(err == nullptr, name, err);
   }
-  if (step_timing) {
+  if (adapts_timing()) {
     require(stance_time_min_s <= stance_time_s, "stance_time_min_s", "must be <= stance_time_s");
     require(stance_time_max_s >= stance_time_s, "stance_time_max_s", "must be >= stance_time_s");
   }
@@ -192,6 +204,7 @@ PlannerStatus RunningPlanner::reset(double t0, const PlannerInput& state, Foot s
   // phase 1 starts at its touch-down: the reset tick is phase 1's first stance tick (t_p,1 = T_f)
   phase_start_tick_ = k0 - n_f_;
   n_s1_ = n_s_;
+  lat_on_ = false;
   stance_foot_ = stance_foot;
   phase_count_ = 0;
   grid_foot0_ = stance_foot;
@@ -265,6 +278,8 @@ void RunningPlanner::shift_phase() {
     fs.z_lo = fs.pos.z();
     stance_foot_ = other(stance_foot_);
   }
+  // lateral recovery: off at a take-off whose last plan needed no large lateral change
+  if (lat_on_ && lateral_cost() < params_.lateral_cost_min) lat_on_ = false;
   phase_start_tick_ = k_to;
   n_s1_ = n_s_;  // the new phase 1 starts with the nominal stance
   ++phase_count_;
@@ -328,6 +343,7 @@ PlannerStatus RunningPlanner::choose_targets(bool stance, const PlannerInput& st
   in.tf = params_.flight_time_s;
   in.x_des.topRows(n_) = x_des_.topRows(n_).rowwise() - o.transpose();
   in.v_des = params_.chidot_to_n_des;
+  in.relaxed_width = lat_on_;
   const qp::QpStatus st = qp_->solve(affine_, in);
   out_.qp_iterations = qp_->iterations();
   if (st != qp::QpStatus::kOptimal) return PlannerStatus::kQpFailed;  // analytic targets kept
@@ -385,11 +401,21 @@ PlannerStatus RunningPlanner::update(double t, const PlannerInput& state) {
   out_.replanned = !freeze;
   // step timing: not in the phase begun by a reset (from a standstill or at a gait switch the first
   // stance starts far from the gait, and its cost says so without a disturbance)
-  const bool timing = params_.step_timing && stance && params_.gait == Gait::kRunning && phase_count_ > 0;
+  const bool running = params_.gait == Gait::kRunning;
+  const bool lat_timing = params_.lateral_recovery && params_.lateral_timing && lat_on_;
+  const bool timing = (params_.step_timing || lat_timing) && stance && running && phase_count_ > 0;
   if (!freeze) {
     status = timing ? replan_timing(t, k, state) : replan(t, k, state, stance);
     out_.timing_cost = plan_cost();
+    out_.lateral_cost = lateral_cost();
+    // lateral recovery: on from the first tick whose plan needs a large lateral change (from the
+    // next tick's re-plan on; not in the phase begun by reset(), which starts far from the gait)
+    if (params_.lateral_recovery && running && phase_count_ > 0 && !lat_on_ &&
+        out_.lateral_cost >= params_.lateral_cost_min) {
+      lat_on_ = true;
+    }
   }
+  out_.lateral_recovery = lat_on_;
   evaluate_outputs(t, k);
   out_.status = status;
   return status;
@@ -510,6 +536,17 @@ double RunningPlanner::plan_cost() const {
   return c;
 }
 
+double RunningPlanner::lateral_cost() const {
+  double c = 0.0;
+  for (int i = 0; i < n_; ++i) {
+    const double w = (i == 0) ? params_.alpha_ft_first_stance : params_.alpha_ft;
+    const double e = x_ft_(i, 1) - x_des_(i, 1);
+    c += w * e * e;
+  }
+  const double ev = to_vel_[n_ - 1].y() - params_.chidot_to_n_des.y();
+  return c + params_.alpha_v * ev * ev;
+}
+
 void RunningPlanner::set_stance_ticks(int n_s1) {
   n_s1_ = n_s1;
   // the foot in the air lands at phase 2's touch-down
@@ -524,7 +561,10 @@ PlannerStatus RunningPlanner::replan_timing(double t, std::int64_t k, const Plan
   const int elapsed = static_cast<int>(k - phase_start_tick_) - n_f_;  // stance ticks before tick k
   const int left = cur - elapsed;
   const double c_cur = plan_cost();
-  if (st != PlannerStatus::kOk || left <= n_freeze_ || c_cur < params_.timing_cost_min) return st;
+  // the search's gate: the whole cost (step_timing) or, for the lateral recovery alone, its lateral share
+  const bool gate = params_.step_timing ? c_cur < params_.timing_cost_min
+                                        : lateral_cost() < params_.lateral_cost_min;
+  if (st != PlannerStatus::kOk || left <= n_freeze_ || gate) return st;
   double c_best = c_cur;
   int best = cur;
   // candidates around the nominal duration, j = -K/2 .. K/2 (the current one skipped)

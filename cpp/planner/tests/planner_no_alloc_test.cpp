@@ -110,6 +110,16 @@ TEST(PlannerNoAlloc, StepTimingSearchDoesNotAllocate) {
   run_closed_loop(params, 1000);
 }
 
+TEST(PlannerNoAlloc, LateralRecoveryDoesNotAllocate) {
+  // the lateral recovery on from the first phase after the reset (no cost threshold): the relaxed
+  // regions and its step-timing search on every stance tick
+  PlannerParams params;
+  params.lateral_recovery = true;
+  params.lateral_cost_min = 0.0;
+  params.timing_min_gain = 0.0;
+  run_closed_loop(params, 1200);
+}
+
 TEST(PlannerNoAlloc, WalkingPlannerDoesNotAllocate) {
   // DCM walking planner: start from standing, walk, speed change, stop, stand, hand-over reset,
   // bad input; ideal tracking (the reference at t + dt is the next measured state)

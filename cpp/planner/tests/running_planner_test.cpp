@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -583,4 +585,96 @@ TEST(RunningPlanner, StepTimingBoundsAreCheckedOnlyWhenOn) {
   }
   p.stance_time_max_s = 0.4505;  // not whole ticks
   EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+namespace {
+struct LateralKickRun {
+  bool identical_before = true;  ///< bit-identical to the twin without the lateral recovery until the kick
+  bool identical_all = true;     ///< ... over the whole run
+  int first_on_tick = -1, last_on_tick = -1;  ///< ticks with the recovery on
+  double max_vy_on = 0.0, max_vy_off = 0.0;   ///< largest |CoM vy| after the kick (the twin: until it exceeds 10 m/s)
+  int shortened = 0;             ///< stances shorter than T_s (recovery on)
+  int nominal_after = 0;         ///< nominal stances after the recovery went off
+};
+
+// robot timing (T_f 0.19 s, T_s 0.31 s, shorten only), ideal tracking; a CoM velocity kick in the
+// middle of phase 5's left stance (tick 2155); planners with the lateral recovery on and off, each
+// fed back its own reference
+LateralKickRun lateral_kick_run(const Vec2& kick, bool timing) {
+  PlannerParams off;
+  off.flight_time_s = 0.19;
+  off.stance_time_s = 0.31;
+  off.stance_time_max_s = 0.31;
+  PlannerParams on = off;
+  on.lateral_recovery = true;
+  on.lateral_timing = timing;
+  RunningPlanner a(on), b(off);
+  LateralKickRun r;
+  EXPECT_EQ(a.reset(0.0, initial_state(), Foot::kLeft), PlannerStatus::kOk);
+  EXPECT_EQ(b.reset(0.0, initial_state(), Foot::kLeft), PlannerStatus::kOk);
+  const int k_kick = 2155;
+  PlannerInput ia = feed_back(a.output()), ib = feed_back(b.output());
+  bool twin = true;
+  for (int k = 1; k <= 6000; ++k) {
+    const double t = k * on.dt_s;
+    if (k == k_kick) {
+      ia.com_vel.head<2>() += kick;
+      ib.com_vel.head<2>() += kick;
+    }
+    EXPECT_EQ(a.update(t, ia), PlannerStatus::kOk) << "t " << t;
+    const PlannerOutput& oa = a.output();
+    if (twin) {
+      EXPECT_EQ(b.update(t, ib), PlannerStatus::kOk) << "t " << t;
+      const PlannerOutput& ob = b.output();
+      const bool same = oa.com_pos == ob.com_pos && oa.foot_pos[0] == ob.foot_pos[0] &&
+                        oa.foot_pos[1] == ob.foot_pos[1] && oa.phase_ticks == ob.phase_ticks;
+      if (!same) {
+        r.identical_all = false;
+        if (k < k_kick) r.identical_before = false;
+      }
+      if (k > k_kick) r.max_vy_off = std::max(r.max_vy_off, std::abs(ob.com_vel.y()));
+      ib = feed_back(ob);
+      twin = r.max_vy_off < 10.0;
+    }
+    if (oa.lateral_recovery) {
+      if (r.first_on_tick < 0) r.first_on_tick = k;
+      r.last_on_tick = k;
+    }
+    if (oa.subphase == Subphase::kStance && oa.phase_tick == 191) {  // first stance tick's plan
+      if (oa.phase_ticks < 500) ++r.shortened;
+    }
+    if (r.last_on_tick > 0 && !oa.lateral_recovery && oa.phase_tick == 499 && oa.phase_ticks == 500) ++r.nominal_after;
+    if (k > k_kick) r.max_vy_on = std::max(r.max_vy_on, std::abs(oa.com_vel.y()));
+    ia = feed_back(oa);
+  }
+  return r;
+}
+}  // namespace
+
+TEST(RunningPlanner, LateralRecoveryCatchesASidewaysKickAndLeavesAForwardOneAlone) {
+  // 0.8 m/s to the left mid left stance: without the lateral recovery the next (right) foot may not
+  // land left of W_min from the stance foot and every right stance adds lateral speed: the point
+  // mass diverges (|vy| > 3 m/s); with it (width 0, with and without the timing search) |vy| stays
+  // below 1.5 m/s and the gait returns to nominal stances with the recovery off. Until the kick,
+  // and for a forward kick of the same size throughout, the plan is bit-identical to the off one.
+  for (bool timing : {false, true}) {
+    SCOPED_TRACE(timing ? "with lateral timing" : "width only");
+    const LateralKickRun r = lateral_kick_run(Vec2(0.0, 0.8), timing);
+    EXPECT_TRUE(r.identical_before);
+    EXPECT_GE(r.first_on_tick, 2155);
+    EXPECT_LE(r.first_on_tick, 2156);
+    EXPECT_LT(r.last_on_tick, 5000) << "off again at least a second before the end";
+    EXPECT_GE(r.nominal_after, 2);
+    EXPECT_LT(r.max_vy_on, 1.5);
+    EXPECT_GT(r.max_vy_off, 3.0);
+    if (timing) {
+      EXPECT_GE(r.shortened, 1);
+    } else {
+      EXPECT_EQ(r.shortened, 0);
+    }
+  }
+  const LateralKickRun f = lateral_kick_run(Vec2(0.8, 0.0), true);
+  EXPECT_TRUE(f.identical_all);
+  EXPECT_EQ(f.first_on_tick, -1);
+  EXPECT_EQ(f.shortened, 0);
 }

@@ -433,6 +433,38 @@ class PlannerParams:
     def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def lateral_cost_min(self) -> float:
+        """
+        lateral recovery: on while the re-plan's lateral footstep cost (eq. 4.1's y terms) is at least this
+        """
+    @lateral_cost_min.setter
+    def lateral_cost_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lateral_recovery(self) -> bool:
+        """
+        lateral recovery (ours, issue 12): while the lateral footstep cost is large, the regions use lateral_width_min_m instead of W_min (and, with lateral_timing, the stance duration is adapted)
+        """
+    @lateral_recovery.setter
+    def lateral_recovery(self, arg0: bool) -> None:
+        ...
+    @property
+    def lateral_timing(self) -> bool:
+        """
+        lateral recovery: also adapt phase 1's stance duration (the step-timing search, gated on the lateral cost)
+        """
+    @lateral_timing.setter
+    def lateral_timing(self, arg0: bool) -> None:
+        ...
+    @property
+    def lateral_width_min_m(self) -> float:
+        """
+        lateral recovery: W_min while it is on (negative: the next foot may cross the stance foot's line), m
+        """
+    @lateral_width_min_m.setter
+    def lateral_width_min_m(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def mass_kg(self) -> float:
         """
         robot mass m (Table A.1), kg
@@ -691,6 +723,16 @@ class PlannerOutput:
     def footstep_target(self) -> numpy.ndarray:
         """
         target footsteps (2, n), m
+        """
+    @property
+    def lateral_cost(self) -> float:
+        """
+        its lateral (y) share
+        """
+    @property
+    def lateral_recovery(self) -> bool:
+        """
+        the lateral recovery is on
         """
     @property
     def leg_force(self) -> numpy.ndarray:

@@ -39,6 +39,7 @@ struct FootstepQpInputs {
   double tf = 0.0;            ///< T_f of the flights before phases 2..n, s
   FootstepMat x_des = FootstepMat::Zero();  ///< desired footsteps (n x 2)
   Vec2 v_des = Vec2::Zero();  ///< chidot_TO,n,d
+  bool relaxed_width = false; ///< running regions with PlannerParams::lateral_width_min_m instead of W_min
 };
 
 /// The footstep/CoP QP with a workspace sized once from the parameters.
@@ -72,7 +73,7 @@ class FootstepQp {
   void fill_rows(int r0, int i, int prev_var, const HorizonAffine& aff, int shift_row, double tf);
 
   double alpha_ft_, alpha_ft_first_stance_, alpha_v_;
-  double L_max_, W_min_, W_max_;
+  double L_max_, W_min_, W_max_, W_rel_;
   bool cop_adaptation_;
   int edges_;
   int max_n_, max_in_;
@@ -83,9 +84,10 @@ class FootstepQp {
   FootstepMat x_ = FootstepMat::Zero();
   Eigen::Matrix<double, 2, 65> arc_;  ///< unit half-ellipse arc vertices (k = +1), columns
   /// Outward unit normals of the arc's edges and their offsets n' v_0, for k = +1 (index 0) and
-  /// k = -1 (index 1): fixed by the parameters, computed once.
-  std::array<Eigen::Matrix<double, 2, 64>, 2> arc_nrm_;
-  std::array<Eigen::Matrix<double, 1, 64>, 2> arc_rhs_;
+  /// k = -1 (index 1), with W_min; indices 2, 3: the same with the lateral recovery's width
+  /// W_rel_ (relaxed_width): fixed by the parameters, computed once.
+  std::array<Eigen::Matrix<double, 2, 64>, 4> arc_nrm_;
+  std::array<Eigen::Matrix<double, 1, 64>, 4> arc_rhs_;
   Eigen::Matrix<double, 2, Eigen::Dynamic> row_nrm_;  ///< normal of each inequality row (2 x max_in_)
 };
 

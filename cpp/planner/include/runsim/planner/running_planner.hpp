@@ -128,6 +128,23 @@ struct PlannerParams {
   /// its cost is ~1e-2 and below, a push that needs a step change gives 1e3 and above).
   double timing_cost_min = 100.0;
 
+  // ---- lateral recovery (ours, issue 12), off by default ----
+  /// While the lateral share of the re-plan's footstep cost (eq. 4.1's y terms: lateral footstep
+  /// errors + lateral final take-off velocity error) is at least lateral_cost_min, the footstep
+  /// regions use lateral_width_min_m instead of W_min (a sideways push towards the stance foot's
+  /// side must be caught by the other foot, which W_min keeps from crossing the stance foot's
+  /// line), and with lateral_timing phase 1's stance duration is searched as by step_timing
+  /// (only while the lateral cost is that large, so pushes that need no lateral step change keep
+  /// the nominal timing). Switched on at the first such tick (never in the phase begun by
+  /// reset()), off at a take-off whose last plan's lateral cost is below lateral_cost_min.
+  bool lateral_recovery = false;
+  double lateral_width_min_m = 0.0;   ///< W_min while the lateral recovery is on (< 0: crossing)
+  double lateral_cost_min = 100.0;    ///< lateral footstep cost that switches it on
+  bool lateral_timing = true;         ///< the lateral recovery also adapts phase 1's stance duration
+
+  /// Step timing is adapted (step_timing, or the lateral recovery's lateral_timing).
+  bool adapts_timing() const { return step_timing || (lateral_recovery && lateral_timing); }
+
   /// Every member: name, unit, range or choices, doc (built once, at first use; allocates).
   static const std::vector<FieldInfo<PlannerParams>>& fields();
   /// Throws std::invalid_argument "PlannerParams.<field>: ..." for the first bad field: the
@@ -166,6 +183,8 @@ struct PlannerOutput {
   int phase_ticks = 0;                                 ///< T_p,1 in ticks (phase 1's flight + stance; step timing may change it)
   std::int64_t next_touchdown_tick = 0;                ///< tick of phase 2's touch-down (the swinging foot's landing)
   double timing_cost = 0.0;                            ///< footstep cost (eq. 4.1's terms) of the last re-plan
+  double lateral_cost = 0.0;                           ///< its lateral (y) share
+  bool lateral_recovery = false;                       ///< the lateral recovery is on (PlannerParams::lateral_recovery)
   Vec2 cop = Vec2::Zero();                             ///< force focus point of phase 1 = target footstep 1
   PlannerStatus status = PlannerStatus::kOk;           ///< status of the update that produced this output
   bool replanned = true;                               ///< false when the near-take-off guard froze the plan
@@ -258,6 +277,8 @@ class RunningPlanner {
   PlannerStatus replan_timing(double t, std::int64_t k, const PlannerInput& state);
   /// Footstep cost of the committed plan (footstep errors + final take-off velocity error).
   double plan_cost() const;
+  /// The lateral (y) terms of plan_cost().
+  double lateral_cost() const;
   /// Phase 1's period in ticks.
   int n_p1() const { return n_f_ + n_s1_; }
   /// Set phase 1's stance ticks (moves the swinging foot's landing with phase 2's touch-down).
@@ -273,6 +294,7 @@ class RunningPlanner {
   int n_ = 0;
   int n_f_ = 0, n_s_ = 0, n_p_ = 0;  ///< T_f, T_s, T_p in ticks
   int n_s1_ = 0;                     ///< phase 1's stance ticks (n_s_ unless step timing changed it)
+  bool lat_on_ = false;              ///< lateral recovery on (PlannerParams::lateral_recovery)
   int n_s_min_ = 0, n_s_max_ = 0, n_step_ = 0, n_freeze_ = 0;  ///< step-timing bounds in ticks
   double t_period_ = 0.0;      ///< T_p = n_p dt
   double t_last_ = 0.0;        ///< time of the last update
