@@ -640,9 +640,7 @@ LateralKickRun lateral_kick_run(const Vec2& kick, bool timing) {
       if (r.first_on_tick < 0) r.first_on_tick = k;
       r.last_on_tick = k;
     }
-    if (oa.subphase == Subphase::kStance && oa.phase_tick == 191) {  // first stance tick's plan
-      if (oa.phase_ticks < 500) ++r.shortened;
-    }
+    if (oa.phase_tick == oa.phase_ticks - 1 && oa.phase_ticks < 500) ++r.shortened;  // a phase's last tick
     if (r.last_on_tick > 0 && !oa.lateral_recovery && oa.phase_tick == 499 && oa.phase_ticks == 500) ++r.nominal_after;
     if (k > k_kick) r.max_vy_on = std::max(r.max_vy_on, std::abs(oa.com_vel.y()));
     ia = feed_back(oa);
@@ -654,7 +652,7 @@ LateralKickRun lateral_kick_run(const Vec2& kick, bool timing) {
 TEST(RunningPlanner, LateralRecoveryCatchesASidewaysKickAndLeavesAForwardOneAlone) {
   // 0.8 m/s to the left mid left stance: without the lateral recovery the next (right) foot may not
   // land left of W_min from the stance foot and every right stance adds lateral speed: the point
-  // mass diverges (|vy| > 3 m/s); with it (width 0, with and without the timing search) |vy| stays
+  // mass diverges (|vy| > 3 m/s); with it (width -0.05 m, with and without the timing search) |vy| stays
   // below 1.5 m/s and the gait returns to nominal stances with the recovery off. Until the kick,
   // and for a forward kick of the same size throughout, the plan is bit-identical to the off one.
   for (bool timing : {false, true}) {

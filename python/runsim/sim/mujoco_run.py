@@ -78,6 +78,10 @@ class RobotPlannerConfig(PlannerConfig):
                                     doc="step timing (planner.step_timing, off by default): the longest adapted "
                                         "stance; T_s = 0.31 s at 2 Hz / 62 %, so a push can only shorten a stance "
                                         "(lengthening cost 40 N s backward in 0.8 s, docs/mujoco_run.md)")
+    lateral_recovery: bool = spec(True, doc="lateral recovery (on in robot runs; the C++ default is off): while the "
+                                  "lateral footstep cost is large the regions use lateral_width_min_m and the stance "
+                                  "duration is adapted; sideways pushes 15-35 -> 35-65 N s, the unpushed run "
+                                  "bit-identical (docs/mujoco_run.md, \"Lateral pushes: the lateral recovery\")")
 
 
 def _control_core() -> Any:

@@ -138,7 +138,7 @@ struct PlannerParams {
   /// the nominal timing). Switched on at the first such tick (never in the phase begun by
   /// reset()), off at a take-off whose last plan's lateral cost is below lateral_cost_min.
   bool lateral_recovery = false;
-  double lateral_width_min_m = 0.0;   ///< W_min while the lateral recovery is on (< 0: crossing)
+  double lateral_width_min_m = -0.05; ///< W_min while the lateral recovery is on (< 0: crossing)
   double lateral_cost_min = 100.0;    ///< lateral footstep cost that switches it on
   bool lateral_timing = true;         ///< the lateral recovery also adapts phase 1's stance duration
 
