@@ -332,7 +332,11 @@ void expose_planner(py::module_& m) {
       RW(lateral_recovery)
       RW(lateral_width_min_m)
       RW(lateral_cost_min)
-      RW(lateral_timing);
+      RW(lateral_timing)
+      RW(reanchor_on_error)
+      RW(reanchor_dv_mps)
+      RW(reanchor_decel_mps2)
+      RW(reanchor_v_max_mps);
 #undef RW
   bind_field_table(params_cls);
 
@@ -417,6 +421,16 @@ void expose_planner(py::module_& m) {
                              "PlannerOutput of the last update (overwritten by the next one)")
       .def_property_readonly("params", &RunningPlanner::params, py::return_value_policy::copy,
                              "a copy of the parameters")
+      .def(
+          "set_velocity",
+          [](RunningPlanner& p, const Eigen::Ref<const Vec>& v) { p.set_velocity(to_vec3(v, "v_ref")); },
+          py::arg("v_ref"), "a new commanded CoM velocity (3,) from the next update (z ignored)")
+      .def_property_readonly("commanded_velocity", &RunningPlanner::commanded_velocity,
+                             "the command of set_velocity() (2,); params.v_ref is the effective one")
+      .def_property_readonly("reanchored", &RunningPlanner::reanchored,
+                             "the effective command is re-anchored (PlannerParams.reanchor_on_error)")
+      .def_property_readonly("reanchor_count", &RunningPlanner::reanchor_count,
+                             "speed re-anchorings since reset")
       .def(
           "sample_plan",
           [](const RunningPlanner& p, double tau) {

@@ -121,6 +121,13 @@ const std::vector<FieldInfo<PlannerParams>>& PlannerParams::fields() {
         .min(0.0);
     RUNSIM_FIELD(t, lateral_timing, "",
                  "lateral recovery: also adapt phase 1's stance duration (the step-timing search, gated on the lateral cost)");
+    RUNSIM_FIELD(t, reanchor_on_error, "",
+                 "speed re-anchoring (ours, issue 12; thesis Fig. 7.8): a measured horizontal CoM velocity more than "
+                 "reanchor_dv_mps off the command becomes the command, the desired footsteps re-anchored at the last "
+                 "placed foot, and the command returns at reanchor_decel_mps2");
+    RUNSIM_FIELD(t, reanchor_dv_mps, "m/s", "speed re-anchoring: velocity error that re-anchors").gt(0.0).max(5.0);
+    RUNSIM_FIELD(t, reanchor_decel_mps2, "m/s^2", "speed re-anchoring: rate of the command's return").gt(0.0).max(20.0);
+    RUNSIM_FIELD(t, reanchor_v_max_mps, "m/s", "speed re-anchoring: largest effective command").gt(0.0).max(5.0);
     return t.take();
   }();
   return table;
@@ -172,6 +179,7 @@ RunningPlanner::RunningPlanner(const PlannerParams& p) : params_(p) {
   n_step_ = std::max(1, whole_ticks(p.timing_step_s, p.dt_s));
   n_freeze_ = static_cast<int>(std::ceil(p.timing_freeze_s / p.dt_s - 1e-9));
   out_.n = n_;
+  v_goal_ = params_.v_ref.head<2>();
   qp_ = std::make_unique<FootstepQp>(params_);
 }
 
@@ -235,6 +243,10 @@ PlannerStatus RunningPlanner::reset(double t0, const PlannerInput& state, Foot s
   }
   grid_origin_ = stance_pos_.head<2>();
   grid_j0_ = 0;
+  if (recovering_) params_.v_ref.head<2>() = v_goal_;  // a reset ends a re-anchoring
+  recovering_ = false;
+  reanchor_offset_ = 0.0;
+  reanchor_count_ = 0;
   started_ = true;
   have_plan_ = false;
   t_last_ = t0;
@@ -243,12 +255,51 @@ PlannerStatus RunningPlanner::reset(double t0, const PlannerInput& state, Foot s
 
 bool RunningPlanner::set_velocity(const Vec3& v_ref) {
   if (!v_ref.allFinite()) return false;
-  if (v_ref.head<2>() == params_.v_ref.head<2>()) return true;
+  v_goal_ = v_ref.head<2>();
+  if (recovering_) return true;  // the re-anchored command ramps back to it (reanchor())
+  rebase_velocity(v_goal_);
+  return true;
+}
+
+void RunningPlanner::rebase_velocity(const Vec2& v) {
+  if (v == params_.v_ref.head<2>()) return;
   // re-base the grid at phase 1's desired footstep under the old speed (see the header)
   grid_origin_ += static_cast<double>(phase_count_ - grid_j0_) * params_.v_ref.head<2>() * t_period_;
   grid_j0_ = phase_count_;
-  params_.v_ref.head<2>() = v_ref.head<2>();
-  return true;
+  params_.v_ref.head<2>() = v;
+}
+
+void RunningPlanner::reanchor(const PlannerInput& state) {
+  // along the commanded direction only (x when at rest): the lateral velocity swings with every
+  // step (~0.5 m/s at 0.5 m/s), and a lateral re-anchoring would chase that sway
+  const double ng = v_goal_.norm();
+  const Vec2 e = ng > 1e-9 ? Vec2(v_goal_ / ng) : Vec2(1.0, 0.0);
+  const double along = e.dot(state.com_vel.head<2>());
+  const double cmd = ng + reanchor_offset_;
+  if (std::abs(along - cmd) > params_.reanchor_dv_mps) {
+    reanchor_offset_ = std::clamp(along, -params_.reanchor_v_max_mps, params_.reanchor_v_max_mps) - ng;
+    // the grid from the last placed foot: phase 1's (stance) or phase 0's (flight), minus the
+    // grid's lateral offset of that step (desired_footsteps() adds it back)
+    const int j = stance_captured_ ? phase_count_ : phase_count_ - 1;
+    const Foot fj = (j % 2 == 0) ? grid_foot0_ : other(grid_foot0_);
+    grid_origin_ = stance_pos_.head<2>() - (lateral_offset(fj) - lateral_offset(grid_foot0_));
+    grid_j0_ = j;
+    params_.v_ref.head<2>() = v_goal_ + reanchor_offset_ * e;
+    ++reanchor_count_;
+    recovering_ = true;
+    return;
+  }
+  if (!recovering_) return;
+  // back to the commanded speed at the rate limit
+  const double step = params_.reanchor_decel_mps2 * params_.dt_s;
+  if (std::abs(reanchor_offset_) > step) {
+    reanchor_offset_ -= std::copysign(step, reanchor_offset_);
+    rebase_velocity(v_goal_ + reanchor_offset_ * e);
+  } else {
+    reanchor_offset_ = 0.0;
+    rebase_velocity(v_goal_);
+    recovering_ = false;
+  }
 }
 
 void RunningPlanner::shift_phase() {
@@ -393,6 +444,9 @@ PlannerStatus RunningPlanner::update(double t, const PlannerInput& state) {
     }
     stance_captured_ = true;
   }
+  // speed re-anchoring after a large velocity error (not in the phase begun by a reset, which
+  // starts from rest or from another gait)
+  if (params_.reanchor_on_error && params_.gait == Gait::kRunning && phase_count_ > 0) reanchor(state);
   // optional near take-off guard: keep the last plan (see PlannerParams::min_replan_stance_s)
   PlannerStatus status = PlannerStatus::kOk;
   const double remaining = tick_time(phase_start_tick_ + n_p1()) - t;

@@ -675,4 +675,71 @@ TEST(RunningPlanner, LateralRecoveryCatchesASidewaysKickAndLeavesAForwardOneAlon
   EXPECT_TRUE(f.identical_all);
   EXPECT_EQ(f.first_on_tick, -1);
   EXPECT_EQ(f.shortened, 0);
+
+TEST(RunningPlanner, ReanchoringTakesTheMeasuredSpeedAndRampsBack) {
+  // robot timing, ideal tracking; a forward velocity kick of 1.2 m/s in the middle of phase 6's
+  // stance. A twin with re-anchoring off gets the same inputs: until the kick both are
+  // bit-identical (the quiet gait never differs from its command by reanchor_dv_mps). At the kick
+  // the effective command becomes the measured forward speed (the lateral one stays the
+  // command's), the desired footsteps restart at the stance foot with the new step v T_p, the
+  // command of set_velocity() is unchanged, and the effective command returns to it at no more
+  // than reanchor_decel_mps2 on the ticks that do not re-anchor
+  PlannerParams off;
+  off.flight_time_s = 0.19;
+  off.stance_time_s = 0.31;
+  PlannerParams on = off;
+  on.reanchor_on_error = true;
+  RunningPlanner a(on), b(off);
+  ASSERT_EQ(a.reset(0.0, initial_state(), Foot::kLeft), PlannerStatus::kOk);
+  ASSERT_EQ(b.reset(0.0, initial_state(), Foot::kLeft), PlannerStatus::kOk);
+  const double Tp = 0.5, v0 = on.v_ref.x(), dv_max = on.reanchor_decel_mps2 * on.dt_s;
+  const int k_kick = 2500 + 155;
+  PlannerInput in = feed_back(a.output());
+  double v_prev = v0;
+  int count_prev = 0;
+  bool back = false;
+  for (int k = 1; k <= 12000; ++k) {
+    const double t = k * on.dt_s;
+    if (k == k_kick) in.com_vel.x() += 1.2;
+    ASSERT_EQ(a.update(t, in), PlannerStatus::kOk) << "t " << t;
+    const PlannerOutput& o = a.output();
+    const double v = a.params().v_ref.x();
+    EXPECT_EQ(a.params().v_ref.y(), 0.0) << "the lateral command stays, t " << t;
+    EXPECT_EQ(a.commanded_velocity().x(), v0);
+    if (k < k_kick) {
+      ASSERT_EQ(b.update(t, in), PlannerStatus::kOk);
+      EXPECT_EQ(o.com_pos, b.output().com_pos) << "t " << t;
+      EXPECT_EQ(o.footstep_target, b.output().footstep_target) << "t " << t;
+      EXPECT_EQ(a.reanchor_count(), 0);
+    } else if (k == k_kick) {
+      EXPECT_EQ(a.reanchor_count(), 1);
+      EXPECT_TRUE(a.reanchored());
+      EXPECT_DOUBLE_EQ(v, in.com_vel.x());
+      // re-anchored at the stance foot (phase 1 in stance), steps of the new speed
+      ASSERT_EQ(o.subphase, Subphase::kStance);
+      const Vec3 foot = in.foot_pos[static_cast<int>(o.stance_foot)];
+      EXPECT_NEAR(o.footstep_desired(0, 0), foot.x(), 1e-12);
+      EXPECT_NEAR(o.footstep_desired(1, 0), foot.y(), 1e-12);
+      for (int i = 1; i < o.n; ++i) {
+        EXPECT_NEAR(o.footstep_desired(0, i) - o.footstep_desired(0, i - 1), v * Tp, 1e-12) << i;
+        EXPECT_NEAR(std::abs(o.footstep_desired(1, i) - o.footstep_desired(1, i - 1)), on.step_width_nominal_m, 1e-12);
+      }
+    } else if (a.reanchor_count() == count_prev) {
+      EXPECT_LE(std::abs(v - v_prev), dv_max + 1e-12) << "t " << t;
+      if (!a.reanchored() && !back) {
+        back = true;
+        EXPECT_EQ(v, v0) << "back at the command exactly";
+      }
+    }
+    if (back) {
+      EXPECT_FALSE(a.reanchored()) << "t " << t;
+    }
+    v_prev = v;
+    count_prev = a.reanchor_count();
+    in = feed_back(o);
+  }
+  EXPECT_TRUE(back) << "the effective command returns to the command";
+  // still running at the command
+  EXPECT_NEAR(in.com_pos.z(), on.z_td_des_m, 0.15);
+  EXPECT_NEAR(in.com_vel.x(), v0, 0.3);
 }

@@ -497,6 +497,38 @@ class PlannerParams:
     def n_preview(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def reanchor_decel_mps2(self) -> float:
+        """
+        speed re-anchoring: rate of the command's return, m/s^2
+        """
+    @reanchor_decel_mps2.setter
+    def reanchor_decel_mps2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reanchor_dv_mps(self) -> float:
+        """
+        speed re-anchoring: velocity error that re-anchors, m/s
+        """
+    @reanchor_dv_mps.setter
+    def reanchor_dv_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reanchor_on_error(self) -> bool:
+        """
+        speed re-anchoring (ours, issue 12; thesis Fig. 7.8): a measured horizontal CoM velocity more than reanchor_dv_mps off the command becomes the command, the desired footsteps re-anchored at the last placed foot, and the command returns at reanchor_decel_mps2
+        """
+    @reanchor_on_error.setter
+    def reanchor_on_error(self, arg0: bool) -> None:
+        ...
+    @property
+    def reanchor_v_max_mps(self) -> float:
+        """
+        speed re-anchoring: largest effective command, m/s
+        """
+    @reanchor_v_max_mps.setter
+    def reanchor_v_max_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def region_polygon_edges(self) -> int:
         """
         edges of the polygon inscribed in the half-ellipse
@@ -834,6 +866,10 @@ class RunningPlanner:
         """
         Evaluate the current plan tau s after the last update: (pos, vel, acc, Subphase).
         """
+    def set_velocity(self, v_ref: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
+        """
+        a new commanded CoM velocity (3,) from the next update (z ignored)
+        """
     def update(self, t: typing.SupportsFloat | typing.SupportsIndex, state: PlannerInput) -> PlannerStatus:
         """
         One tick at time t from the measured PlannerInput; returns a PlannerStatus.
@@ -858,6 +894,11 @@ class RunningPlanner:
         xy of the horizon's frame (the last stance foot): S_TO - [origin; 0] = G (X - origin) + h (2,), m
         """
     @property
+    def commanded_velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        the command of set_velocity() (2,); params.v_ref is the effective one
+        """
+    @property
     def output(self) -> PlannerOutput:
         """
         PlannerOutput of the last update (overwritten by the next one)
@@ -866,6 +907,16 @@ class RunningPlanner:
     def params(self) -> PlannerParams:
         """
         a copy of the parameters
+        """
+    @property
+    def reanchor_count(self) -> int:
+        """
+        speed re-anchorings since reset
+        """
+    @property
+    def reanchored(self) -> bool:
+        """
+        the effective command is re-anchored (PlannerParams.reanchor_on_error)
         """
 class WalkPhase:
     """

@@ -145,6 +145,22 @@ struct PlannerParams {
   /// Step timing is adapted (step_timing, or the lateral recovery's lateral_timing).
   bool adapts_timing() const { return step_timing || (lateral_recovery && lateral_timing); }
 
+  // ---- speed re-anchoring after a large velocity error (ours, issue 12; thesis Fig. 7.8), off by default ----
+  /// Running, after the phase begun by reset(): when the measured horizontal CoM velocity along the
+  /// command's direction (x at rest) differs from the planner's effective command (params().v_ref)
+  /// by more than reanchor_dv_mps, the effective command's speed along it becomes the measured one
+  /// (at most reanchor_v_max_mps; the lateral component stays the command's: the lateral velocity
+  /// swings with every step) and the desired-footstep
+  /// grid is re-anchored at the last placed foot (phase 1's in stance, phase 0's in flight). A push
+  /// is then caught as a change of speed: the next footsteps are the ones of running at the pushed
+  /// speed (no braking step beyond the legs' reach and force), and the command returns to the one of
+  /// set_velocity() at reanchor_decel_mps2 (re-triggered while the robot lags by more than the
+  /// threshold). Below the threshold nothing changes (the unpushed gait is bit-identical).
+  bool reanchor_on_error = false;
+  double reanchor_dv_mps = 0.5;       ///< velocity error that re-anchors, m/s
+  double reanchor_decel_mps2 = 0.5;   ///< rate at which the effective command returns, m/s^2
+  double reanchor_v_max_mps = 2.5;    ///< largest effective command, m/s
+
   /// Every member: name, unit, range or choices, doc (built once, at first use; allocates).
   static const std::vector<FieldInfo<PlannerParams>>& fields();
   /// Throws std::invalid_argument "PlannerParams.<field>: ..." for the first bad field: the
@@ -228,6 +244,14 @@ class RunningPlanner {
   /// refused (returns false, nothing changed).
   bool set_velocity(const Vec3& v_ref);
 
+  /// The command given by set_velocity() (or the parameters); params().v_ref is the effective one,
+  /// which differs while a re-anchoring (PlannerParams::reanchor_on_error) ramps back to it.
+  Vec2 commanded_velocity() const { return v_goal_; }
+  /// Whether the effective command is re-anchored (ramping back to commanded_velocity()).
+  bool reanchored() const { return recovering_; }
+  /// Number of ticks that re-anchored since reset() (a push re-anchors on several).
+  int reanchor_count() const { return reanchor_count_; }
+
   const PlannerOutput& output() const { return out_; }
   const PlannerParams& params() const { return params_; }
 
@@ -288,6 +312,10 @@ class RunningPlanner {
   Subphase eval_plan(double t_abs, Vec3& pos, Vec3& vel, Vec3& acc) const;
   void eval_foot(int f, double t_eval, const Vec2& target, Vec3& p, Vec3& v, Vec3& a) const;
   Vec2 lateral_offset(Foot f) const;
+  /// Speed re-anchoring of this tick (PlannerParams::reanchor_on_error).
+  void reanchor(const PlannerInput& state);
+  /// Re-base the grid at phase 1's desired footstep and set the effective command (set_velocity's rule).
+  void rebase_velocity(const Vec2& v);
 
   PlannerParams params_;
   PlannerOutput out_;
@@ -312,6 +340,10 @@ class RunningPlanner {
   Foot grid_foot0_ = Foot::kLeft;   ///< stance foot at reset (grid step 0)
   Vec2 grid_origin_ = Vec2::Zero(); ///< xy of grid step grid_j0_ (running: that foot; hopping: centre)
   int grid_j0_ = 0;                 ///< phase count of the grid's origin (re-based by set_velocity)
+  Vec2 v_goal_ = Vec2::Zero();      ///< the command of set_velocity() (params_.v_ref: the effective one)
+  bool recovering_ = false;         ///< re-anchored: the effective command ramps back to v_goal_
+  double reanchor_offset_ = 0.0;    ///< effective minus commanded speed along the command's direction, m/s
+  int reanchor_count_ = 0;
 
   // plan (absolute times)
   double plan_t0_ = 0.0;       ///< time of the state the plan starts from
