@@ -111,6 +111,7 @@ void expose_wbc(py::module_& parent) {
       .def_readwrite("w_com", &WbcSettings::w_com, field_doc("w_com"))
       .def_readwrite("w_torso", &WbcSettings::w_torso, field_doc("w_torso"))
       .def_readwrite("kp_torso", &WbcSettings::kp_torso, field_doc("kp_torso"))
+      .def_readwrite("kp_torso_pitch_forward", &WbcSettings::kp_torso_pitch_forward, field_doc("kp_torso_pitch_forward"))
       .def_readwrite("kd_torso", &WbcSettings::kd_torso, field_doc("kd_torso"))
       .def_readwrite("w_stance", &WbcSettings::w_stance, field_doc("w_stance"))
       .def_readwrite("kd_stance", &WbcSettings::kd_stance, field_doc("kd_stance"))

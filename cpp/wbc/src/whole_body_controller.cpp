@@ -78,6 +78,10 @@ const std::vector<FieldInfo<WbcSettings>>& WbcSettings::fields() {
     RUNSIM_FIELD(t, w_com, "1/N^2", "CoM (leg force) task weight per axis (Table A.5)").min(0.0);
     RUNSIM_FIELD(t, w_torso, "", "torso orientation weight (Table A.5)").min(0.0);
     RUNSIM_FIELD(t, kp_torso, "1/s^2", "torso orientation stiffness per world axis (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, kp_torso_pitch_forward, "1/s^2",
+                 "torso pitch stiffness while the torso leans forward of its reference (ours, issue 12; 0 = "
+                 "kp_torso's y for both signs, the thesis)")
+        .min(0.0);
     RUNSIM_FIELD(t, kd_torso, "1/s", "torso angular damping (Table A.5)").min(0.0);
     RUNSIM_FIELD(t, w_stance, "", "stance-foot (zero 6D acceleration) weight (Table A.5)").min(0.0);
     RUNSIM_FIELD(t, kd_stance, "1/s",
@@ -413,8 +417,12 @@ WbcStatus WholeBodyController::update(
   {
     const Mat3 R = torso_rot;
     const Vec3 omega = J_torso * qdot;
+    // the error is the rotation vector of R_ref R': a forward lean (about +y) gives e_y < 0
+    const Vec3 e_torso = orientation_error(torso_rot_ref_, R);
+    Vec3 kp_torso = settings_.kp_torso;
+    if (settings_.kp_torso_pitch_forward > 0.0 && e_torso.y() < 0.0) kp_torso.y() = settings_.kp_torso_pitch_forward;
     a_torso_ = torso_domega_ref_ +
-               settings_.kp_torso.cwiseProduct(orientation_error(torso_rot_ref_, R)) +
+               kp_torso.cwiseProduct(e_torso) +
                settings_.kd_torso.cwiseProduct(torso_omega_ref_ - omega);
     a_rows_.head<3>() = a_torso_ - dJqd_torso;
     w_rows_.head<3>().setConstant(settings_.w_torso);

@@ -94,7 +94,10 @@ double cost(const WbcModel& model, const WbcSettings& s, const TickData& t, cons
   G += 0.5 * (s.w_com.array() * e_com.array().square()).sum();
   // torso orientation
   const Vec3 omega_t = t.J_torso * t.qdot;
-  const Vec3 a_t = ref.torso_domega + s.kp_torso.cwiseProduct(rotvec(ref.torso_rot, t.torso_rot)) +
+  const Vec3 e_t = rotvec(ref.torso_rot, t.torso_rot);
+  Vec3 kp_t = s.kp_torso;  // a forward lean (e_y < 0) takes kp_torso_pitch_forward when set
+  if (s.kp_torso_pitch_forward > 0.0 && e_t.y() < 0.0) kp_t.y() = s.kp_torso_pitch_forward;
+  const Vec3 a_t = ref.torso_domega + kp_t.cwiseProduct(e_t) +
                    s.kd_torso.cwiseProduct(ref.torso_omega - omega_t);
   G += 0.5 * s.w_torso * (t.J_torso * qdd + t.dJqd_torso - a_t).squaredNorm();
   // feet: stance share s, swing share 1 - s with the PD law (sign erratum of 6.11)
@@ -299,6 +302,35 @@ TEST(WholeBodyController, LowFrictionFloorSwitchesTheYawMomentumTaskToItsOwnPair
     return std::abs(mz + s.kd_yaw_momentum_low_friction * c.yaw_momentum());
   };
   EXPECT_LT(err(c_low), err(c_off));
+}
+
+TEST(WholeBodyController, ForwardPitchStiffnessActsOnlyOnAForwardLean) {
+  // the torso task's pitch stiffness is kp_torso_pitch_forward while e_y < 0 (a forward lean) and
+  // kp_torso's y otherwise: the cost equals the task definitions with that rule, and a torso
+  // leaning backward gets exactly the solution without the field
+  WbcSettings s;
+  s.kp_torso_pitch_forward = 3.0 * s.kp_torso.y();
+  int fwd = 0, back = 0;
+  for (unsigned seed = 2; seed < 12; ++seed) {
+    const TickData t = random_tick(seed);
+    const Refs ref;
+    const bool forward = rotvec(ref.torso_rot, t.torso_rot).y() < 0.0;
+    (forward ? fwd : back) += 1;
+    const double both[2] = {1.0, 1.0};
+    check_cost_matches(both, seed, s);
+    WholeBodyController c0(kangaroo_like_model()), c1(kangaroo_like_model(), s);
+    ref.apply(c0);
+    ref.apply(c1);
+    ASSERT_EQ(t.run(c0), WbcStatus::kOk);
+    ASSERT_EQ(t.run(c1), WbcStatus::kOk);
+    if (forward) {
+      EXPECT_NE(c0.u(), c1.u()) << "seed " << seed;
+    } else {
+      EXPECT_EQ(c0.u(), c1.u()) << "seed " << seed;
+    }
+  }
+  EXPECT_GT(fwd, 0);
+  EXPECT_GT(back, 0);
 }
 
 TEST(WholeBodyController, YawMomentumRowIsTheMomentumsZ) {

@@ -320,6 +320,14 @@ class WbcSettings:
     def kp_torso(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
+    def kp_torso_pitch_forward(self) -> float:
+        """
+        torso pitch stiffness while the torso leans forward of its reference (ours, issue 12; 0 = kp_torso's y for both signs, the thesis), 1/s^2
+        """
+    @kp_torso_pitch_forward.setter
+    def kp_torso_pitch_forward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def low_friction(self) -> bool:
         """
         mu < low_friction_mu: the yaw-momentum task's low-friction pair applies

@@ -133,6 +133,9 @@ struct WbcSettings {
   Vec3 w_com{100.0, 100.0, 100.0};     ///< CoM (leg force) task weight per axis, 1/N^2
   double w_torso = 220.0;              ///< torso orientation weight
   Vec3 kp_torso{500.0, 800.0, 200.0};  ///< torso orientation stiffness per world axis, 1/s^2
+  /// Pitch stiffness while the torso leans forward of its reference (ours, issue 12: a forward push
+  /// above the CoM pitches the torso forward), 1/s^2; 0 = kp_torso's y for both signs (the thesis).
+  double kp_torso_pitch_forward = 0.0;
   Vec3 kd_torso{25.0, 25.0, 25.0};     ///< torso angular damping, 1/s
   double w_stance = 1000.0;            ///< stance-foot (zero 6D acceleration) weight
   /// Stance-foot drift feedback (ours; the thesis's stance task is a bare zero acceleration):
