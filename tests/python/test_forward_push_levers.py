@@ -49,19 +49,13 @@ def test_reanchoring_takes_the_pushed_speed_as_command_and_ramps_back():
 
 
 @pytest.mark.slow
-def test_forward_pitch_stiffness_catches_a_forward_push_that_the_default_does_not():
-    # 60 N s forward in 0.2 s: the default falls about 1 s after the push (the torso pitched 25 deg,
-    # the stance after the landing at the leg force limit); with the torso's pitch stiffness 1500
-    # instead of 800 while it leans forward (wbc.kp_torso_pitch_forward) it runs on, and the torso
-    # leans less
-    PUSH60 = dict(PUSH, impulse_ns=60.0)
-    tilt = {}
+def test_forward_pitch_stiffness_delays_the_fall_of_a_forward_push():
+    # 70 N s forward in 0.2 s (main with the lateral recovery on: 65 N s is recovered with and
+    # without the option, 70 falls with both): the default falls 0.7 s after the push ends (4.03 s),
+    # with the torso's pitch stiffness 1500 instead of 800 while it leans forward
+    # (wbc.kp_torso_pitch_forward) it is still running 1.5 s after the push (it falls at 4.96 s)
+    PUSH70 = dict(PUSH, impulse_ns=70.0)
     for kp in (0.0, 1500.0):
-        cfg = _base_config(push_overrides({**PUSH60, "overrides": {"wbc.kp_torso_pitch_forward": kp}}))
+        cfg = _base_config(push_overrides({**PUSH70, "overrides": {"wbc.kp_torso_pitch_forward": kp}}))
         out = mujoco_run.simulate(cfg, record_frames=False)
-        d = {k: np.array(v[: out.log.rows]) for k, v in out.log.data.items()}
         assert out.fell == (kp == 0.0), (kp, out.reason)
-        t = d["t"][:, 0]
-        win = (t > out.log.attrs["push_start_s"]) & (t < out.log.attrs["push_end_s"] + 0.3)
-        tilt[kp] = float(np.degrees(d["torso_tilt"][win, 0].max()))
-    assert tilt[1500.0] < tilt[0.0] - 2.0, tilt

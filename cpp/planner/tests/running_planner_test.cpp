@@ -675,6 +675,7 @@ TEST(RunningPlanner, LateralRecoveryCatchesASidewaysKickAndLeavesAForwardOneAlon
   EXPECT_TRUE(f.identical_all);
   EXPECT_EQ(f.first_on_tick, -1);
   EXPECT_EQ(f.shortened, 0);
+}
 
 TEST(RunningPlanner, ReanchoringTakesTheMeasuredSpeedAndRampsBack) {
   // robot timing, ideal tracking; a forward velocity kick of 1.2 m/s in the middle of phase 6's
