@@ -7,7 +7,8 @@
 * Closed loop, CI-sized: trial 173 of the default Monte Carlo (seed 0: floor 0.539, torso CoM
   moved by (-1.7, 1.1, 0.3) cm, mass x 0.96, CoM noise 4.9 mm / 0.006 m/s, no delay) fell by torso
   tilt at 2.94 s, before its push, with the controller told the nominal floor (main 69535cc); told
-  0.5 it runs. Docs: docs/mujoco_run.md, "Monte Carlo: the friction the controller is told".
+  0.5 it runs. Since the lateral recovery (on in robot runs) told 1 no longer falls in 4 s, but its
+  soles slip about 3x more per stance (median) than told 0.5: the test asserts that contrast. Docs: docs/mujoco_run.md, "Monte Carlo: the friction the controller is told".
 """
 
 from __future__ import annotations
@@ -54,25 +55,35 @@ MC_TRIAL = 173       # of draw_mc_configs(n, 0): fell at 2.94 s told mu = 1 (no 
 MC_TRIAL_S = 4.0     # simulated; the push (1.2 N s) is left out
 
 
-@pytest.mark.slow
-def test_mc_trial_173_runs_when_told_the_lowest_floor():
+def _trial_173_slips(told: float):
+    """Trial 173 without its push, the controller told `told`: (fell, reason, slip per stance [m])."""
     from runsim.analysis.robot_metrics import stance_slip
 
-    c = exp.draw_mc_configs(MC_TRIAL + 1, 0, controller_mu=0.5)[MC_TRIAL]
+    c = exp.draw_mc_configs(MC_TRIAL + 1, 0, controller_mu=told)[MC_TRIAL]
     pc = {**exp.mc_push_config(c, MC_TRIAL), "impulse_ns": 0.0}
     ov = exp.push_overrides(pc)
     ov.update({"duration_s": MC_TRIAL_S, "push.force_n": 0.0})
     cfg = exp._base_config(ov)
+    assert cfg.sim.floor_friction == told
     assert cfg.sim.floor_friction * cfg.perturb.floor_friction == pytest.approx(0.538668)
     out = mujoco_run.simulate(cfg, record_frames=False)
-    assert not out.fell, f"fell at {out.fell_at_s} s: {out.reason}"
     data = {k: np.array(v[: out.log.rows]) for k, v in out.log.data.items()}
-    s = stance_slip(data)
-    assert len(s) >= 6
-    # figure of merit: the soles hold on the unknown 0.54 floor; told 0.5: 0.9-13.3 mm per stance
-    # (7 stances), told 1: 39-166 mm and the fall (main 69535cc)
-    worst = max(x["slip_m"] for x in s)
-    assert worst < SLIP_MAX_M, f"slip per stance up to {1e3 * worst:.1f} mm"
+    return out.fell, f"fell at {out.fell_at_s} s: {out.reason}", [x["slip_m"] for x in stance_slip(data)]
 
 
-SLIP_MAX_M = 0.02
+@pytest.mark.slow
+def test_mc_trial_173_runs_when_told_the_lowest_floor():
+    fell, why, slip = _trial_173_slips(0.5)
+    assert not fell, why
+    assert len(slip) >= 6
+    fell1, _, slip1 = _trial_173_slips(1.0)
+    # figure of merit: the soles hold on the unknown 0.54 floor when the controller is told 0.5.
+    # Main 998a1d2 (lateral recovery on): told 0.5 slips 1.2-32.8 mm per stance, median 3.7 mm
+    # (the 32.8 mm stance is one the lateral recovery re-times; off: at most 13.3 mm); told 1 slips
+    # 4.8-70 mm, median 11.3 mm (on main 69535cc, before the lateral recovery, told 1 fell at 2.94 s).
+    assert np.median(slip) < SLIP_MEDIAN_MAX_M, f"median slip per stance {1e3 * np.median(slip):.1f} mm"
+    assert fell1 or max(slip) < 0.5 * max(slip1), (max(slip), max(slip1))
+    assert fell1 or np.median(slip) < 0.5 * np.median(slip1), (np.median(slip), np.median(slip1))
+
+
+SLIP_MEDIAN_MAX_M = 0.005  # issue 12's < 5 mm per stance on mu = 0.5
