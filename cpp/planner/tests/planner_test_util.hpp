@@ -16,6 +16,14 @@ inline PlannerInput initial_state(double vx = 0.5, double vy = 0.0) {
   return in;
 }
 
+/// The robot's timing (Table A.3: 2 Hz, 62 % stance): T_f = 0.19 s, T_s = 0.31 s, the rest default.
+inline PlannerParams robot_timing_params() {
+  PlannerParams p;
+  p.flight_time_s = 0.19;
+  p.stance_time_s = 0.31;
+  return p;
+}
+
 /// Ideal tracking (thesis ch. 5): the reference at t + dt is the next measured state.
 inline PlannerInput feed_back(const PlannerOutput& o) {
   PlannerInput in;

@@ -18,6 +18,7 @@ using namespace runsim;
 using namespace runsim::planner;
 using runsim::planner::test::feed_back;
 using runsim::planner::test::initial_state;
+using runsim::planner::test::robot_timing_params;
 
 namespace {
 
@@ -431,9 +432,7 @@ TEST(RunningPlanner, PhaseDurationsAreWholeTicksOver60s) {
 TEST(RunningPlanner, ResetAtEveryTickStartsInStance) {
   // a reset at any tick time is phase 1's touch-down: the reset tick plans stance (footstep 1 =
   // the stance foot), whatever t0 - T_f rounds to
-  PlannerParams params;
-  params.flight_time_s = 0.19;
-  params.stance_time_s = 0.31;
+  const PlannerParams params = robot_timing_params();
   RunningPlanner p(params);
   for (int k = 0; k < 3000; k += 7) {
     const double t0 = k * params.dt_s;
@@ -493,9 +492,7 @@ TEST(RunningPlanner, StepTimingAdaptsOnlyTheKickedStanceOnWholeTicks) {
   // nominal one's (the twin's); every stance is a whole number of ticks T_s + j timing_step in
   // [min, max], every flight stays 190 ticks, and the foot in the air lands at phase 2's
   // (moved) touch-down, on its target
-  PlannerParams off;
-  off.flight_time_s = 0.19;
-  off.stance_time_s = 0.31;
+  PlannerParams off = robot_timing_params();
   PlannerParams on = off;
   on.step_timing = true;
   RunningPlanner a(on), b(off);
@@ -601,9 +598,7 @@ struct LateralKickRun {
 // middle of phase 5's left stance (tick 2155); planners with the lateral recovery on and off, each
 // fed back its own reference
 LateralKickRun lateral_kick_run(const Vec2& kick, bool timing) {
-  PlannerParams off;
-  off.flight_time_s = 0.19;
-  off.stance_time_s = 0.31;
+  PlannerParams off = robot_timing_params();
   off.stance_time_max_s = 0.31;
   PlannerParams on = off;
   on.lateral_recovery = true;
@@ -685,9 +680,7 @@ TEST(RunningPlanner, ReanchoringTakesTheMeasuredSpeedAndRampsBack) {
   // command's), the desired footsteps restart at the stance foot with the new step v T_p, the
   // command of set_velocity() is unchanged, and the effective command returns to it at no more
   // than reanchor_decel_mps2 on the ticks that do not re-anchor
-  PlannerParams off;
-  off.flight_time_s = 0.19;
-  off.stance_time_s = 0.31;
+  PlannerParams off = robot_timing_params();
   PlannerParams on = off;
   on.reanchor_on_error = true;
   RunningPlanner a(on), b(off);
