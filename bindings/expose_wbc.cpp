@@ -207,8 +207,19 @@ void expose_wbc(py::module_& parent) {
                              "the solution's contact moment about the CoM's vertical, N m")
       .def_property_readonly("qp_status", &WholeBodyController::qp_status)
       .def_property_readonly("qp_iterations", &WholeBodyController::qp_iterations)
-      .def_property_readonly("hessian", &WholeBodyController::hessian, ref)
+      .def_property_readonly("qp_n", &WholeBodyController::qp_n,
+                             "variables of the QP solved (torques, loaded feet's corner forces)")
+      .def_property_readonly("hessian", &WholeBodyController::hessian, ref,
+                             "Hessian of the QP solved (qp_n x qp_n; linkage forces condensed out), view")
       .def_property_readonly("gradient", &WholeBodyController::gradient, ref)
+      .def_property_readonly("free_variables", [](const WholeBodyController& c) { return Eigen::VectorXi(c.free_variables()); },
+                             "index into u of each QP variable (copy)")
+      .def_property_readonly("task_qp_n", &WholeBodyController::task_qp_n,
+                             "variables of the task QP before condensing: qp_n + 3 n_links")
+      .def_property_readonly("task_qp_hessian", [](const WholeBodyController& c) { return Mat(c.task_qp_hessian()); },
+                             "Hessian of the task QP (linkage forces last) (copy)")
+      .def_property_readonly("task_qp_gradient", [](const WholeBodyController& c) { return Vec(c.task_qp_gradient()); },
+                             "gradient of the task QP (copy)")
       .def_property_readonly("lower_bounds", &WholeBodyController::lower_bounds, ref)
       .def_property_readonly("upper_bounds", &WholeBodyController::upper_bounds, ref)
       .def_property_readonly("inequality_matrix", &WholeBodyController::inequality_matrix, ref)

@@ -193,8 +193,9 @@ def test_linkage_null_directions_are_held_by_the_regularisation_only():
     assert rank == 4, f"J_link singular values {sv}"
     _, _, Vt = np.linalg.svd(Jl.T)
     null = Vt[rank:]  # directions of lambda with J_link' lambda = 0
-    # the QP is over the free variables; in double stance all are free and lambda is last
-    H = np.asarray(loop.ctrl.hessian)
+    # the task QP is over the free variables; in double stance all are free and lambda is last
+    # (the QP solved has lambda condensed out: test_condensed_qp_is_the_task_qp below)
+    H = np.asarray(loop.ctrl.task_qp_hessian)
     assert H.shape[0] == loop.ctrl.nu
     nl = Jl.shape[0]
     Hll = H[-nl:, -nl:]
@@ -204,6 +205,50 @@ def test_linkage_null_directions_are_held_by_the_regularisation_only():
         np.testing.assert_allclose(hu[-nl:], cfg.wbc.w_reg_link * v, rtol=0, atol=HESSIAN_NULL_EIG_RTOL * cfg.wbc.w_reg_link)
         assert np.abs(hu[:-nl]).max() < HESSIAN_NULL_EIG_RTOL * cfg.wbc.w_reg_link
     assert np.allclose(Hll, Hll.T)
+
+
+@pytest.mark.parametrize("swing", [(), ("RIGHT",), ("LEFT", "RIGHT")])
+def test_condensed_qp_is_the_task_qp(swing):
+    # the Kangaroo model's WBC problem: the QP solved (linkage forces condensed out, their
+    # optimum recovered) against the task QP with lambda among the variables, solved cold by a
+    # second solver: same torques and corner forces, same cost, same J_link' lambda
+    cfg = StandConfig()
+    loop = wbc_sim.ClosedLoop(cfg.wbc, cfg.sim)
+    for _ in range(3):
+        assert loop.tick() == _core.wbc.WbcStatus.OK
+    for f in swing:
+        loop.ctrl.set_foot_mode(getattr(_core.wbc.Foot, f), _core.wbc.FootMode.SWING, True)
+    assert loop.tick() == _core.wbc.WbcStatus.OK
+    c = loop.ctrl
+    nl = loop.gather.J_link.shape[0]
+    n, nq = c.task_qp_n, c.qp_n
+    assert n == nq + nl and nq == c.n_act + 12 * (2 - len(swing))
+    H, g = c.task_qp_hessian, c.task_qp_gradient
+    A = np.zeros((len(c.inequality_upper), n))
+    A[:, :nq] = c.inequality_matrix
+    lb = np.concatenate([c.lower_bounds, np.full(nl, -np.inf)])
+    ub = np.concatenate([c.upper_bounds, np.full(nl, np.inf)])
+    s = _core.qp.QpSolver(n, 0, A.shape[0])
+    st = s.solve(np.ascontiguousarray(H), g, A=A, l=np.full(A.shape[0], -np.inf), u=np.array(c.inequality_upper), lb=lb, ub=ub)
+    assert st == _core.qp.QpStatus.OPTIMAL
+    w = np.array(s.x)
+    v = np.concatenate([np.asarray(c.u)[c.free_variables], c.link_forces])
+    un = np.abs(v).max()
+    # the task QP is badly conditioned (cond(H) ~7e10 in stance: lambda's redundant directions
+    # held by w_reg_link alone), so the reference solve itself carries a forward error far above
+    # 1e-9 relative (measured 1.7e-9 in double stance); 1e-8 relative is ~6x above what is seen
+    assert np.abs(v[:nq] - w[:nq]).max() < 1e-8 * un
+    Jl = loop.gather.J_link
+    assert np.abs(Jl.T @ (v[nq:] - w[nq:])).max() < 1e-9 * np.abs(Jl).max() * un
+    cost = lambda x: 0.5 * x @ H @ x + g @ x  # noqa: E731
+    # the condensed solution is the minimiser: its cost is no higher than the reference's, up to
+    # the rounding of evaluating a cost of ~1e7 from terms of ~1e10
+    assert cost(v) - cost(w) <= 1e-12 * (abs(cost(w)) + 1.0)
+    # and the QP solved is better conditioned than the task QP (H_ll's w_reg_link eigenvalues gone)
+    assert np.linalg.cond(np.asarray(c.hessian)) < np.linalg.cond(H)
+    # lambda is the minimiser given the rest: the task QP's lambda rows of stationarity vanish
+    r = H[nq:] @ v + g[nq:]
+    assert np.abs(r).max() < 1e-9 * (1.0 + np.abs(H).max() * un)
 
 
 @pytest.mark.parametrize("w_stance", [1500.0, 10000.0])

@@ -181,6 +181,13 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       a_rows_(Vec::Zero(n_task_rows_)),
       H_(Mat::Zero(nu_, nu_)),
       f_(Vec::Zero(nu_)),
+      Hc_(Mat::Zero(nu_, nu_)),
+      fc_(Vec::Zero(nu_)),
+      H_ll_(LinkMat::Zero(n_link_rows_, n_link_rows_)),
+      llt_l_(n_link_rows_),
+      B_(Mat::Zero(nu_, n_link_rows_)),
+      b_l_(LinkVec::Zero(n_link_rows_)),
+      lam_(LinkVec::Zero(n_link_rows_)),
       A_eq_(Mat::Zero(0, nu_)),
       b_eq_(Vec::Zero(0)),
       A_in_(Mat::Zero(n_in_, nu_)),
@@ -269,6 +276,11 @@ const Mat& WholeBodyController::Q() const {
   return Q_;
 }
 
+const Mat& WholeBodyController::task_qp_hessian() const {
+  H_task_ = H_.topLeftCorner(nr_, nr_).selfadjointView<Eigen::Upper>();
+  return H_task_;
+}
+
 const Vec& WholeBodyController::qdd_mb() const {
   qdd_mb_ = -llt_.solve(h_);
   return qdd_mb_;
@@ -296,6 +308,7 @@ void WholeBodyController::select_free_variables() {
   }
   for (int i = 0; i < n_link_rows_; ++i) free_(n++) = off_l_ + i;
   nr_ = n;
+  nq_ = n - n_link_rows_;  // the linkage forces are condensed out of the QP (header)
   nr_in_ = kFrictionRowsPerContact * blocks;
   // friction pyramid rows of the loaded contacts (header: MuJoCo's pyramidal cone, the diamond):
   // s_x f_x + s_y f_y - mu_qp f_z <= 0 for the four sign pairs
@@ -553,14 +566,36 @@ WbcStatus WholeBodyController::update(
     lb_.segment(nr - n_link_rows_, n_link_rows_).setConstant(-kInf);
     ub_.segment(nr - n_link_rows_, n_link_rows_).setConstant(kInf);
   }
+  // condense the linkage forces out (header: condensed linkage forces): H_c = H_xx - B B',
+  // g_c = g_x - B b with H_ll = L_l L_l', B = H_xl L_l^-T, b = L_l^-1 g_l (upper triangles)
+  const int nq = nq_, nl = n_link_rows_;
+  auto Hc = Hc_.topLeftCorner(nq, nq);
+  auto fc = fc_.head(nq);
+  Hc.triangularView<Eigen::Upper>() = H.topLeftCorner(nq, nq);
+  fc = f.head(nq);
+  if (nl > 0) {
+    H_ll_.triangularView<Eigen::Upper>() = H.bottomRightCorner(nl, nl);
+    llt_l_.compute(H_ll_);
+    if (llt_l_.info() != Eigen::Success) {
+      fallback(WbcStatus::kQpFailed);
+      return status_;
+    }
+    auto B = B_.topRows(nq);
+    B = H.topRightCorner(nq, nl);
+    llt_l_.matrixU().solveInPlace<Eigen::OnTheRight>(B);  // B L_l' = H_xl
+    b_l_ = f.tail(nl);
+    llt_l_.matrixL().solveInPlace(b_l_);
+    Hc.selfadjointView<Eigen::Upper>().rankUpdate(B, -1.0);
+    fc.noalias() -= B * b_l_;
+  }
   // the lower triangle mirrors the upper one (the solver reads the upper; hessian() is whole)
-  for (int j = 0; j < nr; ++j)
-    for (int i = j + 1; i < nr; ++i) H(i, j) = H(j, i);
+  for (int j = 0; j < nq; ++j)
+    for (int i = j + 1; i < nq; ++i) Hc(i, j) = Hc(j, i);
 
   // solve (warm-started from the previous tick's active set while the variables stay)
   const qp::QpStatus qs =
-      solver_.solve(H, f, A_eq_.leftCols(nr), b_eq_, A_in_.topLeftCorner(nr_in_, nr),
-                    l_in_.head(nr_in_), u_in_.head(nr_in_), lb_.head(nr), ub_.head(nr));
+      solver_.solve(Hc, fc, A_eq_.leftCols(nq), b_eq_, A_in_.topLeftCorner(nr_in_, nq),
+                    l_in_.head(nr_in_), u_in_.head(nr_in_), lb_.head(nq), ub_.head(nq));
   if (qs != qp::QpStatus::kOptimal) {
     if (qs == qp::QpStatus::kInfeasible) {
       translate_conflicts();
@@ -580,7 +615,14 @@ WbcStatus WholeBodyController::update(
   }
   // full layout: the forces of the unloaded feet are exactly zero
   u_.setZero();
-  for (int i = 0; i < nr; ++i) u_(free_(i)) = x(i);
+  for (int i = 0; i < nq; ++i) u_(free_(i)) = x(i);
+  // the linkage forces: lambda* = -H_ll^-1 (H_lx x + g_l) = -L_l^-T (B' x + b)
+  if (nl > 0) {
+    lam_.noalias() = B_.topRows(nq).transpose() * x;
+    lam_ += b_l_;
+    llt_l_.matrixU().solveInPlace(lam_);
+    u_.segment(off_l_, nl) = -lam_;
+  }
   tau_ = u_.head(n_act_);
   tau_prev_ = tau_;
   status_ = WbcStatus::kOk;

@@ -13,6 +13,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
+#include "runsim/qp/qp_solver.hpp"
 #include "runsim/wbc/centroidal_momentum.hpp"
 #include "runsim/wbc/whole_body_controller.hpp"
 #include "wbc_test_problem.hpp"
@@ -219,21 +220,24 @@ void check_cost_matches(const double scale[2], unsigned seed, const WbcSettings&
   std::mt19937 gen(seed + 100);
   std::normal_distribution<double> n01(0.0, 1.0);
   const double G0 = cost(model, s, t, ref, scale, Vec::Zero(kNu));
-  // the QP is over the free variables: torques, the forces of loaded feet, linkage forces
-  const auto fv = c.free_variables();
+  // the task QP is over the free variables: torques, the forces of loaded feet, linkage forces
+  // (the QP solved has the linkage forces condensed out: CondensedQpIsTheTaskQpMinimisedOverLambda)
+  const auto fv = c.task_qp_variables();
   const int n_loaded = (scale[0] > 0.0) + (scale[1] > 0.0);
-  ASSERT_EQ(c.qp_n(), kAct + 12 * n_loaded + 6);
+  ASSERT_EQ(c.task_qp_n(), kAct + 12 * n_loaded + 6);
+  ASSERT_EQ(c.qp_n(), kAct + 12 * n_loaded);
   ASSERT_EQ(c.qp_n_in(), 16 * n_loaded);
+  const Mat H = c.task_qp_hessian();
   for (int trial = 0; trial < 5; ++trial) {
     // any u with the unloaded feet's forces at zero (the feasible set of those variables)
     Vec u = Vec::Zero(kNu);
-    Vec ur(c.qp_n());
-    for (int i = 0; i < c.qp_n(); ++i) {
+    Vec ur(c.task_qp_n());
+    for (int i = 0; i < c.task_qp_n(); ++i) {
       ur(i) = (fv(i) < kAct ? 20.0 : 50.0) * n01(gen);
       u(fv(i)) = ur(i);
     }
     const double lhs = cost(model, s, t, ref, scale, u) - G0;
-    const double rhs = 0.5 * ur.dot(c.hessian() * ur) + c.gradient().dot(ur);
+    const double rhs = 0.5 * ur.dot(H * ur) + c.task_qp_gradient().dot(ur);
     // relative 1e-9: both sides are sums of ~1e6-1e9 sized terms in double precision
     const double tol = 1e-9 * (std::abs(lhs) + std::abs(G0) + 1.0);
     EXPECT_NEAR(lhs, rhs, tol) << "trial " << trial << " residual " << lhs - rhs << " tol " << tol;
@@ -401,6 +405,86 @@ TEST(WholeBodyController, SwingPdLawPullsTowardsReference) {
   }
 }
 
+// The QP solved has the linkage forces condensed out (header: condensed linkage forces). Its
+// solution, with lambda recovered, must be the task QP's: solve the task QP itself (lambda among
+// the variables, unbounded, zero columns in the pyramid rows) with a second solver, cold, and
+// compare u and the cost; the task QP's KKT conditions must hold at the controller's u with the
+// controller's multipliers (lambda's rows: H_lx x + H_ll lambda + g_l = 0).
+void check_condensed_equals_task_qp(WholeBodyController& c, const TickData& t, const std::string& what) {
+  ASSERT_EQ(t.run(c), WbcStatus::kOk) << what;
+  const int nq = c.qp_n(), n = c.task_qp_n(), nl = n - nq, m = c.qp_n_in();
+  ASSERT_EQ(nl, 6) << what;
+  const Mat H = c.task_qp_hessian();
+  const Vec g = c.task_qp_gradient();
+  const auto fv = c.task_qp_variables();
+  for (int i = 0; i < nq; ++i) ASSERT_EQ(fv(i), c.free_variables()(i)) << what;
+  Mat A = Mat::Zero(m, n);
+  A.leftCols(nq) = c.inequality_matrix();
+  Vec lb = Vec::Constant(n, -std::numeric_limits<double>::infinity());
+  Vec ub = Vec::Constant(n, std::numeric_limits<double>::infinity());
+  lb.head(nq) = c.lower_bounds();
+  ub.head(nq) = c.upper_bounds();
+  qp::QpSolver full(n, 0, m);
+  full.settings().warm_start = false;
+  ASSERT_EQ(full.solve(H, g, Mat::Zero(0, n), Vec::Zero(0), A, c.inequality_lower(), c.inequality_upper(), lb, ub),
+            qp::QpStatus::kOptimal) << what;
+  Vec v(n);
+  for (int i = 0; i < n; ++i) v(i) = c.u()(fv(i));
+  const Vec w = full.x();
+  const double un = v.lpNorm<Eigen::Infinity>();
+  // the forces that matter: torques and corner forces (lambda's redundant directions are set by
+  // w_reg_link alone, ~1e11 times flatter than the rest, so the task QP's own solve carries ~1e-7 N there)
+  EXPECT_LT((v.head(nq) - w.head(nq)).lpNorm<Eigen::Infinity>(), 1e-9 * un) << what;
+  EXPECT_LT((H.topRightCorner(nq, nl) * (v.tail(nl) - w.tail(nl))).lpNorm<Eigen::Infinity>(),
+            1e-9 * H.lpNorm<Eigen::Infinity>() * un) << what;
+  EXPECT_LT((v.tail(nl) - w.tail(nl)).lpNorm<Eigen::Infinity>(), 1e-6 * un) << what;
+  const double cv = 0.5 * v.dot(H * v) + g.dot(v), cw = 0.5 * w.dot(H * w) + g.dot(w);
+  EXPECT_LE(std::abs(cv - cw), 1e-9 * (std::abs(cw) + 1.0)) << what << " cost " << cv << " vs " << cw;
+  // KKT of the task QP: stationarity with the condensed QP's multipliers (zero on lambda)
+  Vec zb = Vec::Zero(n);
+  zb.head(nq) = c.solver().z_box();
+  const Vec grad = H * v + g + A.transpose() * c.solver().z_in() + zb;
+  const double scale = 1.0 + H.lpNorm<Eigen::Infinity>() * un;
+  EXPECT_LT(grad.head(nq).lpNorm<Eigen::Infinity>(), 1e-9 * scale) << what;
+  EXPECT_LT(grad.tail(nl).lpNorm<Eigen::Infinity>(), 1e-9 * scale) << what << " (lambda rows)";
+  // primal feasibility and complementarity of the pyramid rows
+  const Vec Av = A * v;
+  for (int r = 0; r < m; ++r) {
+    EXPECT_LE(Av(r), c.inequality_upper()(r) + 1e-8) << what;
+    const double z = c.solver().z_in()(r);
+    EXPECT_GE(z, -1e-9) << what;
+    if (z > 1e-9) {
+      EXPECT_NEAR(Av(r), c.inequality_upper()(r), 1e-7) << what;
+    }
+  }
+  for (int i = 0; i < nq; ++i) {
+    EXPECT_GE(v(i), lb(i) - 1e-8) << what;
+    EXPECT_LE(v(i), ub(i) + 1e-8) << what;
+  }
+}
+
+TEST(WholeBodyController, CondensedQpIsTheTaskQpMinimisedOverLambda) {
+  const WbcModel model = kangaroo_like_model();
+  WbcSettings s;
+  s.mu = 0.4;  // friction rows active
+  for (unsigned seed = 30; seed < 36; ++seed) {
+    for (int phase = 0; phase < 3; ++phase) {  // double stance, right swing, flight
+      WholeBodyController c(model, s);
+      Refs ref;
+      ref.com_acc = Vec3(2.0 * std::sin(seed), 1.0, phase == 2 ? -9.81 : 3.0);
+      ref.apply(c);
+      if (phase >= 1) c.set_foot_mode(Foot::kRight, FootMode::kSwing, true);
+      if (phase == 2) c.set_foot_mode(Foot::kLeft, FootMode::kSwing, true);
+      const TickData t = random_tick(seed);
+      const std::string what = "seed " + std::to_string(seed) + " phase " + std::to_string(phase);
+      check_condensed_equals_task_qp(c, t, what);
+      EXPECT_EQ(c.qp_n(), kAct + 12 * (2 - phase)) << what;
+      // and warm-started from that solve, on the next tick
+      check_condensed_equals_task_qp(c, t, what + " (warm)");
+    }
+  }
+}
+
 TEST(WholeBodyController, SolutionSatisfiesConstraintsAndKkt) {
   const WbcModel model = kangaroo_like_model();
   WbcSettings s;
@@ -427,7 +511,7 @@ TEST(WholeBodyController, SolutionSatisfiesConstraintsAndKkt) {
     // stationarity over the QP's (free) variables from the solver's multipliers:
     // H u_r + f + A' z + z_box = 0, u_r = u at the free indices (the rest of u is zero)
     const auto fv = c.free_variables();
-    ASSERT_EQ(c.qp_n(), (seed % 2) ? kNu - 12 : kNu);
+    ASSERT_EQ(c.qp_n(), (seed % 2) ? kNu - 18 : kNu - 6);  // the linkage forces condensed out
     Vec ur(c.qp_n());
     for (int i = 0; i < c.qp_n(); ++i) ur(i) = u(fv(i));
     const Vec grad = c.hessian() * ur + c.gradient() + c.inequality_matrix().transpose() *

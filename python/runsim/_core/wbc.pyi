@@ -548,11 +548,18 @@ class WholeBodyController:
         contact point positions (3, 8), world, view
         """
     @property
+    def free_variables(self) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        """
+        index into u of each QP variable (copy)
+        """
+    @property
     def gradient(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @property
     def hessian(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"]:
-        ...
+        """
+        Hessian of the QP solved (qp_n x qp_n; linkage forces condensed out), view
+        """
     @property
     def inequality_matrix(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"]:
         ...
@@ -592,6 +599,11 @@ class WholeBodyController:
     def qp_iterations(self) -> int:
         ...
     @property
+    def qp_n(self) -> int:
+        """
+        variables of the QP solved (torques, loaded feet's corner forces)
+        """
+    @property
     def qp_status(self) -> runsim._core.qp.QpStatus:
         ...
     @property
@@ -601,6 +613,21 @@ class WholeBodyController:
     def task_errors(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[5, 1]"]:
         """
         [com N, torso, foot L, foot R, linkage] infinity norms, view
+        """
+    @property
+    def task_qp_gradient(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        gradient of the task QP (copy)
+        """
+    @property
+    def task_qp_hessian(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Hessian of the task QP (linkage forces last) (copy)
+        """
+    @property
+    def task_qp_n(self) -> int:
+        """
+        variables of the task QP before condensing: qp_n + 3 n_links
         """
     @property
     def tau(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:

@@ -32,11 +32,29 @@
 ///    the thesis's J_com = -[0 I ... I 0]; same solution).
 ///
 /// Reduced QP (ours; same optimum): a swing foot with s_k = 0 has its 12 corner forces fixed
-/// to zero, so they are left out of the QP instead of being pinned by lb = ub = 0. The QP is
-/// solved over the free variables only, n = n_act + 12 (number of feet with s_k > 0) +
-/// 3 n_links (42 in double stance, 30 in single stance, 18 in flight), with the 16 pyramid
-/// rows of each loaded foot; u() is scattered back to the full layout with zeros. The warm
-/// start is reset when the set of free variables changes.
+/// to zero, so they are left out of the QP instead of being pinned by lb = ub = 0. The task QP
+/// is over the free variables, n = n_act + 12 (number of feet with s_k > 0) + 3 n_links (42 in
+/// double stance, 30 in single stance, 18 in flight), with the 16 pyramid rows of each loaded
+/// foot; u() is scattered back to the full layout with zeros. The warm start is reset when the
+/// set of free variables changes.
+///
+/// Condensed linkage forces (ours; exact): lambda has no bounds and no inequality rows, so the
+/// minimum over it is analytic. With the task QP's variables ordered v = [x ; lambda], x the
+/// torques and the loaded feet's corner forces, and its Hessian and gradient
+///   H = [H_xx  H_xl ; H_lx  H_ll],   g = [g_x ; g_l],
+/// H_ll = (sqrt(W) D_l)' (sqrt(W) D_l) + w_reg_link I is positive definite (w_reg_link > 0), and
+///   lambda*(x) = -H_ll^-1 (H_lx x + g_l)
+/// minimises the cost for every x. Substituted, the cost is (1/2) x' H_c x + g_c' x + const with
+///   H_c = H_xx - H_xl H_ll^-1 H_lx,   g_c = g_x - H_xl H_ll^-1 g_l
+/// (the Schur complement of H_ll), over the same constraints (they do not involve lambda). The
+/// QP solved is this one, n = n_act + 12 (number of loaded feet): 36 in double stance, 24 in
+/// single stance, 12 in flight; lambda is recovered from its solution. With H_ll = L_l L_l' and
+/// B = H_xl L_l^-T (n x 3 n_links), H_c = H_xx - B B', g_c = g_x - B L_l^-1 g_l and
+/// lambda* = -L_l^-T (B' x + L_l^-1 g_l). The QP's multipliers are those of the task QP (its
+/// lambda rows of stationarity, H_lx x + H_ll lambda* + g_l = 0, hold by construction);
+/// wbc_test solves the task QP itself and checks u and the cost against it. The condensed QP is
+/// also better conditioned: H_ll's eigenvalue w_reg_link (the linkage's redundant directions,
+/// see WbcSettings::w_reg_link) no longer reaches the active-set solver's factorisations.
 ///
 /// Friction pyramid (ours; the thesis's 6.7 is the square |f_x|, |f_y| <= mu f_z): the four rows
 /// +-f_x +-f_y - mu_qp f_z <= 0 are MuJoCo's pyramidal cone (the model's cone="pyramidal"). For
@@ -234,7 +252,7 @@ class WholeBodyController {
   /// Size every buffer. \throws std::invalid_argument for an invalid model or settings.
   WholeBodyController(const WbcModel& model, const WbcSettings& settings = WbcSettings());
 
-  /// Number of decision variables n_u = n_act + 24 + 3 n_links, and inequality rows (32).
+  /// Number of decision variables n_u = n_act + 24 + 3 n_links (u()'s layout), and pyramid rows (32).
   int nu() const { return nu_; }
   int n_in() const { return n_in_; }
   int n_act() const { return n_act_; }
@@ -318,20 +336,29 @@ class WholeBodyController {
   double yaw_momentum() const { return yaw_momentum_; }
   double yaw_momentum_rate() const { return yaw_momentum_rate_; }
 
-  // ---- the (reduced) QP of the last update(), for tests and diagnostics ----
-  /// Number of QP variables and pyramid rows of the last update() (the free variables).
-  int qp_n() const { return nr_; }
+  // ---- the QP of the last update(), for tests and diagnostics ----
+  /// Number of QP variables and pyramid rows of the last update(): the QP actually solved, over
+  /// the torques and the loaded feet's corner forces (header: condensed linkage forces).
+  int qp_n() const { return nq_; }
   int qp_n_in() const { return nr_in_; }
   /// Full index into u of each QP variable (qp_n() entries, increasing).
-  Eigen::Ref<const Eigen::VectorXi> free_variables() const { return free_.head(nr_); }
-  /// Hessian, gradient, pyramid rows and bounds over the free variables (qp_n()).
-  Eigen::Ref<const Mat> hessian() const { return H_.topLeftCorner(nr_, nr_); }
-  Eigen::Ref<const Vec> gradient() const { return f_.head(nr_); }
-  Eigen::Ref<const Mat> inequality_matrix() const { return A_in_.topLeftCorner(nr_in_, nr_); }
+  Eigen::Ref<const Eigen::VectorXi> free_variables() const { return free_.head(nq_); }
+  /// Hessian (whole, symmetric), gradient, pyramid rows and bounds of the QP solved (qp_n()).
+  Eigen::Ref<const Mat> hessian() const { return Hc_.topLeftCorner(nq_, nq_); }
+  Eigen::Ref<const Vec> gradient() const { return fc_.head(nq_); }
+  Eigen::Ref<const Mat> inequality_matrix() const { return A_in_.topLeftCorner(nr_in_, nq_); }
   Eigen::Ref<const Vec> inequality_lower() const { return l_in_.head(nr_in_); }
   Eigen::Ref<const Vec> inequality_upper() const { return u_in_.head(nr_in_); }
-  Eigen::Ref<const Vec> lower_bounds() const { return lb_.head(nr_); }
-  Eigen::Ref<const Vec> upper_bounds() const { return ub_.head(nr_); }
+  Eigen::Ref<const Vec> lower_bounds() const { return lb_.head(nq_); }
+  Eigen::Ref<const Vec> upper_bounds() const { return ub_.head(nq_); }
+  /// The task QP before the linkage forces are condensed out: its variables are
+  /// free_variables() followed by the 3 n_links linkage forces (task_qp_n() = qp_n() +
+  /// 3 n_links), which have no bounds and no pyramid rows (their columns of the rows are zero).
+  int task_qp_n() const { return nr_; }
+  Eigen::Ref<const Eigen::VectorXi> task_qp_variables() const { return free_.head(nr_); }
+  /// Its Hessian (whole, computed on demand: allocates; not for the real-time loop) and gradient.
+  const Mat& task_qp_hessian() const;
+  Eigen::Ref<const Vec> task_qp_gradient() const { return f_.head(nr_); }
   /// Q = M^-1 A_u (nv x n_u, full layout) and qdd_MB = -M^-1 h (nv) of the last update(),
   /// computed on demand (allocates; not for the real-time loop).
   const Mat& Q() const;
@@ -392,8 +419,18 @@ class WholeBodyController {
   Vec a_rows_;       // n_task_rows: desired task accelerations minus Jdot qdot
   Eigen::Matrix<double, 3, kNumContacts> r_c_;  // contact-point offsets R c_j from the foot point
   Eigen::Matrix<double, 3, kNumContacts> corners_w_;
-  Mat H_;            // nu x nu (top-left qp_n() block used)
-  Vec f_;            // nu
+  Mat H_;            // nu x nu: the task QP's Hessian, upper triangle (top-left task_qp_n() block)
+  Vec f_;            // nu: its gradient
+  mutable Mat H_task_;  // the task QP's whole Hessian (diagnostics, on demand)
+  Mat Hc_;           // nu x nu: the condensed QP's Hessian (top-left qp_n() block, whole)
+  Vec fc_;           // nu: its gradient
+  // linkage condensation (header): H_ll = L_l L_l', B = H_xl L_l^-T, b = L_l^-1 g_l
+  using LinkMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+  using LinkVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
+  LinkMat H_ll_;
+  Eigen::LLT<LinkMat, Eigen::Upper> llt_l_;  // reads and factors the upper triangle
+  Mat B_;            // nu x 3 n_links (top qp_n() rows used)
+  LinkVec b_l_, lam_;
   Mat A_eq_;         // 0 x nu
   Vec b_eq_;         // 0
   Mat A_in_;         // n_in x nu (top-left qp_n_in() x qp_n() block used)
@@ -403,7 +440,7 @@ class WholeBodyController {
   std::array<int, kNumFeet> foot_off_r_{};      // reduced offset of foot k's forces, -1: fixed
   std::array<int, kNumContacts> row_contact_{}; // contact of each reduced pyramid block
   std::array<bool, kNumFeet> foot_free_{true, true};
-  int nr_ = 0, nr_in_ = 0;
+  int nr_ = 0, nq_ = 0, nr_in_ = 0;  // task QP variables, QP variables (nr_ - 3 n_links), rows
   bool free_valid_ = false;
   Vec u_, tau_, tau_prev_, qdd_;
   Eigen::Matrix<double, kNumTaskErrors, 1> task_errors_ =
