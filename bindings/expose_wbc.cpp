@@ -34,7 +34,7 @@ using RefV = Eigen::Ref<const Vec>;
 
 WbcModel make_model(int nv, const std::vector<int>& actuated_dofs, const Vec& tau_max,
                     const py::array_t<double, py::array::c_style | py::array::forcecast>& corners,
-                    double mass, int n_links) {
+                    double mass, int n_links, const std::vector<int>& dof_parent) {
   if (corners.ndim() != 3 || corners.shape(0) != wbc::kNumFeet || corners.shape(1) != 3 ||
       corners.shape(2) != wbc::kCornersPerFoot)
     throw std::invalid_argument("WbcModel.corners: must have shape (2, 3, 4)");
@@ -48,6 +48,7 @@ WbcModel make_model(int nv, const std::vector<int>& actuated_dofs, const Vec& ta
       for (int j = 0; j < wbc::kCornersPerFoot; ++j) m.corners[static_cast<std::size_t>(k)](i, j) = c(k, i, j);
   m.mass = mass;
   m.n_links = n_links;
+  m.dof_parent = dof_parent;
   m.validate();
   return m;
 }
@@ -92,16 +93,19 @@ void expose_wbc(py::module_& parent) {
 
   py::class_<WbcModel>(m, "WbcModel", "Robot description for the whole-body controller.")
       .def(py::init(&make_model), py::arg("nv"), py::arg("actuated_dofs"), py::arg("tau_max"),
-           py::arg("corners"), py::arg("mass"), py::arg("n_links"),
+           py::arg("corners"), py::arg("mass"), py::arg("n_links"), py::arg("dof_parent") = std::vector<int>(),
            "nv generalized velocities; actuated_dofs (n_act,) dof indices S selects; tau_max "
            "(n_act,) limits (N m / N); corners (2, 3, 4) contact corners in the foot frame "
-           "relative to the foot point (m); mass (kg); n_links linkage point constraints. "
+           "relative to the foot point (m); mass (kg); n_links linkage point constraints; dof_parent "
+           "(nv,) parent dof of each dof, -1 for the root (MuJoCo's dof_parentid: M's tree sparsity; "
+           "empty: M dense). "
            "Raises ValueError naming a bad parameter.")
       .def_readonly("nv", &WbcModel::nv)
       .def_readonly("actuated_dofs", &WbcModel::actuated_dofs)
       .def_readonly("tau_max", &WbcModel::tau_max)
       .def_readonly("mass", &WbcModel::mass)
-      .def_readonly("n_links", &WbcModel::n_links);
+      .def_readonly("n_links", &WbcModel::n_links)
+      .def_readonly("dof_parent", &WbcModel::dof_parent);
 
   py::class_<WbcSettings> settings_cls(m, "WbcSettings",
                                       "Weights, gains and limits of the controller (defaults: thesis Table A.5). "

@@ -80,6 +80,7 @@ wbc::WbcModel KangarooPlant::wbc_model() const {
   for (int b = 0; b < m_->nbody; ++b) mass += m_->body_mass[b];
   w.mass = mass;
   w.n_links = n_links_;
+  w.dof_parent.assign(m_->dof_parentid, m_->dof_parentid + m_->nv);  // M's tree pattern
   return w;
 }
 

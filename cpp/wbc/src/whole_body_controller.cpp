@@ -70,6 +70,11 @@ void WbcModel::validate() const {
   for (const auto& c : corners) require(c.allFinite(), "WbcModel.corners: must be finite");
   require(std::isfinite(mass) && mass > 0.0, "WbcModel.mass: must be finite and > 0");
   require(n_links >= 0 && n_links <= 2, "WbcModel.n_links: must be in [0, 2]");
+  require(dof_parent.empty() || static_cast<int>(dof_parent.size()) == nv,
+          "WbcModel.dof_parent: must be empty or have nv entries");
+  for (std::size_t k = 0; k < dof_parent.size(); ++k)
+    require(dof_parent[k] >= -1 && dof_parent[k] < static_cast<int>(k),
+            "WbcModel.dof_parent: each parent must be -1 or a dof before its child");
 }
 
 const std::vector<FieldInfo<WbcSettings>>& WbcSettings::fields() {
@@ -166,9 +171,10 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       off_f_(n_act_),
       off_l_(n_act_ + 3 * kNumContacts),
       n_task_rows_(3 + 6 * kNumFeet + 3 * model.n_links),
-      llt_(model.nv),
+      LD_(RowMat::Zero(model.nv, model.nv)),
+      parent_(model.dof_parent),
       A_u_(Mat::Zero(model.nv, nu_)),
-      Y_(Mat::Zero(model.nv, n_task_rows_)),
+      Y_(RowMat::Zero(model.nv, n_task_rows_)),
       FY_(6, n_task_rows_),
       J_feet_(RowMat::Zero(6 * kNumFeet, model.nv)),
       J_link_(RowMat::Zero(3 * model.n_links, model.nv)),
@@ -202,6 +208,8 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       qdd_(Vec::Zero(model.nv)),
       e_buf_(Vec::Zero(6)),
       solver_(nu_, 0, n_in_) {
+  if (parent_.empty())
+    for (int k = 0; k < nv_; ++k) parent_.push_back(k - 1);  // dense: the chain
   // selection matrix S' (6.2): unit columns at the actuated dofs
   for (int i = 0; i < n_act_; ++i) A_u_(model_.actuated_dofs[static_cast<std::size_t>(i)], i) = 1.0;
   FY_.setZero();
@@ -272,8 +280,61 @@ const Mat& WholeBodyController::Q() const {
     }
   }
   if (n_link_rows_ > 0) A_u_.middleCols(off_l_, n_link_rows_) = J_link_.transpose();
-  Q_ = llt_.solve(A_u_);
+  RowMat X = A_u_;
+  solve_mass(X.data(), X.cols(), X.cols());
+  Q_ = X;
   return Q_;
+}
+
+bool WholeBodyController::factor_mass(const Eigen::Ref<const RowMat>& M) {
+  // M = L' D L, L unit lower triangular with L(k, i) != 0 only for i an ancestor of k (no
+  // fill-in on a tree; MuJoCo's mj_factorI): eliminate the leaves first, k = nv - 1, ..., 0
+  double* L = LD_.data();
+  const Eigen::Index n = nv_;
+  for (int k = 0; k < nv_; ++k) {
+    L[k * n + k] = M(k, k);
+    for (int i = parent_[k]; i >= 0; i = parent_[i]) L[k * n + i] = M(k, i);
+  }
+  for (Eigen::Index k = n - 1; k >= 0; --k) {
+    const double d = L[k * n + k];
+    if (!(d > 0.0)) return false;  // not positive definite (NaN included)
+    double* lk = L + k * n;
+    for (int i = parent_[k]; i >= 0; i = parent_[i]) {
+      const double t = lk[i] / d;
+      double* li = L + static_cast<Eigen::Index>(i) * n;
+      for (int j = i; j >= 0; j = parent_[j]) li[j] -= t * lk[j];
+      lk[i] = t;
+    }
+  }
+  return true;
+}
+
+void WholeBodyController::solve_mass(double* X, Eigen::Index ld, Eigen::Index ncols) const {
+  // X <- L^-1 D^-1 L^-T X (M = L' D L, factor_mass): each step a pass over the tree on whole
+  // rows of X (contiguous, ncols wide)
+  const double* L = LD_.data();
+  const Eigen::Index n = nv_;
+  for (Eigen::Index k = n - 1; k > 0; --k) {
+    const double* xk = X + k * ld;
+    for (int i = parent_[k]; i >= 0; i = parent_[i]) {
+      const double l = L[k * n + i];
+      double* xi = X + i * ld;
+      for (Eigen::Index c = 0; c < ncols; ++c) xi[c] -= l * xk[c];
+    }
+  }
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double d = L[k * n + k];
+    double* xk = X + k * ld;
+    for (Eigen::Index c = 0; c < ncols; ++c) xk[c] /= d;
+  }
+  for (Eigen::Index k = 1; k < n; ++k) {
+    double* xk = X + k * ld;
+    for (int i = parent_[k]; i >= 0; i = parent_[i]) {
+      const double l = L[k * n + i];
+      const double* xi = X + i * ld;
+      for (Eigen::Index c = 0; c < ncols; ++c) xk[c] -= l * xi[c];
+    }
+  }
 }
 
 const Mat& WholeBodyController::task_qp_hessian() const {
@@ -282,7 +343,8 @@ const Mat& WholeBodyController::task_qp_hessian() const {
 }
 
 const Vec& WholeBodyController::qdd_mb() const {
-  qdd_mb_ = -llt_.solve(h_);
+  qdd_mb_ = -h_;
+  solve_mass(qdd_mb_.data(), 1, 1);
   return qdd_mb_;
 }
 
@@ -407,9 +469,8 @@ WbcStatus WholeBodyController::update(
   if (n_link_rows_ > 0) J_link_ = J_link;
   h_ = h;
 
-  // Cholesky of M = L L' (6.6)
-  llt_.compute(M);
-  if (llt_.info() != Eigen::Success) {
+  // factor M = L' D L on the tree's pattern (6.6; WbcModel::dof_parent)
+  if (!factor_mass(M)) {
     fallback(WbcStatus::kMassMatrixNotPd);
     return status_;
   }
@@ -417,13 +478,13 @@ WbcStatus WholeBodyController::update(
   // the QP's variables: swing feet with s_k = 0 drop out (header: reduced QP)
   select_free_variables();
   const int nr = nr_, nt = n_task_rows_;
-  // Y = M^-1 J' for the stacked tasks (torso, feet, linkage): two triangular solves on nt
-  // columns (header: assembly)
+  // Y = M^-1 J' for the stacked tasks (torso, feet, linkage): two passes over the tree on rows
+  // nt wide (header: assembly)
   auto Y = Y_.leftCols(nt);
   Y.middleCols<3>(0) = J_torso.transpose();
   Y.middleCols(3, 6 * kNumFeet) = J_feet.transpose();
   if (n_link_rows_ > 0) Y.middleCols(3 + 6 * kNumFeet, n_link_rows_) = J_link.transpose();
-  llt_.solveInPlace(Y);
+  solve_mass(Y_.data(), Y_.outerStride(), nt);
 
   // desired task accelerations and weights, row by row (torso, feet, linkage)
   // torso orientation task: domega_des = domega_ref + kp o e_R + kd o (omega_ref - omega)
@@ -643,7 +704,7 @@ WbcStatus WholeBodyController::update(
     qdd_.noalias() += J_feet.middleRows<6>(6 * k).transpose() * w;
   }
   if (n_link_rows_ > 0) qdd_.noalias() += J_link.transpose() * u_.tail(n_link_rows_);
-  llt_.solveInPlace(qdd_);
+  solve_mass(qdd_.data(), 1, 1);
   Vec3 fsum = Vec3::Zero();
   for (int c = 0; c < kNumContacts; ++c) fsum += u_.segment<3>(off_f_ + 3 * c);
   task_errors_(0) = (fsum - f_leg).lpNorm<Eigen::Infinity>();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <random>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -73,6 +74,27 @@ inline TickData random_tick(unsigned seed, int nv = 22) {
   t.J_link = randn(6, nv);
   t.dJqd_link = randv(6);
   return t;
+}
+
+/// Kangaroo's dof tree (MuJoCo's dof_parentid): a free base (0-5), then two legs with a
+/// linkage branch each.
+inline std::vector<int> kangaroo_dof_parent() {
+  return {-1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 8, 12, 5, 14, 15, 16, 17, 18, 16, 20};
+}
+
+/// A random mass matrix with that tree's branch-induced pattern exactly: M = L' D L with L unit
+/// lower triangular, random on the pattern, and D > 0 (entries off the pattern are exact zeros).
+inline RowMat tree_mass_matrix(unsigned seed, const std::vector<int>& parent) {
+  const int nv = static_cast<int>(parent.size());
+  std::mt19937 gen(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  RowMat L = RowMat::Identity(nv, nv);
+  for (int k = 0; k < nv; ++k)
+    for (int i = parent[static_cast<std::size_t>(k)]; i >= 0; i = parent[static_cast<std::size_t>(i)])
+      L(k, i) = 0.5 * n01(gen);
+  Vec D(nv);
+  for (int k = 0; k < nv; ++k) D(k) = 0.05 + std::abs(n01(gen));
+  return L.transpose() * D.asDiagonal() * L;
 }
 
 }  // namespace runsim::wbc::test

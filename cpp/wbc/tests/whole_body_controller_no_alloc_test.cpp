@@ -22,11 +22,13 @@ using runsim::testing::g_counting;
 namespace runsim::wbc {
 namespace {
 
-void check_update_does_not_allocate(const WbcSettings& settings) {
-  const WbcModel model = test::kangaroo_like_model();
+void check_update_does_not_allocate(const WbcSettings& settings, bool tree = false) {
+  WbcModel model = test::kangaroo_like_model();
+  if (tree) model.dof_parent = test::kangaroo_dof_parent();  // M's tree pattern (the MuJoCo plant's case)
   WholeBodyController c(model, settings);
   // set-up may allocate; the same data objects are reused in the loop
   test::TickData t = test::random_tick(11);
+  if (tree) t.M = test::tree_mass_matrix(11, model.dof_parent);
   test::TickData nan_tick = t;
   nan_tick.h(0) = std::numeric_limits<double>::quiet_NaN();
   const Mat3 I = Mat3::Identity();
@@ -55,6 +57,10 @@ void check_update_does_not_allocate(const WbcSettings& settings) {
 }
 
 TEST(WholeBodyControllerNoAlloc, UpdateDoesNotAllocate) { check_update_does_not_allocate(WbcSettings()); }
+
+TEST(WholeBodyControllerNoAlloc, UpdateWithTreeSparseMassMatrixDoesNotAllocate) {
+  check_update_does_not_allocate(WbcSettings(), true);
+}
 
 TEST(WholeBodyControllerNoAlloc, UpdateWithYawMomentumTaskDoesNotAllocate) {
   WbcSettings s;

@@ -723,5 +723,62 @@ TEST(WholeBodyController, WarmStartNeedsNoMoreIterations) {
   EXPECT_LT((c.u() - u1).lpNorm<Eigen::Infinity>(), 1e-8);  // same optimum, warm or cold
 }
 
+
+// M of a kinematic tree (WbcModel::dof_parent: Kangaroo's dof tree, a free base then two legs
+// with a linkage branch each) is non-zero only between a dof and its ancestors; the controller
+// factors M = L' D L on that pattern. Built as L' D L from a random L on the pattern, M has that
+// pattern exactly; the controller told the tree must give the controller told nothing (M dense,
+// the whole lower triangle factored) the same u to rounding, and a wrong M still fails as not PD.
+TEST(WholeBodyController, TreeSparseMassFactorizationEqualsDense) {
+  const std::vector<int> parent = test::kangaroo_dof_parent();
+  WbcModel dense = kangaroo_like_model();
+  WbcModel tree = dense;
+  tree.dof_parent = parent;
+  WbcSettings s;
+  s.mu = 0.4;
+  for (unsigned seed = 40; seed < 46; ++seed) {
+    TickData t = random_tick(seed);
+    t.M = test::tree_mass_matrix(seed, parent);
+    int zeros = 0;  // the pattern: zero wherever neither dof is an ancestor of the other
+    for (int k = 0; k < 22; ++k)
+      for (int j = 0; j < k; ++j) {
+        bool anc = false;
+        for (int i = parent[static_cast<std::size_t>(k)]; i >= 0; i = parent[static_cast<std::size_t>(i)]) anc = anc || i == j;
+        if (!anc) {
+          ASSERT_EQ(t.M(k, j), 0.0);
+          ++zeros;
+        }
+      }
+    ASSERT_EQ(zeros, 253 - 177);  // MuJoCo's nM = 177 for Kangaroo
+    for (int phase = 0; phase < 3; ++phase) {
+      WholeBodyController a(dense, s), b(tree, s);
+      for (WholeBodyController* c : {&a, &b}) {
+        Refs ref;
+        ref.com_acc = Vec3(1.0, -0.5, phase == 2 ? -9.81 : 2.0);
+        ref.apply(*c);
+        if (phase >= 1) c->set_foot_mode(Foot::kRight, FootMode::kSwing, true);
+        if (phase == 2) c->set_foot_mode(Foot::kLeft, FootMode::kSwing, true);
+        ASSERT_EQ(t.run(*c), WbcStatus::kOk) << "seed " << seed << " phase " << phase;
+      }
+      const double un = a.u().lpNorm<Eigen::Infinity>();
+      EXPECT_LT((a.u() - b.u()).lpNorm<Eigen::Infinity>(), 1e-9 * un) << "seed " << seed << " phase " << phase;
+      EXPECT_LT((a.qdd() - b.qdd()).lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + a.qdd().lpNorm<Eigen::Infinity>()));
+      // the diagnostics solve with the same factorization: Q = M^-1 A_u
+      EXPECT_LT((t.M * b.Q() - (t.M * a.Q())).lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + (t.M * a.Q()).lpNorm<Eigen::Infinity>()));
+    }
+    // indefinite: one negative pivot
+    TickData bad = t;
+    bad.M(21, 21) = -1.0;
+    WholeBodyController c(tree, s);
+    EXPECT_EQ(bad.run(c), WbcStatus::kMassMatrixNotPd);
+  }
+  WbcModel wrong = dense;
+  wrong.dof_parent = parent;
+  wrong.dof_parent[3] = 3;  // not before its child
+  EXPECT_THROW(wrong.validate(), std::invalid_argument);
+  wrong.dof_parent.resize(21);
+  EXPECT_THROW(wrong.validate(), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace runsim::wbc

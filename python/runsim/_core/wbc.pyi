@@ -165,12 +165,15 @@ class WbcModel:
     """
     Robot description for the whole-body controller.
     """
-    def __init__(self, nv: typing.SupportsInt | typing.SupportsIndex, actuated_dofs: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], tau_max: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], corners: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], mass: typing.SupportsFloat | typing.SupportsIndex, n_links: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def __init__(self, nv: typing.SupportsInt | typing.SupportsIndex, actuated_dofs: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], tau_max: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], corners: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], mass: typing.SupportsFloat | typing.SupportsIndex, n_links: typing.SupportsInt | typing.SupportsIndex, dof_parent: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = []) -> None:
         """
-        nv generalized velocities; actuated_dofs (n_act,) dof indices S selects; tau_max (n_act,) limits (N m / N); corners (2, 3, 4) contact corners in the foot frame relative to the foot point (m); mass (kg); n_links linkage point constraints. Raises ValueError naming a bad parameter.
+        nv generalized velocities; actuated_dofs (n_act,) dof indices S selects; tau_max (n_act,) limits (N m / N); corners (2, 3, 4) contact corners in the foot frame relative to the foot point (m); mass (kg); n_links linkage point constraints; dof_parent (nv,) parent dof of each dof, -1 for the root (MuJoCo's dof_parentid: M's tree sparsity; empty: M dense). Raises ValueError naming a bad parameter.
         """
     @property
     def actuated_dofs(self) -> list[int]:
+        ...
+    @property
+    def dof_parent(self) -> list[int]:
         ...
     @property
     def mass(self) -> float:

@@ -268,8 +268,9 @@ def wbc_model_arguments(m: "mujoco.MjModel") -> dict[str, Any]:
     """The arguments of ``runsim._core.wbc.WbcModel`` for this MuJoCo model.
 
     Returns nv, actuated_dofs, tau_max (from the actuators' ctrlrange), the corner offsets of
-    each foot relative to its foot point in the foot frame (2 x 3 x 4), the total mass and the
-    number of linkage constraints (the model's `connect` equalities).
+    each foot relative to its foot point in the foot frame (2 x 3 x 4), the total mass, the
+    number of linkage constraints (the model's `connect` equalities) and the dof tree
+    (``dof_parentid``: the sparsity of M that the controller's factorization uses).
     """
     import mujoco
 
@@ -294,6 +295,7 @@ def wbc_model_arguments(m: "mujoco.MjModel") -> dict[str, Any]:
         "corners": corners,
         "mass": float(np.sum(m.body_mass)),
         "n_links": n_links,
+        "dof_parent": [int(p) for p in m.dof_parentid],
     }
 
 

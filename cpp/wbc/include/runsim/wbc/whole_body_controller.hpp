@@ -69,8 +69,10 @@
 /// from sim.floor_friction) and friction_margin < 1 keeps the planned forces off the cone's edge,
 /// where MuJoCo's soft contact already creeps.
 ///
-/// Assembly (ours): with M = L L', the tasks are stacked (torso, feet, linkage: n_t rows J)
-/// and two triangular solves on their n_t columns give Y = M^-1 J' (nv x n_t), so that
+/// Assembly (ours): with M = L' D L on the kinematic tree's pattern (WbcModel::dof_parent: no
+/// fill-in, Featherstone's LTDL as in MuJoCo's mj_factorM; O(sum of dof depths^2) instead of
+/// O(nv^3)), the tasks are stacked (torso, feet, linkage: n_t rows J) and two sparse triangular
+/// passes over the tree on whole rows of J' (n_t wide) give Y = M^-1 J' (nv x n_t), so that
 ///   D' = A_u' Y,   J qdd_MB = -Y' h,   qdd = M^-1 (A_u u - h).
 /// A_u is never formed: its torque columns are unit vectors (those rows of D' are rows of Y),
 /// a foot's corner columns are Jc_j' = (J_p - skew(r_j) J_r)' (rows J_p Y - skew(r_j) J_r Y from
@@ -122,7 +124,7 @@ enum class FootMode : int { kStance = 0, kSwing = 1 };
 enum class WbcStatus : int {
   kOk = 0,                  ///< QP solved; tau() is the optimal command.
   kInvalidInput = 1,        ///< NaN/Inf (or wrong size) in the measurements or references.
-  kMassMatrixNotPd = 2,     ///< M is not symmetric positive definite (Cholesky failed).
+  kMassMatrixNotPd = 2,     ///< M is not symmetric positive definite (its L' D L factorization failed).
   kQpInfeasible = 3,        ///< the constraints conflict; see conflicts().
   kQpMaxIterations = 4,     ///< the QP hit its iteration limit.
   kQpFailed = 5,            ///< any other QP failure (not positive definite, invalid data).
@@ -141,6 +143,12 @@ struct WbcModel {
   std::array<Eigen::Matrix<double, 3, kCornersPerFoot>, kNumFeet> corners;
   double mass = 0.0;                 ///< total mass used by the CoM task (6.9), kg
   int n_links = 0;                   ///< closed-linkage point constraints (3 rows each), 0..2
+  /// Parent dof of each dof, -1 for the root, each parent before its child (MuJoCo's
+  /// dof_parentid): M of a kinematic tree is non-zero only between a dof and its ancestors
+  /// (branch-induced sparsity), and M = L' D L with L unit lower triangular on that pattern (no
+  /// fill-in; Featherstone's LTDL, MuJoCo's mj_factorM). Empty: every dof the child of the one
+  /// before, i.e. M dense (the same factorization of the whole lower triangle).
+  std::vector<int> dof_parent;
 
   /// Throws std::invalid_argument naming the offending field.
   void validate() const;
@@ -405,9 +413,15 @@ class WholeBodyController {
 
   // workspace (sized in the constructor)
   int n_task_rows_;  // stacked acceleration-task rows: torso 3, feet 12, linkage 3 n_links
-  Eigen::LLT<Mat> llt_;
+  // M = L' D L on the tree's pattern (WbcModel::dof_parent): L's strictly lower entries and D on
+  // the diagonal of LD_ (row k holds L(k, ancestors of k))
+  RowMat LD_;
+  std::vector<int> parent_;  // dof_parent, or the chain k - 1 (dense)
+  bool factor_mass(const Eigen::Ref<const RowMat>& M);
+  // X <- M^-1 X for X row-major nv x ncols at X (row stride ld), whole rows at a time
+  void solve_mass(double* X, Eigen::Index ld, Eigen::Index ncols) const;
   mutable Mat A_u_;  // nv x nu, full layout (diagnostics, on demand: Q())
-  Mat Y_;            // nv x n_task_rows: M^-1 J' of the stacked tasks, columns scaled by sqrt(W)
+  RowMat Y_;         // nv x n_task_rows: M^-1 J' of the stacked tasks, columns scaled by sqrt(W)
   Eigen::Matrix<double, 6, Eigen::Dynamic> FY_;  // 6 x n_task_rows: one foot's J_foot Y
   RowMat J_feet_, J_link_;  // copies of the last update's Jacobians (for Q())
   Vec h_;            // copy of the last update's h (for qdd_mb())
