@@ -13,7 +13,9 @@
 /// warm solver and a truly cold one (reset() before each solve), interleaved per problem (the
 /// first problem of a sequence untimed), `repeats` passes; prints per family the median and
 /// p10-p90 of each (us), hot caches (no Python, no other solver in between). mode=warm or
-/// cold solves only that runner (for perf record).
+/// cold solves only that runner (for perf record). With QP_BENCH_ROW_MAJOR=1 in the
+/// environment the constraint matrices go in row-major through solve_row_major (the path of
+/// the Python binding and so of bench_qp.py).
 ///
 /// --dump-footstep (built when runsim::planner exists): runs the C++ RunningPlanner (default
 /// PlannerParams with footstep_mode kOptimal) in the ideal-tracking loop of the planner
@@ -67,6 +69,19 @@ double pct(std::vector<double> v, double p) {
 double time_solve(QpSolver& s, const QpProblem& p, QpStatus& st) {
   const auto t0 = std::chrono::steady_clock::now();
   st = s.solve(p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub);
+  const auto t1 = std::chrono::steady_clock::now();
+  return std::chrono::duration<double, std::micro>(t1 - t0).count();
+}
+
+/// The constraint matrices of a replayed problem in row-major storage (what the Python
+/// binding hands to QpSolver::solve_row_major for C-order numpy arrays).
+struct RowCopy {
+  Eigen::Matrix<double, -1, -1, Eigen::RowMajor> A_eq, A;
+};
+
+double time_solve_row(QpSolver& s, const QpProblem& p, const RowCopy& r, QpStatus& st) {
+  const auto t0 = std::chrono::steady_clock::now();
+  st = s.solve_row_major(p.H, p.f, r.A_eq, p.b_eq, r.A, p.l, p.u, p.lb, p.ub);
   const auto t1 = std::chrono::steady_clock::now();
   return std::chrono::duration<double, std::micro>(t1 - t0).count();
 }
@@ -164,6 +179,9 @@ int replay(const char* path, int repeats, const char* mode, const char* only) {
   std::fclose(fp);
   // fam -> seq -> problems
   std::vector<std::vector<std::vector<QpProblem>>> fam(names.size());
+  std::vector<std::vector<std::vector<RowCopy>>> famr(names.size());
+  // QP_BENCH_ROW_MAJOR=1: solve through solve_row_major, as the Python benchmark does
+  const bool row_major = std::getenv("QP_BENCH_ROW_MAJOR") != nullptr;
   size_t o = 0;
   auto take = [&](Eigen::Index k) {
     Eigen::Map<const Eigen::VectorXd> m(v.data() + o, k);
@@ -190,6 +208,9 @@ int replay(const char* path, int repeats, const char* mode, const char* only) {
     }
     auto& seqs = fam[static_cast<size_t>(fi)];
     if (static_cast<int>(seqs.size()) <= si) seqs.resize(static_cast<size_t>(si) + 1);
+    auto& seqr = famr[static_cast<size_t>(fi)];
+    if (static_cast<int>(seqr.size()) <= si) seqr.resize(static_cast<size_t>(si) + 1);
+    seqr[static_cast<size_t>(si)].push_back(RowCopy{p.A_eq, p.A});
     seqs[static_cast<size_t>(si)].push_back(std::move(p));
   }
   const bool do_warm = std::strcmp(mode, "cold") != 0, do_cold = std::strcmp(mode, "warm") != 0;
@@ -200,7 +221,12 @@ int replay(const char* path, int repeats, const char* mode, const char* only) {
     int fw = 0, fc = 0;
     double rw = 0.0, rc = 0.0;
     for (int r = 0; r < repeats; ++r) {
-      for (const auto& seq : fam[f]) {
+      for (size_t si = 0; si < fam[f].size(); ++si) {
+        const auto& seq = fam[f][si];
+        const auto& seqr = famr[f][si];
+        auto timed = [&](QpSolver& s, size_t t, QpStatus& st) {
+          return row_major ? time_solve_row(s, seq[t], seqr[t], st) : time_solve(s, seq[t], st);
+        };
         int mn = 1, me = 0, mi = 0;
         for (const auto& p : seq) {
           mn = std::max(mn, int(p.f.size()));
@@ -212,7 +238,7 @@ int replay(const char* path, int repeats, const char* mode, const char* only) {
           QpStatus st;
           if (do_cold) {
             cold.reset();
-            const double a = time_solve(cold, seq[t], st);
+            const double a = timed(cold, t, st);
             if (t > 0) {
               tc.push_back(a);
               ic.push_back(cold.iterations());
@@ -221,7 +247,7 @@ int replay(const char* path, int repeats, const char* mode, const char* only) {
             }
           }
           if (do_warm) {
-            const double b = time_solve(warm, seq[t], st);
+            const double b = timed(warm, t, st);
             if (t > 0) {
               tw.push_back(b);
               iw.push_back(warm.iterations());

@@ -421,42 +421,39 @@ void QpSolver::ensure_j0() {
 }
 
 double QpSolver::hinv_bound() {
-  // An upper bound of ||H^-1||_2 = ||U^-1||_2^2 without U^-1: ||U^-1||_2^2 <= ||U^-1||_1
-  // ||U^-1||_inf, and for a triangular U each of those is at most the same norm of the inverse
-  // of its comparison matrix M(U) (|U_ii| on the diagonal, -|U_ij| off it), whose inverse is
-  // entrywise >= |U^-1| (Higham, Accuracy and Stability, thm. 8.12), so that
-  // ||M(U)^-1||_inf = ||M(U)^-1 e||_inf: two triangular solves with |U|. Rigorous, and within a
-  // small factor of ||J0||_F^2 on the well-conditioned QPs (footstep, WBC-like with few
-  // small eigenvalues); on ill-conditioned ones both bounds are far too large for the fast
-  // path anyway. With J0 formed, ||J0||_F^2 >= ||J0||_2^2 instead.
-  if (j0_valid_) return hinv_est_;  // J0 at hand (the cold path): no further solves
+  // An upper bound of ||H^-1||_2 without U^-1. H^-1 is symmetric, so ||H^-1||_2 <= ||H^-1||_inf
+  // = || |H^-1| e ||_inf, and |H^-1| = |U^-1 U^-T| <= |U^-1| |U^-1|' <= M(U)^-1 M(U)^-T
+  // entrywise, M(U) the comparison matrix of U (|U_ii| on the diagonal, -|U_ij| off it), whose
+  // inverse is entrywise >= |U^-1| (Higham, Accuracy and Stability, thm. 8.12). So
+  //   ||H^-1||_2 <= || M(U)^-1 (M(U)^-T e) ||_inf:
+  // two triangular solves with |U|, the second applied to the result of the first. Rigorous, and
+  // never larger than ||M(U)^-1||_1 ||M(U)^-1||_inf (the bound used before, the second solve
+  // applied to e): max_i sum_j M^-1_ij a_j <= ||M^-1||_inf max_j a_j. On the well-conditioned
+  // QPs (footstep) it is within a small factor of ||J0||_F^2; on ill-conditioned ones both may
+  // be too large for the fast path (verify() uses ||J0||_F^2 instead when J0 is formed).
   if (hinv_bound_ >= 0.0) return hinv_bound_;
   const int n = n_;
   const double* u = chol_.data();
   const Eigen::Index ld = chol_.outerStride();
   double* a = tmp2_.data();
-  // M(U)^-T e = M(L)^-1 e (forward, column-oriented with L's columns):
+  // a = M(U)^-T e = M(L)^-1 e (forward, column-oriented with L's columns):
   // a_j = (1 + sum_{k<j} |L_jk| a_k) / L_jj
-  double n1 = 0.0;
   for (int i = 0; i < n; ++i) a[i] = 1.0;
   for (int j = 0; j < n; ++j) {
     const double aj = a[j] * inv_diag_[j];
     a[j] = aj;
-    n1 = std::max(n1, aj);
     const int m = n - 1 - j;
     if (m > 0) Eigen::Map<Vec>(a + j + 1, m) += aj * Eigen::Map<const Vec>(u + j * ld + j + 1, m).cwiseAbs();
   }
-  // M(U)^-1 e (backward, column-oriented): b_j = (1 + sum_{k>j} |U_jk| b_k) / U_jj
-  double* b = w_.data();
-  for (int i = 0; i < n; ++i) b[i] = 1.0;
-  double ninf = 0.0;
+  // b = M(U)^-1 a (backward, column-oriented, in place): b_j = (a_j + sum_{k>j} |U_jk| b_k) / U_jj
+  double bmax = 0.0;
   for (int j = n - 1; j >= 0; --j) {
-    const double xj = b[j] * inv_diag_[j];
-    b[j] = xj;
-    ninf = std::max(ninf, xj);
-    if (j > 0) Eigen::Map<Vec>(b, j) += xj * Eigen::Map<const Vec>(u + j * ld, j).cwiseAbs();
+    const double xj = a[j] * inv_diag_[j];
+    a[j] = xj;
+    bmax = std::max(bmax, xj);
+    if (j > 0) Eigen::Map<Vec>(a, j) += xj * Eigen::Map<const Vec>(u + j * ld, j).cwiseAbs();
   }
-  hinv_bound_ = n1 * ninf;
+  hinv_bound_ = bmax;
   return hinv_bound_;
 }
 
@@ -711,6 +708,13 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
     return status_;
   }
   ax_fresh_ = false;
+  vmax_ = kInf;
+  // whether any row (bound) is an equality written as l = u (lb = ub), vectorised and
+  // conservative (l = u = +-inf counts too): without any, and without A_eq rows, the passes
+  // over every row that look for equality-type constraints are skipped (the footstep QP's
+  // 68-85 rows, the WBC's bounds)
+  eq_rows_ = p.n_in > 0 && (p.l.array() == p.u.array()).any();
+  eq_box_ = p.box && (p.lb.array() == p.ub.array()).any();
   const QpStatus fst = factorize(H);
   if (fst != QpStatus::kOptimal) {
     clear_results();
@@ -761,14 +765,19 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
   // iteration needs it (ensure_j()), so a warm solve that ends with 0 iterations never forms
   // it. Dependent equality-type rows are checked for consistency afterwards; warm rows
   // with negative multipliers are then dropped one at a time until (x, u) is an S-pair.
-  const int nc = p.num_constraints();
   int n_cand = 0;
-  for (int g = 0; g < nc; ++g) {
-    if (!p.is_eq(g)) continue;
+  auto push_eq = [&](int g) {
     cand_g_[n_cand] = g;
     cand_sign_[n_cand] = 1;
     ++n_cand;
-  }
+  };
+  for (int g = 0; g < p.n_eq; ++g) push_eq(g);
+  if (eq_rows_)
+    for (int i = 0; i < n_in; ++i)
+      if (p.row_is_eq(i)) push_eq(p.first_row() + i);
+  if (eq_box_)
+    for (int j = 0; j < n; ++j)
+      if (p.box_is_eq(j)) push_eq(p.first_box() + j);
   const int n_cand_eq = n_cand;
   if (use_warm) {
     for (int k = 0; k < num_warm_; ++k) {
@@ -928,6 +937,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
       vmax = (l.array() - ax_.head(n_in).array()).max(ax_.head(n_in).array() - u.array()).maxCoeff();
     if (p.box)
       vmax = std::max(vmax, (lb.array() - x_.head(n).array()).max(x_.head(n).array() - ub.array()).maxCoeff());
+    vmax_ = vmax;  // reused by compute_kkt() while x stays here
     const bool scan = !(vmax <= tol);
     for (int i = 0; i < (scan ? n_in : 0); ++i) {
       const int g = p.first_row() + i;
@@ -985,6 +995,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
       continue;
     }
     ax_fresh_ = false;  // x moves in step 2
+    vmax_ = kInf;
 
     // step 2: move x and the multipliers until p is satisfied (full step) or a member's
     // multiplier reaches zero (partial step, that member leaves)
@@ -1073,9 +1084,10 @@ void QpSolver::put_multipliers(const Problem<MatA>& p) {
   z_box_.head(n).setZero();
   active_in_.head(n_in).setZero();
   active_box_.head(n).setZero();
-  for (int i = 0; i < n_in; ++i)
-    if (p.row_is_eq(i)) active_in_[i] = 2;
-  if (p.box)
+  if (eq_rows_)
+    for (int i = 0; i < n_in; ++i)
+      if (p.row_is_eq(i)) active_in_[i] = 2;
+  if (eq_box_)
     for (int j = 0; j < n; ++j)
       if (p.box_is_eq(j)) active_box_[j] = 2;
 
@@ -1114,14 +1126,24 @@ void QpSolver::compute_kkt(const Problem<MatA>& p) {
                           p.f.template lpNorm<Eigen::Infinity>()});
   tmp_.head(n) += p.f;
   if (n_eq > 0) tmp_.head(n).noalias() += p.A_eq.transpose() * y_eq_.head(n_eq);
+  // only the working set's members (and the candidate of an interrupted step 2) can carry a
+  // multiplier (put_multipliers()): the passes below visit those instead of every row and bound
+  const int fb = p.first_box();
+  auto for_each_member = [&](auto&& fn) {
+    for (int k = 0; k < q_; ++k) fn(ws_g_[k]);
+    if (pending_g_ >= 0) fn(pending_g_);
+  };
   if (n_in > 0) {
-    // A' z: only the rows with a multiplier (the working set's) when they are few, e.g. none
-    // in the footstep QP's 68-85 rows
+    // A' z: only the rows with a multiplier when they are few, e.g. none in the footstep QP's
+    // 68-85 rows
     int nz = 0;
-    for (int i = 0; i < n_in; ++i) nz += z_in_[i] != 0.0;
+    for_each_member([&](int g) { nz += g >= n_eq && g < fb && z_in_[g - n_eq] != 0.0; });
     if (4 * nz < n_in) {
-      for (int i = 0; i < n_in; ++i)
+      for_each_member([&](int g) {
+        if (g < n_eq || g >= fb) return;
+        const int i = g - n_eq;
         if (z_in_[i] != 0.0) tmp_.head(n).noalias() += z_in_[i] * p.A.row(i).transpose();
+      });
     } else {
       tmp_.head(n).noalias() += p.A.transpose() * z_in_.head(n_in);
     }
@@ -1132,6 +1154,10 @@ void QpSolver::compute_kkt(const Problem<MatA>& p) {
     aeqx_.head(n_eq).noalias() = p.A_eq * x_.head(n);
     kkt.primal = (aeqx_.head(n_eq) - p.b_eq).template lpNorm<Eigen::Infinity>();
   }
+  // step 1 found every side of every row and bound (absent ones too, and the working set's)
+  // within 0 at this x (vmax_ <= 0): then none is violated and the primal passes below would
+  // add nothing (each present side's violation is <= vmax_)
+  const bool none_violated = ax_fresh_ && vmax_ <= 0.0;
   if (n_in > 0 && !ax_fresh_) ax_.head(n_in).noalias() = p.A * x_.head(n);
   ax_fresh_ = true;
   // primal: max(0, l - v where l exists, v - u where u exists), vectorised (same value as the
@@ -1142,8 +1168,8 @@ void QpSolver::compute_kkt(const Problem<MatA>& p) {
     const double b = (hi.array() < inf).select(v.array() - hi.array(), 0.0).maxCoeff();
     kkt.primal = std::max({kkt.primal, a, b});
   };
-  if (n_in > 0) primal_of(ax_.head(n_in), p.l, p.u);
-  if (p.box) primal_of(x_.head(n), p.lb, p.ub);
+  if (n_in > 0 && !none_violated) primal_of(ax_.head(n_in), p.l, p.u);
+  if (p.box && !none_violated) primal_of(x_.head(n), p.lb, p.ub);
   auto side_terms = [&](double v, double lo, double hi, bool has_lo, bool has_hi, double zv,
                         bool eq_type) {
     if (eq_type) return;
@@ -1155,16 +1181,18 @@ void QpSolver::compute_kkt(const Problem<MatA>& p) {
       else kkt.complementarity = std::max(kkt.complementarity, -zv * std::abs(v - lo));
     }
   };
-  for (int i = 0; i < n_in; ++i) {
-    if (z_in_[i] == 0.0) continue;
-    side_terms(ax_[i], p.l[i], p.u[i], p.has_lower_row(i), p.has_upper_row(i), z_in_[i], p.row_is_eq(i));
-  }
-  if (p.box)
-    for (int j = 0; j < n; ++j) {
-      if (z_box_[j] == 0.0) continue;
-      side_terms(x_[j], p.lb[j], p.ub[j], p.has_lower_box(j), p.has_upper_box(j), z_box_[j],
-                 p.box_is_eq(j));
+  for_each_member([&](int g) {
+    if (g < n_eq) return;
+    if (g < fb) {
+      const int i = g - n_eq;
+      if (z_in_[i] != 0.0)
+        side_terms(ax_[i], p.l[i], p.u[i], p.has_lower_row(i), p.has_upper_row(i), z_in_[i], p.row_is_eq(i));
+    } else if (p.box) {
+      const int j = g - fb;
+      if (z_box_[j] != 0.0)
+        side_terms(x_[j], p.lb[j], p.ub[j], p.has_lower_box(j), p.has_upper_box(j), z_box_[j], p.box_is_eq(j));
     }
+  });
   kkt_ = kkt;
 }
 
@@ -1269,6 +1297,7 @@ double QpSolver::refinement_step(const Problem<MatA>& p) {
   }
   x_.head(n) += ref_t_.head(n);
   ax_fresh_ = false;
+  vmax_ = kInf;
   const double xs = std::max(1.0, x_.head(n).template lpNorm<Eigen::Infinity>());
   return ref_t_.head(n).template lpNorm<Eigen::Infinity>() / xs;
 }
@@ -1322,9 +1351,16 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
     put_multipliers(p);
     compute_kkt(p);
     kkt_ready_ = true;
-    const double bound = hinv_bound() * kkt_.stationarity / xs;
-    if (kkt_.primal <= st.feasibility_tol && dual_worst(k_neg) <= st.dual_tol * stat_scale_ &&
-        kkt_.stationarity <= st.stationarity_tol * stat_scale_ && bound <= st.accuracy_tol) {
+    double bound = kInf;
+    const bool residuals_ok = kkt_.primal <= st.feasibility_tol &&
+                              dual_worst(k_neg) <= st.dual_tol * stat_scale_ &&
+                              kkt_.stationarity <= st.stationarity_tol * stat_scale_;
+    if (residuals_ok) {
+      // ||J0||_F^2 when J0 is formed (free), else the comparison-matrix bound (two O(n^2)
+      // solves, once per factorisation)
+      bound = (j0_valid_ ? hinv_est_ : hinv_bound()) * kkt_.stationarity / xs;
+    }
+    if (residuals_ok && bound <= st.accuracy_tol) {
       fast_path_last_ = true;
       kkt_.error_estimate = bound;
       kkt_.proximal_shift = prox_shift_;
@@ -1367,6 +1403,7 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
       ++iterations_;
       solve_working_set(p, q_);
       ax_fresh_ = false;
+      vmax_ = kInf;
       kkt_ready_ = false;
       return 1;
     }

@@ -269,6 +269,8 @@ class QpSolver {
   int max_n_ = 0, max_eq_ = 0, max_in_ = 0, max_c_ = 0;
   int n_ = 0, n_eq_ = 0, n_in_ = 0;
   bool has_box_ = false;
+  bool eq_rows_ = false;  ///< some row of this solve may have l = u (vectorised test; conservative)
+  bool eq_box_ = false;   ///< some bound of this solve may have lb = ub
 
   // factorisation (Goldfarb-Idnani): H = L L', J = L^-T Q, J' N = [R; 0], N = active normals
   Mat chol_;      ///< max_n x max_n: U = L' in the upper triangle, L in the lower one (last H)
@@ -315,6 +317,9 @@ class QpSolver {
   Vec x0_, x_, d_, z_, rvec_, w_, tmp_;
   Vec ax_;         ///< max_in: A x
   bool ax_fresh_ = false;  ///< ax_ belongs to the current x_
+  /// step 1's largest violation over every side of every row and bound (absent sides too) at
+  /// the x of ax_; > 0 also when unknown (compute_kkt() skips its primal passes when <= 0)
+  double vmax_ = 1.0;
   Vec aeqx_;       ///< max_eq: A_eq x (KKT residuals)
   Vec row_inv_norm_;  ///< max_in: 1 / ||a_i|| (0 for zero rows)
   Vec y_eq_, z_in_, z_box_;
