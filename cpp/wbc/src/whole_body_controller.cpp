@@ -316,10 +316,16 @@ void WholeBodyController::solve_mass(double* X, Eigen::Index ld, Eigen::Index nc
   const Eigen::Index n = nv_;
   for (Eigen::Index k = n - 1; k > 0; --k) {
     const double* xk = X + k * ld;
-    for (int i = parent_[k]; i >= 0; i = parent_[i]) {
+    // L^-T moves row k only into its ancestors' rows, so a task whose Jacobian is zero on the
+    // subtree below k (the other leg's foot and linkage) keeps exact zeros in row k: the axpys
+    // skip row k's leading and trailing zero columns (x - l * 0 = x: the same values)
+    Eigen::Index c0 = 0, c1 = ncols;
+    while (c0 < c1 && xk[c0] == 0.0) ++c0;
+    while (c1 > c0 && xk[c1 - 1] == 0.0) --c1;
+    for (int i = parent_[k]; i >= 0 && c0 < c1; i = parent_[i]) {
       const double l = L[k * n + i];
       double* xi = X + i * ld;
-      for (Eigen::Index c = 0; c < ncols; ++c) xi[c] -= l * xk[c];
+      for (Eigen::Index c = c0; c < c1; ++c) xi[c] -= l * xk[c];
     }
   }
   for (Eigen::Index k = 0; k < n; ++k) {
