@@ -117,6 +117,8 @@ void expose_wbc(py::module_& parent) {
       .def_readwrite("kp_torso", &WbcSettings::kp_torso, field_doc("kp_torso"))
       .def_readwrite("kp_torso_pitch_forward", &WbcSettings::kp_torso_pitch_forward, field_doc("kp_torso_pitch_forward"))
       .def_readwrite("kd_torso", &WbcSettings::kd_torso, field_doc("kd_torso"))
+      .def_readwrite("kd_torso_push", &WbcSettings::kd_torso_push, field_doc("kd_torso_push"))
+      .def_readwrite("kp_torso_push", &WbcSettings::kp_torso_push, field_doc("kp_torso_push"))
       .def_readwrite("w_stance", &WbcSettings::w_stance, field_doc("w_stance"))
       .def_readwrite("kd_stance", &WbcSettings::kd_stance, field_doc("kd_stance"))
       .def_readwrite("kp_stance_rot", &WbcSettings::kp_stance_rot, field_doc("kp_stance_rot"))
@@ -174,6 +176,9 @@ void expose_wbc(py::module_& parent) {
            "Desired CoM acceleration (3,), world, m/s^2.")
       .def("set_com_position", &WholeBodyController::set_com_position, py::arg("com"),
            "Whole-body CoM (3,), world, m: the yaw-momentum task's moment arms.")
+      .def("set_push_recovery", &WholeBodyController::set_push_recovery, py::arg("on"),
+           "A push is being recovered: the torso stiffness and damping are kp_torso_push / kd_torso_push on their non-zero axes.")
+      .def_property_readonly("push_recovery", &WholeBodyController::push_recovery)
       .def("set_foot_reference", &WholeBodyController::set_foot_reference, py::arg("foot"),
            py::arg("pos"), py::arg("vel"), py::arg("acc"), py::arg("rot"), py::arg("swing_progress"),
            "Swing-foot reference: pos, vel, acc (3,) of the foot point, rot (3, 3) world from "

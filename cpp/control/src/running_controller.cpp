@@ -293,6 +293,8 @@ const Command& RunningController::step(const Measurement& meas) {
   acc_fb_ = ref_.com_acc;  // the reference acceleration is fed back at the next tick (thesis ch. 7)
   wbc_.set_com_acceleration(acc_fb_);
   wbc_.set_com_position(meas.com_pos);
+  // the push state the WBC's torso damping is scheduled by (WbcSettings::kd_torso_push)
+  wbc_.set_push_recovery(!walking && planner_->output().lateral_recovery);
   for (int f = 0; f < 2; ++f) {
     const std::size_t fi = static_cast<std::size_t>(f);
     const bool planned = ref_.foot_contact[fi];

@@ -88,6 +88,14 @@ const std::vector<FieldInfo<WbcSettings>>& WbcSettings::fields() {
                  "kp_torso's y for both signs, the thesis)")
         .min(0.0);
     RUNSIM_FIELD(t, kd_torso, "1/s", "torso angular damping (Table A.5)").min(0.0);
+    RUNSIM_FIELD(t, kd_torso_push, "1/s",
+                 "torso angular damping per axis while a push is recovered (set_push_recovery; ours, "
+                 "issue 12; an axis at 0 keeps kd_torso's: all 0 = off)")
+        .min(0.0);
+    RUNSIM_FIELD(t, kp_torso_push, "1/s^2",
+                 "torso stiffness per axis while a push is recovered (set_push_recovery; ours, issue 12; "
+                 "an axis at 0 keeps kp_torso's, after the kp_torso_pitch_forward rule: all 0 = off)")
+        .min(0.0);
     RUNSIM_FIELD(t, w_stance, "", "stance-foot (zero 6D acceleration) weight (Table A.5)").min(0.0);
     RUNSIM_FIELD(t, kd_stance, "1/s",
                  "stance-foot drift damping (ours; 0 = the thesis's bare zero acceleration; 20 stops the "
@@ -267,6 +275,7 @@ void WholeBodyController::reset() {
   solver_.reset_warm_start();
   status_ = WbcStatus::kOk;
   num_conflicts_ = 0;
+  push_recovery_ = false;
 }
 
 const Mat& WholeBodyController::Q() const {
@@ -501,9 +510,15 @@ WbcStatus WholeBodyController::update(
     const Vec3 e_torso = orientation_error(torso_rot_ref_, R);
     Vec3 kp_torso = settings_.kp_torso;
     if (settings_.kp_torso_pitch_forward > 0.0 && e_torso.y() < 0.0) kp_torso.y() = settings_.kp_torso_pitch_forward;
+    Vec3 kd_torso = settings_.kd_torso;
+    if (push_recovery_)
+      for (int i = 0; i < 3; ++i) {
+        if (settings_.kp_torso_push(i) > 0.0) kp_torso(i) = settings_.kp_torso_push(i);
+        if (settings_.kd_torso_push(i) > 0.0) kd_torso(i) = settings_.kd_torso_push(i);
+      }
     a_torso_ = torso_domega_ref_ +
                kp_torso.cwiseProduct(e_torso) +
-               settings_.kd_torso.cwiseProduct(torso_omega_ref_ - omega);
+               kd_torso.cwiseProduct(torso_omega_ref_ - omega);
     a_rows_.head<3>() = a_torso_ - dJqd_torso;
     w_rows_.head<3>().setConstant(settings_.w_torso);
   }

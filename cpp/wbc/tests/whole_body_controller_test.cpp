@@ -72,8 +72,10 @@ struct Refs {
   Mat3 foot_rot = Mat3(Eigen::AngleAxisd(0.03, Vec3(0.0, 0.0, 1.0)));
   double progress = 0.25;
   Vec3 com_pos{0.03, -0.02, 0.9};
+  bool push_recovery = false;
 
   void apply(WholeBodyController& c) const {
+    c.set_push_recovery(push_recovery);
     c.set_com_acceleration(com_acc);
     c.set_com_position(com_pos);
     c.set_torso_reference(torso_rot, torso_omega, torso_domega);
@@ -98,8 +100,13 @@ double cost(const WbcModel& model, const WbcSettings& s, const TickData& t, cons
   const Vec3 e_t = rotvec(ref.torso_rot, t.torso_rot);
   Vec3 kp_t = s.kp_torso;  // a forward lean (e_y < 0) takes kp_torso_pitch_forward when set
   if (s.kp_torso_pitch_forward > 0.0 && e_t.y() < 0.0) kp_t.y() = s.kp_torso_pitch_forward;
-  const Vec3 a_t = ref.torso_domega + kp_t.cwiseProduct(e_t) +
-                   s.kd_torso.cwiseProduct(ref.torso_omega - omega_t);
+  Vec3 kd_t = s.kd_torso;  // while a push is recovered, kp/kd_torso_push's non-zero axes
+  if (ref.push_recovery)
+    for (int i = 0; i < 3; ++i) {
+      if (s.kp_torso_push(i) > 0.0) kp_t(i) = s.kp_torso_push(i);
+      if (s.kd_torso_push(i) > 0.0) kd_t(i) = s.kd_torso_push(i);
+    }
+  const Vec3 a_t = ref.torso_domega + kp_t.cwiseProduct(e_t) + kd_t.cwiseProduct(ref.torso_omega - omega_t);
   G += 0.5 * s.w_torso * (t.J_torso * qdd + t.dJqd_torso - a_t).squaredNorm();
   // feet: stance share s, swing share 1 - s with the PD law (sign erratum of 6.11)
   for (int k = 0; k < 2; ++k) {
@@ -204,11 +211,11 @@ TEST(WholeBodyController, EquationOfMotionMapping) {
     }
 }
 
-void check_cost_matches(const double scale[2], unsigned seed, const WbcSettings& s = WbcSettings()) {
+void check_cost_matches(const double scale[2], unsigned seed, const WbcSettings& s = WbcSettings(),
+                        const Refs& ref = Refs()) {
   const WbcModel model = kangaroo_like_model();
   WholeBodyController c(model, s);
   const TickData t = random_tick(seed);
-  const Refs ref;
   ref.apply(c);
   for (int k = 0; k < 2; ++k) {
     if (scale[k] == 0.0) c.set_foot_mode(static_cast<Foot>(k), FootMode::kSwing, true);
@@ -335,6 +342,36 @@ TEST(WholeBodyController, ForwardPitchStiffnessActsOnlyOnAForwardLean) {
   }
   EXPECT_GT(fwd, 0);
   EXPECT_GT(back, 0);
+}
+
+TEST(WholeBodyController, TorsoPushGainsActOnlyWhileAPushIsRecovered) {
+  // kp/kd_torso_push replace kp/kd_torso on their non-zero axes while set_push_recovery(true): the cost
+  // equals the task definitions with that rule; without the push state, or with the field at 0,
+  // the solution is exactly the default's; reset() clears the push state
+  WbcSettings s;
+  s.kd_torso_push = Vec3(60.0, 0.0, 0.0);  // roll only
+  s.kp_torso_push = Vec3(0.0, 0.0, 120.0);  // yaw only
+  Refs pushed;
+  pushed.push_recovery = true;
+  for (unsigned seed = 2; seed < 6; ++seed) {
+    const double both[2] = {1.0, 1.0}, left[2] = {1.0, 0.0};
+    check_cost_matches(both, seed, s, pushed);
+    check_cost_matches(left, seed, s, pushed);
+    const TickData t = random_tick(seed);
+    WholeBodyController c0(kangaroo_like_model()), c_off(kangaroo_like_model(), s),
+        c_on(kangaroo_like_model(), s), c_zero(kangaroo_like_model());
+    Refs().apply(c0);
+    Refs().apply(c_off);
+    pushed.apply(c_on);
+    pushed.apply(c_zero);
+    EXPECT_TRUE(c_on.push_recovery());
+    for (WholeBodyController* c : {&c0, &c_off, &c_on, &c_zero}) ASSERT_EQ(t.run(*c), WbcStatus::kOk);
+    EXPECT_EQ(c0.u(), c_off.u()) << "seed " << seed;   // the field acts only in the push state
+    EXPECT_EQ(c0.u(), c_zero.u()) << "seed " << seed;  // the push state alone changes nothing
+    EXPECT_NE(c0.u(), c_on.u()) << "seed " << seed;
+    c_on.reset();
+    EXPECT_FALSE(c_on.push_recovery());
+  }
 }
 
 TEST(WholeBodyController, YawMomentumRowIsTheMomentumsZ) {

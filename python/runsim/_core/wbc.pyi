@@ -275,6 +275,14 @@ class WbcSettings:
     def kd_torso(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
+    def kd_torso_push(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        torso angular damping per axis while a push is recovered (set_push_recovery; ours, issue 12; an axis at 0 keeps kd_torso's: all 0 = off), 1/s
+        """
+    @kd_torso_push.setter
+    def kd_torso_push(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
     def kd_yaw_momentum(self) -> float:
         """
         damping of the vertical centroidal angular momentum by the feet (ours, issue 12), 1/s
@@ -329,6 +337,14 @@ class WbcSettings:
         """
     @kp_torso_pitch_forward.setter
     def kp_torso_pitch_forward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kp_torso_push(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        torso stiffness per axis while a push is recovered (set_push_recovery; ours, issue 12; an axis at 0 keeps kp_torso's, after the kp_torso_pitch_forward rule: all 0 = off), 1/s^2
+        """
+    @kp_torso_push.setter
+    def kp_torso_push(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
     def low_friction(self) -> bool:
@@ -524,6 +540,10 @@ class WholeBodyController:
         """
         Swing-foot reference: pos, vel, acc (3,) of the foot point, rot (3, 3) world from foot, swing_progress in [0, 1] (time-varying weight).
         """
+    def set_push_recovery(self, on: bool) -> None:
+        """
+        A push is being recovered: the torso stiffness and damping are kp_torso_push / kd_torso_push on their non-zero axes.
+        """
     def set_torso_reference(self, rot: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]", "flags.f_contiguous"], omega: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], domega: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]) -> None:
         """
         Torso orientation reference.
@@ -592,6 +612,9 @@ class WholeBodyController:
         """
     @property
     def num_conflicts(self) -> int:
+        ...
+    @property
+    def push_recovery(self) -> bool:
         ...
     @property
     def qdd(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:

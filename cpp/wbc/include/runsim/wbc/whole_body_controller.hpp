@@ -163,6 +163,14 @@ struct WbcSettings {
   /// above the CoM pitches the torso forward), 1/s^2; 0 = kp_torso's y for both signs (the thesis).
   double kp_torso_pitch_forward = 0.0;
   Vec3 kd_torso{25.0, 25.0, 25.0};     ///< torso angular damping, 1/s
+  /// Torso angular damping while the controller says a push is being recovered
+  /// (set_push_recovery(true); ours, issue 12: a sideways push above the CoM rolls the torso and
+  /// kd_torso's roll damping, ratio 0.56 at kp 500, lets it overshoot into the catching flight),
+  /// per world axis, 1/s; an axis at 0 keeps kd_torso's (the default: off).
+  Vec3 kd_torso_push{0.0, 0.0, 0.0};
+  /// Torso stiffness while a push is recovered (as kd_torso_push; after kp_torso_pitch_forward's
+  /// rule), per world axis, 1/s^2; an axis at 0 keeps kp_torso's (the default: off).
+  Vec3 kp_torso_push{0.0, 0.0, 0.0};
   double w_stance = 1000.0;            ///< stance-foot (zero 6D acceleration) weight
   /// Stance-foot drift feedback (ours; the thesis's stance task is a bare zero acceleration):
   /// a_stance = [-kd_stance v ; kp_stance_rot o e_R(R_ref, R) - kd_stance omega]. Without it
@@ -283,6 +291,11 @@ class WholeBodyController {
   /// Whole-body CoM position (world, m): the moment arms of the yaw-momentum task (unused while
   /// w_yaw_momentum = 0).
   void set_com_position(const Eigen::Ref<const Vec3>& com) { com_pos_ = com; }
+  /// A push is being recovered (the controller's push state, e.g. the planner's lateral recovery):
+  /// the torso task's stiffness and damping are kp_torso_push / kd_torso_push on their non-zero
+  /// axes. Off after construction and reset().
+  void set_push_recovery(bool on) { push_recovery_ = on; }
+  bool push_recovery() const { return push_recovery_; }
   /// Command a foot to stance or swing. The contact scale s_k then moves towards 1 or 0 by
   /// dt / ramp_time per update() (immediate = true sets it at once, e.g. at start-up).
   void set_foot_mode(Foot foot, FootMode mode, bool immediate = false);
@@ -408,6 +421,7 @@ class WholeBodyController {
   std::array<double, kNumFeet> swing_progress_{};
   Mat3 torso_rot_ref_ = Mat3::Identity();
   Vec3 torso_omega_ref_ = Vec3::Zero(), torso_domega_ref_ = Vec3::Zero();
+  bool push_recovery_ = false;
   std::array<FootMode, kNumFeet> mode_{FootMode::kStance, FootMode::kStance};
   std::array<double, kNumFeet> scale_{1.0, 1.0};
 
