@@ -93,6 +93,8 @@ void RunningController::reset() {
   k_ = 0;
   seg_ = -1;
   fresh_reset_ = false;
+  push_state_ = false;
+  lateral_recovery_prev_ = false;
   active_ = initial_gait_;
   acc_fb_.setZero();
   acc_pred_.setZero();
@@ -293,8 +295,19 @@ const Command& RunningController::step(const Measurement& meas) {
   acc_fb_ = ref_.com_acc;  // the reference acceleration is fed back at the next tick (thesis ch. 7)
   wbc_.set_com_acceleration(acc_fb_);
   wbc_.set_com_position(meas.com_pos);
-  // the push state the WBC's torso damping is scheduled by (WbcSettings::kd_torso_push)
-  wbc_.set_push_recovery(!walking && planner_->output().lateral_recovery);
+  // the push state the WBC's torso gains are scheduled by (WbcSettings::kp/kd_torso_push): a
+  // sideways push, i.e. the lateral recovery switched on by a plan whose footstep cost is mostly
+  // lateral (a forward or backward push that switches it on later has a lateral share ~0)
+  {
+    const bool lat = !walking && planner_->output().lateral_recovery;
+    if (lat && !lateral_recovery_prev_) {
+      const planner::PlannerOutput& po = planner_->output();
+      push_state_ = po.lateral_cost >= wbc_.settings().push_lateral_share_min * po.timing_cost;
+    }
+    if (!lat) push_state_ = false;
+    lateral_recovery_prev_ = lat;
+    wbc_.set_push_recovery(push_state_);
+  }
   for (int f = 0; f < 2; ++f) {
     const std::size_t fi = static_cast<std::size_t>(f);
     const bool planned = ref_.foot_contact[fi];

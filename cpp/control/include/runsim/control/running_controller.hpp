@@ -187,6 +187,11 @@ class RunningController {
   int seg_ = -1;                         ///< the active schedule segment
   bool seg_changed_ = false;             ///< it changed at this tick
   bool fresh_reset_ = false;             ///< the running planner was reset; its first swing is shorter
+  /// The WBC's push state (WbcSettings::kp/kd_torso_push): the planner's lateral recovery is on and
+  /// its lateral share of the footstep cost was >= WbcSettings::push_lateral_share_min on the tick
+  /// it switched on (a sideways push; latched until it switches off).
+  bool push_state_ = false;
+  bool lateral_recovery_prev_ = false;
   double gait_switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
   int k_ = 0;
   double switched_at_s_ = std::numeric_limits<double>::quiet_NaN();

@@ -171,6 +171,10 @@ struct WbcSettings {
   /// Torso stiffness while a push is recovered (as kd_torso_push; after kp_torso_pitch_forward's
   /// rule), per world axis, 1/s^2; an axis at 0 keeps kp_torso's (the default: off).
   Vec3 kp_torso_push{0.0, 0.0, 0.0};
+  /// The running controller's push state for the two fields above: the planner's lateral recovery
+  /// is on and the lateral share of its footstep cost was at least this on the tick it switched on
+  /// (sideways pushes ~1; forward / backward ones that switch it on later ~0).
+  double push_lateral_share_min = 0.5;
   double w_stance = 1000.0;            ///< stance-foot (zero 6D acceleration) weight
   /// Stance-foot drift feedback (ours; the thesis's stance task is a bare zero acceleration):
   /// a_stance = [-kd_stance v ; kp_stance_rot o e_R(R_ref, R) - kd_stance omega]. Without it
