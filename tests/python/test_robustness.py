@@ -50,10 +50,12 @@ def test_the_estimate_keeps_velocity_noise_out_of_the_plan():
 def test_running_with_velocity_noise_survives_with_the_estimate_only():
     # 6 s at 0.5 m/s with the Monte Carlo's largest velocity noise (seed 0): with the estimate it
     # runs (20 s measured, adjustment 4.8 mm at the end); with the measured CoM fed to the planner
-    # the footsteps jump by the noise and the robot falls (at 2.6 s)
+    # the footsteps jump by the noise and the robot falls (at 2.6 s). Measured with the sideways-push
+    # torso damping off (wbc.kd_torso_push; with the robot runs' roll 150 the run without the estimate
+    # no longer falls in 20 s: off it falls at 4.01 s)
     for enabled in (True, False):
         _, out, _ = _run(6.0, **{"perturb.com_vel_noise_mps": VEL_NOISE, "perturb.seed": 0,
-                                 "com_estimator.enabled": enabled})
+                                 "com_estimator.enabled": enabled, "wbc.kd_torso_push": [0.0, 0.0, 0.0]})
         assert out.fell != enabled, (enabled, out.reason)
 
 
@@ -87,12 +89,14 @@ def test_left_push_is_survived_with_step_timing_by_a_shorter_stance():
     # step timing (planner.step_timing, docs/mujoco_run.md "Step-timing adaptation"): 20 N s to the left in
     # 0.2 s mid left stance (off: falls at 5.48 s, 2.1 s after the push; on: 25 N s recovered over 10 s);
     # CI-sized: 2.5 s after the push, asserting no fall, that a stance was shortened on whole ticks of
-    # the candidate grid and that every flight kept its 190 ticks
+    # the candidate grid and that every flight kept its 190 ticks. With the sideways-push torso damping
+    # off, as measured (wbc.kd_torso_push; with the robot runs' roll 150 the 2.5 s after this push are
+    # survived and no stance is shortened)
     from runsim.experiments.robot import push_overrides
 
     c = {"angle_deg": 90.0, "duration_s": 0.2, "cop_adaptation": True, "impulse_ns": 20.0, "window_s": 2.5,
          "require_converged": False, "push_after_s": 3.0, "nocop_switch_s": 2.0,
-         "overrides": {"planner.step_timing": True}}
+         "overrides": {"planner.step_timing": True, "wbc.kd_torso_push": [0.0, 0.0, 0.0]}}
     cfg = _base_config(push_overrides(c))
     out = mujoco_run.simulate(cfg, record_frames=False)
     assert not out.fell, out.reason
