@@ -160,6 +160,41 @@ void expose_control(py::module_& parent) {
       .def_readwrite("pos_time_constant_s", &ComEstimatorSettings::pos_time_constant_s)
       .def_readwrite("use_wbc_forces", &ComEstimatorSettings::use_wbc_forces);
   bind_field_table(est_cls);
+  py::class_<control::FrictionObserverSettings> fo_cls(m, "FrictionObserverSettings",
+                                                        "online floor-friction estimate from stance slip");
+  fo_cls.def(py::init<>())
+      .def_readwrite("enabled", &control::FrictionObserverSettings::enabled)
+      .def_readwrite("slip_speed_mps", &control::FrictionObserverSettings::slip_speed_mps)
+      .def_readwrite("slip_time_s", &control::FrictionObserverSettings::slip_time_s)
+      .def_readwrite("min_normal_force_n", &control::FrictionObserverSettings::min_normal_force_n)
+      .def_readwrite("min_corner_share", &control::FrictionObserverSettings::min_corner_share)
+      .def_readwrite("ratio_factor", &control::FrictionObserverSettings::ratio_factor)
+      .def_readwrite("mu_min", &control::FrictionObserverSettings::mu_min)
+      .def_readwrite("max_pyramid_share", &control::FrictionObserverSettings::max_pyramid_share)
+      .def_readwrite("drive_low_friction_switch", &control::FrictionObserverSettings::drive_low_friction_switch)
+      .def_readwrite("step_factor", &control::FrictionObserverSettings::step_factor);
+  bind_field_table(fo_cls);
+  py::class_<control::FrictionObserverInput>(m, "FrictionObserverInput", "one tick of the friction observer's input")
+      .def(py::init<>())
+      .def_readwrite("contact_scale", &control::FrictionObserverInput::contact_scale)
+      .def_readwrite("sole_contact", &control::FrictionObserverInput::sole_contact)
+      .def_readwrite("point_vel", &control::FrictionObserverInput::point_vel)
+      .def_readwrite("force", &control::FrictionObserverInput::force)
+      .def_readwrite("pyramid_mu", &control::FrictionObserverInput::pyramid_mu);
+  py::class_<control::FrictionObserver>(m, "FrictionObserver", "floor friction estimate, lowered by stance slip")
+      .def(py::init<const control::FrictionObserverSettings&, double, double>(), py::arg("settings"), py::arg("dt_s"),
+           py::arg("mu_told"))
+      .def("update", [](control::FrictionObserver& o, const control::FrictionObserverInput& in, double t) {
+             return o.update(in, t).changed; }, py::arg("input"), py::arg("t"), "One tick; True if it lowered mu.")
+      .def("reset", &control::FrictionObserver::reset)
+      .def_property_readonly("mu", &control::FrictionObserver::mu)
+      .def_property_readonly("events", [](const control::FrictionObserver& o) { return o.output().events; })
+      .def_property_readonly("last_ratio", [](const control::FrictionObserver& o) { return o.output().last_ratio; })
+      .def_property_readonly("first_event_s", [](const control::FrictionObserver& o) { return o.output().first_event_s; })
+      .def_property_readonly("first_ratio", [](const control::FrictionObserver& o) { return o.output().first_ratio; })
+      .def_property_readonly("ignored", [](const control::FrictionObserver& o) { return o.output().ignored; })
+      .def_property_readonly("sliding", [](const control::FrictionObserver& o) { return o.output().sliding; })
+      .def_property_readonly("slip_ticks", &control::FrictionObserver::slip_ticks);
   py::class_<ControllerSettings>(m, "ControllerSettings", "Settings of the controller's own glue")
       .def(py::init<>())
       .def_readwrite("contact", &ControllerSettings::contact)
@@ -168,6 +203,7 @@ void expose_control(py::module_& parent) {
       .def_readwrite("schedule", &ControllerSettings::schedule)
       .def_readwrite("walking", &ControllerSettings::walking)
       .def_readwrite("com_estimator", &ControllerSettings::com_estimator)
+      .def_readwrite("friction_observer", &ControllerSettings::friction_observer)
       .def("validate", &ControllerSettings::validate);
 
   py::enum_<control::BalanceMode>(m, "BalanceMode", "What the balance controller does (cpp/control/balance_controller.hpp)")
@@ -234,6 +270,8 @@ void expose_control(py::module_& parent) {
       .def_property_readonly("planner_status", [](const RunningController& c) { return c.command().planner_status; })
       .def_property_readonly("plan", &RunningController::plan, py::return_value_policy::reference_internal)
       .def_property_readonly("wbc", &RunningController::wbc, py::return_value_policy::reference_internal)
+      .def_property_readonly("friction_observer", &RunningController::friction_observer,
+                             py::return_value_policy::reference_internal)
       .def("stance", [](const RunningController& c, int f) { return c.contact_switch(f).stance(); }, py::arg("foot"))
       .def("foot_reference", [](const RunningController& c, int f) { return Vec3(c.foot_reference(f)); }, py::arg("foot"))
       .def("touchdown_stats", [](const RunningController& c, int f) { return stats_dict(c.contact_switch(f).stats()); },

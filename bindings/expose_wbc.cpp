@@ -190,6 +190,14 @@ void expose_wbc(py::module_& parent) {
            py::arg("immediate") = false,
            "Command STANCE or SWING; the contact scale ramps (immediate=True jumps).")
       .def("foot_mode", &WholeBodyController::foot_mode, py::arg("foot"))
+      .def("set_friction_coefficient", &WholeBodyController::set_friction_coefficient, py::arg("mu"),
+           py::arg("low_friction_switch") = true,
+           "The floor friction assumed from now on (the pyramid, and with low_friction_switch the yaw-momentum "
+           "task's pair; starts at settings.mu)")
+      .def_property_readonly("switch_friction_coefficient", &WholeBodyController::switch_friction_coefficient,
+                             "The friction the low-friction switch looks at")
+      .def_property_readonly("friction_coefficient", &WholeBodyController::friction_coefficient,
+                             "The floor friction in force (settings.mu until set_friction_coefficient)")
       .def("contact_scale", &WholeBodyController::contact_scale, py::arg("foot"),
            "Contact scale in [0, 1] (force bound factor).")
       .def("update", &WholeBodyController::update, py::arg("M"), py::arg("h"), py::arg("qdot"),

@@ -3,6 +3,7 @@
 set(RUNSIM_CONTROL_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/com_estimator.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/contact_switch.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/friction_observer.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gait_schedule.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/swing_reference.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/running_controller.cpp

@@ -14,7 +14,7 @@ from runsim.config.cxx import config_key
 from runsim.config.planner import PlannerConfig, PointMassConfig, make_planner_params
 from runsim.config.walking import WalkingConfig
 from runsim.config.wbc import SimConfig, StandConfig, SwingConfig, WbcConfig, to_settings
-from runsim.sim.mujoco_run import (ComEstimatorConfig, ContactConfig, MujocoRunConfig, PlannerSwitchConfig,
+from runsim.sim.mujoco_run import (ComEstimatorConfig, ContactConfig, FrictionObserverConfig, MujocoRunConfig, PlannerSwitchConfig,
                                    controller_settings)
 
 #: (C++ struct, config section, Python-only keys of the section)
@@ -29,6 +29,7 @@ SECTIONS = [
     (C.PlannerSwitchSettings, PlannerSwitchConfig, set()),
     (P.WalkingParams, WalkingConfig, set()),
     (C.ComEstimatorSettings, ComEstimatorConfig, set()),
+    (C.FrictionObserverSettings, FrictionObserverConfig, set()),
 ]
 
 
@@ -37,7 +38,8 @@ def _meta(cfg_cls, key):
 
 
 @pytest.mark.parametrize(("cxx", "section", "python_only"), SECTIONS,
-                         ids=["planner", "wbc", "contact", "swing", "planner_switch", "walking", "com_estimator"])
+                         ids=["planner", "wbc", "contact", "swing", "planner_switch", "walking", "com_estimator",
+                              "friction_observer"])
 def test_every_cxx_field_has_a_config_key_with_its_default_and_range(cxx, section, python_only):
     table = cxx.fields()
     keys = {f.name for f in dataclasses.fields(section)}

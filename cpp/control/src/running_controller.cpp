@@ -1,5 +1,7 @@
 #include "runsim/control/running_controller.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -37,6 +39,7 @@ void ControllerSettings::validate() const {
   schedule.validate();
   walking.validate();
   com_estimator.validate();
+  friction_observer.validate();
 }
 
 RunningController::RunningController(const wbc::WbcModel& model, const planner::PlannerParams& planner,
@@ -45,6 +48,7 @@ RunningController::RunningController(const wbc::WbcModel& model, const planner::
       t_flight_(planner.flight_time_s), gravity_(planner.gravity), wbc_(model, wbc) {
   settings_.validate();
   com_est_ = ComEstimator(settings_.com_estimator, dt_);
+  friction_ = FrictionObserver(settings_.friction_observer, dt_, wbc.mu);
   if (std::abs(wbc.dt - planner.dt_s) > 1e-12)
     throw std::invalid_argument("RunningController: WbcSettings.dt must equal PlannerParams.dt_s");
   planner::PlannerParams p1 = planner;
@@ -103,6 +107,32 @@ void RunningController::reset() {
   gait_switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
   planned_prev_ = {true, true};
   wbc_.reset();
+  friction_.reset();
+  wbc_.set_friction_coefficient(friction_.mu(), settings_.friction_observer.drive_low_friction_switch);
+}
+
+void RunningController::observe_friction(double t, const Measurement& meas) {
+  // the forces the WBC planned for the tick that just ended, at the contact scales they were planned with
+  if (k_ == 0 || cmd_.wbc_status != wbc::WbcStatus::kOk) return;
+  foot_twist_.noalias() = meas.J_feet * meas.qvel;
+  FrictionObserverInput& in = friction_in_;
+  const auto f = wbc_.contact_forces();
+  in.pyramid_mu = wbc_.settings().friction_margin * wbc_.friction_coefficient();
+  for (int k = 0; k < 2; ++k) {
+    const std::size_t ks = static_cast<std::size_t>(k);
+    in.contact_scale[ks] = wbc_.contact_scale(kFeet[k]);
+    in.sole_contact[ks] = meas.sole_contact[ks];
+    const Mat3 R = meas.foot_rot.middleRows<3>(3 * k);
+    const Vec3 v = foot_twist_.segment<3>(6 * k), w = foot_twist_.segment<3>(6 * k + 3);
+    for (int j = 0; j < 4; ++j) {
+      const int c = 4 * k + j;
+      const Vec3 r = R * wbc_.model().corners[ks].col(j);
+      in.point_vel.col(c) = v + w.cross(r);
+      in.force.col(c) = f.segment<3>(3 * c);
+    }
+  }
+  if (friction_.update(in, t).changed)
+    wbc_.set_friction_coefficient(friction_.mu(), settings_.friction_observer.drive_low_friction_switch);
 }
 
 void RunningController::command_speed(double t) {
@@ -365,6 +395,7 @@ const Command& RunningController::step(const Measurement& meas) {
     }
     wbc_.set_foot_reference(kFeet[f], ref_pos_[fi], ref_vel_[fi], ref_acc_[fi], Mat3::Identity(), sw.progress(t));
   }
+  if (settings_.friction_observer.enabled) observe_friction(t, meas);
   cmd_.wbc_status = wbc_.update(meas.M, meas.h, meas.qvel, meas.J_feet, meas.dJqd_feet, meas.foot_pos,
                                 meas.foot_rot, meas.J_torso, meas.dJqd_torso, meas.torso_rot, meas.J_link,
                                 meas.dJqd_link);

@@ -38,6 +38,12 @@ TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
   cs.planner_switch.after_s = 1.0;
   // a speed schedule: the command ramps every tick and the planner re-bases its grid
   cs.com_estimator.enabled = true;  // the filtered CoM path (com_estimator.hpp) too
+  // the friction observer's path, set to fire (friction_observer.hpp): a lower mu rebuilds the pyramid
+  cs.friction_observer.enabled = true;
+  cs.friction_observer.slip_speed_mps = 1e-3;
+  cs.friction_observer.slip_time_s = 0.0;
+  cs.friction_observer.min_normal_force_n = 0.0;
+  cs.friction_observer.mu_min = 0.05;
   cs.schedule.acc_mps2 = 1.0;
   cs.schedule.add({0.0, GaitKind::kRunning, Vec3(0.5, 0.0, 0.0)});
   cs.schedule.add({1.5, GaitKind::kRunning, Vec3(0.8, 0.1, 0.0)});

@@ -15,6 +15,7 @@
 
 #include "runsim/control/com_estimator.hpp"
 #include "runsim/control/contact_switch.hpp"
+#include "runsim/control/friction_observer.hpp"
 #include "runsim/control/running_controller.hpp"
 #include "runsim/control/swing_reference.hpp"
 #include "synthetic_measurement.hpp"
@@ -106,6 +107,152 @@ TEST(ComEstimator, BadSettingsNameTheField) {
   } catch (const std::invalid_argument& ex) {
     EXPECT_NE(std::string(ex.what()).find("vel_time_constant_s"), std::string::npos) << ex.what();
   }
+}
+
+// ---- FrictionObserver --------------------------------------------------------------------------
+
+FrictionObserverSettings fo_settings() {
+  FrictionObserverSettings s;
+  s.enabled = true;
+  s.slip_speed_mps = 0.1;
+  s.slip_time_s = 0.005;  // 5 ticks at 1 kHz
+  s.min_normal_force_n = 100.0;
+  s.min_corner_share = 0.1;
+  s.ratio_factor = 1.0;
+  s.mu_min = 0.3;
+  s.max_pyramid_share = 0.99;
+  s.step_factor = 0.05;  // the smallest: straight to the ratio (the step cap: its own test)
+  return s;
+}
+
+// the left foot loaded, 100 N per corner with tangential forces (tx, ty) fz each, its corners
+// moving at speed v along x; the right foot in the air
+FrictionObserverInput fo_input(double tx, double ty, double v) {
+  FrictionObserverInput in;
+  in.contact_scale = {1.0, 0.0};
+  in.sole_contact = {true, false};
+  for (int j = 0; j < 4; ++j) {
+    in.force.col(j) = Vec3(tx * 100.0, ty * 100.0, 100.0);
+    in.point_vel.col(j) = Vec3(v, 0.0, 0.0);
+  }
+  return in;
+}
+
+TEST(FrictionObserver, ASlideOfSlipTimeLowersMuToTheLargestPlannedDiamondRatio) {
+  FrictionObserver o(fo_settings(), 1e-3, 1.0);
+  ASSERT_EQ(o.slip_ticks(), 5);
+  const FrictionObserverInput in = fo_input(0.3, -0.25, 0.2);  // |f_x| + |f_y| = 0.55 f_z
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_FALSE(o.update(in, 1e-3 * i).changed);
+    EXPECT_TRUE(o.output().sliding[0]);
+    EXPECT_EQ(o.mu(), 1.0);
+  }
+  EXPECT_TRUE(o.update(in, 0.004).changed);
+  EXPECT_DOUBLE_EQ(o.mu(), 0.55);
+  EXPECT_EQ(o.output().events, 1);
+  EXPECT_DOUBLE_EQ(o.output().first_event_s, 0.004);
+  // the slide goes on: another 5 ticks are a second event, at the same ratio nothing changes
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(o.update(in, 0.005 + 1e-3 * i).changed);
+  EXPECT_EQ(o.output().events, 2);
+  EXPECT_DOUBLE_EQ(o.mu(), 0.55);
+}
+
+TEST(FrictionObserver, TheRatioFactorScalesAndMuMinBoundsTheEstimate) {
+  FrictionObserverSettings s = fo_settings();
+  s.ratio_factor = 0.8;
+  FrictionObserver o(s, 1e-3, 1.0);
+  for (int i = 0; i < 5; ++i) o.update(fo_input(0.5, 0.0, 0.2), 1e-3 * i);
+  EXPECT_DOUBLE_EQ(o.mu(), 0.4);
+  for (int i = 0; i < 5; ++i) o.update(fo_input(0.1, 0.1, 0.2), 0.01 + 1e-3 * i);  // 0.8 x 0.2 < mu_min
+  EXPECT_DOUBLE_EQ(o.mu(), 0.3);
+  // a slide at a larger ratio never raises it
+  for (int i = 0; i < 5; ++i) o.update(fo_input(0.9, 0.0, 0.2), 0.02 + 1e-3 * i);
+  EXPECT_DOUBLE_EQ(o.mu(), 0.3);
+  o.reset();
+  EXPECT_EQ(o.mu(), 1.0);
+  EXPECT_EQ(o.output().events, 0);
+}
+
+TEST(FrictionObserver, NoEventWithoutALoadedSustainedSlide) {
+  FrictionObserver o(fo_settings(), 1e-3, 1.0);
+  for (int i = 0; i < 100; ++i) o.update(fo_input(0.5, 0.0, 0.099), 1e-3 * i);  // below slip_speed_mps
+  FrictionObserverInput ramp = fo_input(0.5, 0.0, 0.5);
+  ramp.contact_scale[0] = 0.99;  // not fully loaded (a ramp)
+  for (int i = 0; i < 100; ++i) o.update(ramp, 0.1 + 1e-3 * i);
+  FrictionObserverInput air = fo_input(0.5, 0.0, 0.5);
+  air.sole_contact[0] = false;
+  for (int i = 0; i < 100; ++i) o.update(air, 0.2 + 1e-3 * i);
+  FrictionObserverInput light = fo_input(0.5, 0.0, 0.5);
+  light.force.row(2).head<4>().setConstant(24.0);  // 96 N < min_normal_force_n
+  light.force.row(0).head<4>().setConstant(12.0);
+  for (int i = 0; i < 100; ++i) o.update(light, 0.3 + 1e-3 * i);
+  // slides of 4 ticks with a still tick between them never add up to 5
+  for (int i = 0; i < 100; ++i) o.update(fo_input(0.5, 0.0, i % 5 == 4 ? 0.0 : 0.5), 0.4 + 1e-3 * i);
+  EXPECT_EQ(o.mu(), 1.0);
+  EXPECT_EQ(o.output().events, 0);
+  FrictionObserverSettings off = fo_settings();
+  off.enabled = false;
+  FrictionObserver d(off, 1e-3, 1.0);
+  for (int i = 0; i < 100; ++i) d.update(fo_input(0.5, 0.0, 0.5), 1e-3 * i);
+  EXPECT_EQ(d.mu(), 1.0);
+}
+
+TEST(FrictionObserver, ASpinningSoleSlidesAtItsCornersAndLightCornersGiveNoRatio) {
+  FrictionObserver o(fo_settings(), 1e-3, 0.9);
+  FrictionObserverInput in = fo_input(0.2, 0.0, 0.0);
+  // the foot point still, the sole spinning at 2 rad/s: corners 0.1 m out move at 0.2 m/s
+  const Eigen::Matrix<double, 3, 4> r = (Eigen::Matrix<double, 3, 4>() << 0.1, 0.1, -0.1, -0.1, 0.05, -0.05, 0.05,
+                                         -0.05, 0.0, 0.0, 0.0, 0.0).finished();
+  for (int j = 0; j < 4; ++j) in.point_vel.col(j) = Vec3(0.0, 0.0, 2.0).cross(Vec3(r.col(j)));
+  // a corner with 5 % of the foot's load (below min_corner_share) and a ratio of 3 is left out
+  in.force.col(3) = Vec3(0.0, 3.0 * 16.0, 16.0);
+  for (int i = 0; i < 5; ++i) o.update(in, 1e-3 * i);
+  EXPECT_EQ(o.output().events, 1);
+  EXPECT_DOUBLE_EQ(o.mu(), 0.3);  // max(mu_min 0.3, 0.2): the loaded corners' ratio
+}
+
+TEST(FrictionObserver, ASlideAtThePyramidsEdgeIsCreepNotEvidence) {
+  FrictionObserver o(fo_settings(), 1e-3, 1.0);  // max_pyramid_share 0.99 (the default)
+  ASSERT_EQ(o.settings().max_pyramid_share, FrictionObserverSettings().max_pyramid_share);
+  FrictionObserverInput edge = fo_input(0.4, 0.4, 0.3);  // 0.8: on the pyramid 0.8 x 1 the WBC planned in
+  edge.pyramid_mu = 0.8;
+  for (int i = 0; i < 10; ++i) o.update(edge, 1e-3 * i);
+  EXPECT_EQ(o.mu(), 1.0);
+  EXPECT_EQ(o.output().events, 0);
+  EXPECT_EQ(o.output().ignored, 2);
+  FrictionObserverInput inside = fo_input(0.4, 0.38, 0.3);  // 0.78 < 0.99 x 0.8
+  inside.pyramid_mu = 0.8;
+  for (int i = 0; i < 5; ++i) o.update(inside, 0.01 + 1e-3 * i);
+  EXPECT_DOUBLE_EQ(o.mu(), 0.78);
+  EXPECT_DOUBLE_EQ(o.output().first_ratio, 0.78);
+  EXPECT_EQ(o.output().events, 1);
+}
+
+TEST(FrictionObserver, OneEventLowersTheEstimateByAtMostTheStepFactor) {
+  FrictionObserverSettings s = fo_settings();
+  s.step_factor = 0.85;
+  FrictionObserver o(s, 1e-3, 1.0);
+  for (int e = 1; e <= 4; ++e) {  // slides at ratio 0.35: 1 -> 0.85 -> 0.7225 -> 0.614125 -> 0.52200625
+    for (int i = 0; i < 5; ++i) o.update(fo_input(0.35, 0.0, 0.2), 0.01 * e + 1e-3 * i);
+    EXPECT_DOUBLE_EQ(o.mu(), std::pow(0.85, e)) << e;
+  }
+  for (int i = 0; i < 5; ++i) o.update(fo_input(0.35, 0.0, 0.2), 0.1 + 1e-3 * i);
+  EXPECT_DOUBLE_EQ(o.mu(), 0.85 * std::pow(0.85, 4));  // 0.4437 > mu_min 0.3 and > the ratio 0.35
+  for (int i = 0; i < 5; ++i) o.update(fo_input(0.5, 0.0, 0.2), 0.2 + 1e-3 * i);  // a ratio above mu: no change
+  EXPECT_DOUBLE_EQ(o.mu(), 0.85 * std::pow(0.85, 4));
+  EXPECT_EQ(o.output().events, 6);
+}
+
+TEST(FrictionObserver, BadSettingsNameTheField) {
+  FrictionObserverSettings s = fo_settings();
+  s.ratio_factor = 0.0;
+  try {
+    s.validate();
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& ex) {
+    EXPECT_NE(std::string(ex.what()).find("ratio_factor"), std::string::npos) << ex.what();
+  }
+  EXPECT_THROW(FrictionObserver(fo_settings(), 1e-3, 0.0), std::invalid_argument);
 }
 
 // ---- Quintic -------------------------------------------------------------------------------

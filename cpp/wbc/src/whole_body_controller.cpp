@@ -182,6 +182,8 @@ WholeBodyController::WholeBodyController(const WbcModel& model, const WbcSetting
       n_link_rows_(3 * model.n_links),
       off_f_(n_act_),
       off_l_(n_act_ + 3 * kNumContacts),
+      mu_(settings.mu),
+      mu_switch_(settings.mu),
       n_task_rows_(3 + 6 * kNumFeet + 3 * model.n_links),
       LD_(RowMat::Zero(model.nv, model.nv)),
       parent_(model.dof_parent),
@@ -269,6 +271,14 @@ void WholeBodyController::set_foot_mode(Foot foot, FootMode mode, bool immediate
   const int k = static_cast<int>(foot);
   mode_[k] = mode;
   if (immediate) scale_[k] = (mode == FootMode::kStance) ? 1.0 : 0.0;
+}
+
+void WholeBodyController::set_friction_coefficient(double mu, bool low_friction_switch) {
+  if (!std::isfinite(mu) || !(mu > 0.0)) return;
+  mu_switch_ = low_friction_switch ? mu : settings_.mu;
+  if (mu == mu_) return;
+  mu_ = mu;
+  free_valid_ = false;  // the next update() rebuilds the pyramid rows (and drops the warm start)
 }
 
 void WholeBodyController::reset() {
@@ -394,7 +404,7 @@ void WholeBodyController::select_free_variables() {
   // friction pyramid rows of the loaded contacts (header: MuJoCo's pyramidal cone, the diamond):
   // s_x f_x + s_y f_y - mu_qp f_z <= 0 for the four sign pairs
   A_in_.setZero();
-  const double mu_qp = settings_.mu_qp();
+  const double mu_qp = settings_.friction_margin * mu_;
   for (int b = 0; b < blocks; ++b) {
     const int c = row_contact_[b];
     const int k = c / kCornersPerFoot;

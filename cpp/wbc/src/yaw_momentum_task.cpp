@@ -12,13 +12,13 @@ void WholeBodyController::add_yaw_momentum_task(const Eigen::Ref<const RowMat>& 
   // the base rotation is the base-angular-velocity block of any body's angular Jacobian
   const Mat3 R = J_torso.block<3, 3>(0, 3);
   yaw_momentum_ = centroidal_angular_momentum(M, qdot, R).z();
-  const double w = settings_.yaw_momentum_weight();  // the low-friction pair below low_friction_mu
+  const double w = settings_.yaw_momentum_weight_at(mu_switch_);  // the low-friction pair below low_friction_mu
   if (w <= 0.0) return;
   // the exact moment of the corner forces about the CoM (the net force's moment included: the
   // task trades it against the CoM task by the weights; a variant that took the net force's
   // moment at the CoM task's desired force, so as to shape only the corners' distribution,
   // measured worse on both floors: docs/mujoco_run.md, "Vertical angular momentum")
-  const double target = -settings_.yaw_momentum_damping() * yaw_momentum_;
+  const double target = -settings_.yaw_momentum_damping_at(mu_switch_) * yaw_momentum_;
   // the term w (g' x - target)^2 / 2: H += w g g' (upper triangle; the caller mirrors it),
   // f -= w g target, over the loaded feet's corner forces
   auto H = H_.topLeftCorner(nr_, nr_);

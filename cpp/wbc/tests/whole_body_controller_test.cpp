@@ -315,6 +315,48 @@ TEST(WholeBodyController, LowFrictionFloorSwitchesTheYawMomentumTaskToItsOwnPair
   EXPECT_LT(err(c_low), err(c_off));
 }
 
+TEST(WholeBodyController, AFrictionEstimateRewritesThePyramidAndOptionallyTheSwitch) {
+  // set_friction_coefficient(mu): the pyramid rows become friction_margin mu at the next update and the
+  // solution is the one of a controller told mu; without the switch the yaw task stays on the told pair
+  WbcSettings told1;
+  told1.w_yaw_momentum = 0.0;
+  told1.w_yaw_momentum_low_friction = 0.7;
+  WbcSettings told05 = told1;
+  told05.mu = 0.5;
+  const WbcModel model = kangaroo_like_model();
+  const TickData t = random_tick(11);
+  const Refs ref;
+  WholeBodyController c_est(model, told1), c_pyr(model, told1), c_told(model, told05), c_one(model, told1);
+  for (WholeBodyController* c : {&c_est, &c_pyr, &c_told, &c_one}) {
+    ref.apply(*c);
+    ASSERT_EQ(t.run(*c), WbcStatus::kOk);
+  }
+  c_est.set_friction_coefficient(0.5, true);
+  c_pyr.set_friction_coefficient(0.5, false);
+  EXPECT_EQ(c_est.friction_coefficient(), 0.5);
+  EXPECT_EQ(c_est.switch_friction_coefficient(), 0.5);
+  EXPECT_EQ(c_pyr.friction_coefficient(), 0.5);
+  EXPECT_EQ(c_pyr.switch_friction_coefficient(), 1.0);
+  for (WholeBodyController* c : {&c_est, &c_pyr, &c_told, &c_one}) {
+    c->reset();  // the same (cold) start for every controller
+    ASSERT_EQ(t.run(*c), WbcStatus::kOk);
+  }
+  const double mu_qp = told1.friction_margin * 0.5;
+  // the solution is the one of a controller told 0.5 (pyramid and switch), to rounding
+  EXPECT_LT((c_est.contact_forces() - c_told.contact_forces()).cwiseAbs().maxCoeff(), 1e-9);
+  // the estimate is inside every loaded corner's diamond: |f_x| + |f_y| <= 0.4 f_z
+  for (int j = 0; j < 8; ++j) {
+    const Vec3 f = c_pyr.contact_forces().segment<3>(3 * j);
+    EXPECT_LE(std::abs(f.x()) + std::abs(f.y()), mu_qp * f.z() + 1e-6) << j;
+  }
+  // the pyramid alone differs from the told 0.5 (no yaw task) and from the told 1 solution
+  EXPECT_GT((c_pyr.contact_forces() - c_told.contact_forces()).cwiseAbs().maxCoeff(), 1e-6);
+  // a non-finite or non-positive estimate is ignored
+  c_pyr.set_friction_coefficient(std::nan(""));
+  c_pyr.set_friction_coefficient(-1.0);
+  EXPECT_EQ(c_pyr.friction_coefficient(), 0.5);
+}
+
 TEST(WholeBodyController, ForwardPitchStiffnessActsOnlyOnAForwardLean) {
   // the torso task's pitch stiffness is kp_torso_pitch_forward while e_y < 0 (a forward lean) and
   // kp_torso's y otherwise: the cost equals the task definitions with that rule, and a torso

@@ -8,7 +8,7 @@ import numpy.typing
 import runsim._core.planner
 import runsim._core.wbc
 import typing
-__all__: list[str] = ['BalanceMode', 'BalanceSettings', 'ComEstimatorSettings', 'ContactSettings', 'ControllerSettings', 'GaitKind', 'GaitSchedule', 'GaitSegment', 'Measurement', 'PlannerSwitchSettings', 'RunningController', 'SwingSettings', 'SwingXy']
+__all__: list[str] = ['BalanceMode', 'BalanceSettings', 'ComEstimatorSettings', 'ContactSettings', 'ControllerSettings', 'FrictionObserver', 'FrictionObserverInput', 'FrictionObserverSettings', 'GaitKind', 'GaitSchedule', 'GaitSegment', 'Measurement', 'PlannerSwitchSettings', 'RunningController', 'SwingSettings', 'SwingXy']
 class SwingXy:
     """
     Horizontal swing reference
@@ -280,12 +280,150 @@ class ComEstimatorSettings:
     @vel_time_constant_s.setter
     def vel_time_constant_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class FrictionObserverSettings:
+    """
+    online floor-friction estimate from stance slip
+    """
+    drive_low_friction_switch: bool
+    enabled: bool
+    @staticmethod
+    def fields() -> list:
+        """
+        The parameter table: one dict per field (name, key, type, size, unit, default, min, max, gt, lt, choices, doc); the defaults are those of a default-constructed struct.
+        """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad field.
+        """
+    @property
+    def max_pyramid_share(self) -> float:
+        ...
+    @max_pyramid_share.setter
+    def max_pyramid_share(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_corner_share(self) -> float:
+        ...
+    @min_corner_share.setter
+    def min_corner_share(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_normal_force_n(self) -> float:
+        ...
+    @min_normal_force_n.setter
+    def min_normal_force_n(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mu_min(self) -> float:
+        ...
+    @mu_min.setter
+    def mu_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ratio_factor(self) -> float:
+        ...
+    @ratio_factor.setter
+    def ratio_factor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def slip_speed_mps(self) -> float:
+        ...
+    @slip_speed_mps.setter
+    def slip_speed_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def slip_time_s(self) -> float:
+        ...
+    @slip_time_s.setter
+    def slip_time_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step_factor(self) -> float:
+        ...
+    @step_factor.setter
+    def step_factor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class FrictionObserverInput:
+    """
+    one tick of the friction observer's input
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def contact_scale(self) -> typing.Annotated[list[float], "FixedSize(2)"]:
+        ...
+    @contact_scale.setter
+    def contact_scale(self, arg0: typing.Annotated[collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], "FixedSize(2)"]) -> None:
+        ...
+    @property
+    def force(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 8]"]:
+        ...
+    @force.setter
+    def force(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 8]"]) -> None:
+        ...
+    @property
+    def point_vel(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 8]"]:
+        ...
+    @point_vel.setter
+    def point_vel(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 8]"]) -> None:
+        ...
+    @property
+    def pyramid_mu(self) -> float:
+        ...
+    @pyramid_mu.setter
+    def pyramid_mu(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sole_contact(self) -> typing.Annotated[list[bool], "FixedSize(2)"]:
+        ...
+    @sole_contact.setter
+    def sole_contact(self, arg0: typing.Annotated[collections.abc.Sequence[bool], "FixedSize(2)"]) -> None:
+        ...
+class FrictionObserver:
+    """
+    floor friction estimate, lowered by stance slip
+    """
+    def __init__(self, settings: FrictionObserverSettings, dt_s: typing.SupportsFloat | typing.SupportsIndex, mu_told: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def reset(self) -> None:
+        ...
+    def update(self, input: FrictionObserverInput, t: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        One tick; True if it lowered mu.
+        """
+    @property
+    def events(self) -> int:
+        ...
+    @property
+    def first_event_s(self) -> float:
+        ...
+    @property
+    def first_ratio(self) -> float:
+        ...
+    @property
+    def ignored(self) -> int:
+        ...
+    @property
+    def last_ratio(self) -> float:
+        ...
+    @property
+    def mu(self) -> float:
+        ...
+    @property
+    def sliding(self) -> typing.Annotated[list[bool], "FixedSize(2)"]:
+        ...
+    @property
+    def slip_ticks(self) -> int:
+        ...
 class ControllerSettings:
     """
     Settings of the controller's own glue
     """
     com_estimator: ComEstimatorSettings
     contact: ContactSettings
+    friction_observer: FrictionObserverSettings
     planner_switch: PlannerSwitchSettings
     schedule: GaitSchedule
     swing: SwingSettings
@@ -487,6 +625,9 @@ class RunningController:
         ...
     @property
     def dt(self) -> float:
+        ...
+    @property
+    def friction_observer(self) -> FrictionObserver:
         ...
     @property
     def gait(self) -> GaitKind:

@@ -548,6 +548,10 @@ class WholeBodyController:
         """
         Swing-foot reference: pos, vel, acc (3,) of the foot point, rot (3, 3) world from foot, swing_progress in [0, 1] (time-varying weight).
         """
+    def set_friction_coefficient(self, mu: typing.SupportsFloat | typing.SupportsIndex, low_friction_switch: bool = True) -> None:
+        """
+        The floor friction assumed from now on (the pyramid, and with low_friction_switch the yaw-momentum task's pair; starts at settings.mu)
+        """
     def set_push_recovery(self, on: bool) -> None:
         """
         A push is being recovered: the torso stiffness and damping are kp_torso_push / kd_torso_push on their non-zero axes.
@@ -582,6 +586,11 @@ class WholeBodyController:
     def free_variables(self) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
         """
         index into u of each QP variable (copy)
+        """
+    @property
+    def friction_coefficient(self) -> float:
+        """
+        The floor friction in force (settings.mu until set_friction_coefficient)
         """
     @property
     def gradient(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -643,6 +652,11 @@ class WholeBodyController:
     @property
     def status(self) -> WbcStatus:
         ...
+    @property
+    def switch_friction_coefficient(self) -> float:
+        """
+        The friction the low-friction switch looks at
+        """
     @property
     def task_errors(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[5, 1]"]:
         """

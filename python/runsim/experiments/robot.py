@@ -323,7 +323,10 @@ def _run_recovery(c: dict[str, Any], shared_prefix: bool = False) -> dict[str, A
             "mean_vy_last_stride_mps": float(mv[1]),
             "recovered": recovered(bool(out.fell), bool(conv["converged"]), bool(c["require_converged"])),
             "perturb_applied": a.get("perturb_applied") is not None, "sim_wall_s": out.wall_s,
-            "prefix_shared_s": prefix_s}
+            "prefix_shared_s": prefix_s,
+            **({k: a.get(k) for k in ("friction_observer_mu", "friction_observer_events",
+                                      "friction_observer_first_event_s", "friction_observer_first_ratio",
+                                      "friction_observer_ignored")} if cfg.friction_observer.enabled else {})}
 
 
 def push_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:

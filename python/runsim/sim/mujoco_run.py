@@ -51,6 +51,7 @@ from runsim.sim.perturb import PerturbConfig
 from runsim.record.interrupt import INTERRUPTED, poll
 
 __all__ = ["RobotPlannerConfig", "ContactConfig", "FallConfig", "PushConfig", "PlannerSwitchConfig", "ComEstimatorConfig",
+           "FrictionObserverConfig",
            "MujocoRunConfig",
            "controller_settings", "loop_settings", "initial_state", "build_loop", "CHUNK_TICKS", "fall_reason",
            "simulate", "start_loop", "advance_loop", "finish_loop", "RunState", "n_steps_of", "run_channels",
@@ -151,6 +152,13 @@ PlannerSwitchConfig = cxx_section(
 ComEstimatorConfig = cxx_section(
     "ComEstimatorConfig", _control_core().ComEstimatorSettings.fields(), module=__name__,
     doc="CoM estimate for the planner (runsim._core.control.ComEstimatorSettings), built from its C++ field table.")
+
+#: The floor friction the WBC assumes, lowered online when a loaded stance foot slides (ours, issue 12;
+#: cpp/control/friction_observer.hpp). One key per field of the C++ ``control::FrictionObserverSettings``.
+FrictionObserverConfig = cxx_section(
+    "FrictionObserverConfig", _control_core().FrictionObserverSettings.fields(), module=__name__,
+    doc="Online floor-friction estimate (runsim._core.control.FrictionObserverSettings), built from its C++ field "
+        "table.")
 
 
 def _planner_core() -> Any:
@@ -256,6 +264,8 @@ class MujocoRunConfig:
     # complementary filter of the measured CoM state, so white sensing noise is not fed into the footsteps
     # (docs/mujoco_run.md, "Monte Carlo"); a [com_estimator] table in a TOML file starts from the C++ defaults
     com_estimator: ComEstimatorConfig = spec(ComEstimatorConfig(enabled=True))
+    # the WBC's floor friction lowered by stance slip (off: the told sim.floor_friction throughout)
+    friction_observer: FrictionObserverConfig = spec(FrictionObserverConfig())
     schedule: ScheduleConfig = spec(ScheduleConfig())
     # the DCM walking planner (used when the schedule walks; runsim.config.walking, docs/gaits.md)
     walking: RunWalkingConfig = spec(RunWalkingConfig())
@@ -343,6 +353,7 @@ def controller_settings(cfg: MujocoRunConfig) -> Any:
     _fill(s.swing, cfg.contact)
     _fill(s.planner_switch, cfg.planner_switch)
     _fill(s.com_estimator, cfg.com_estimator)
+    _fill(s.friction_observer, cfg.friction_observer)
     s.schedule = gait_schedule(cfg.schedule)
     s.walking = make_run_walking_params(cfg.walking, cfg)
     s.validate()
@@ -428,7 +439,14 @@ def _run_attrs(cfg: MujocoRunConfig, loop: Any) -> dict[str, Any]:
     applied = None
     if q.model_changed() or q.loop_changed():  # what the loop applied (runsim.sim.perturb)
         applied = dataclasses.asdict(q)
+    extra: dict[str, Any] = {}
+    if cfg.friction_observer.enabled:  # only then: the attributes of a run without it stay as they were
+        fo = loop.controller.friction_observer
+        extra = {"friction_observer_mu": float(fo.mu), "friction_observer_events": int(fo.events),
+                 "friction_observer_first_event_s": None if fo.first_event_s < 0 else float(fo.first_event_s),
+                 "friction_observer_first_ratio": float(fo.first_ratio), "friction_observer_ignored": int(fo.ignored)}
     return {
+        **extra,
         "perturb_applied": applied,
         "push_force_n": [float(v) for v in cfg.push.force_vector()] if ticks else None,
         "push_angle_deg": p.angle_deg if ticks else None,

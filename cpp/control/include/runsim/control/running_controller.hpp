@@ -37,6 +37,7 @@
 
 #include "runsim/control/com_estimator.hpp"
 #include "runsim/control/contact_switch.hpp"
+#include "runsim/control/friction_observer.hpp"
 #include "runsim/control/gait_schedule.hpp"
 #include "runsim/control/measurement.hpp"
 #include "runsim/control/swing_reference.hpp"
@@ -68,6 +69,8 @@ struct ControllerSettings {
   /// running planner's; its command ramp, acc_max_mps2, ramps the walking speed).
   planner::WalkingParams walking;
   ComEstimatorSettings com_estimator;  ///< the planner's CoM state: measured, or filtered (com_estimator.hpp)
+  /// The WBC's floor friction: the told WbcSettings::mu, or lowered online by stance slip (friction_observer.hpp)
+  FrictionObserverSettings friction_observer;
   /// Throws std::invalid_argument naming the offending field.
   void validate() const;
 };
@@ -133,6 +136,8 @@ class RunningController {
   const Vec3& com_acc_feedback() const { return acc_fb_; }
   /// The CoM estimate given to the planners when settings().com_estimator.enabled.
   const ComEstimator& com_estimator() const { return com_est_; }
+  /// The floor friction estimate given to the WBC when settings().friction_observer.enabled.
+  const FrictionObserver& friction_observer() const { return friction_; }
   /// Accumulated wall time of the planner (update, switch) and of the WBC (references, QP) over
   /// every step() since construction, ns (steady_clock; for the benchmark's split).
   long long planner_ns() const { return planner_ns_; }
@@ -159,6 +164,9 @@ class RunningController {
   Vec3 target_speed() const;
   /// The planned swing time of a foot lifting now in the active gait.
   double swing_time();
+  /// The friction observer's tick (before the WBC's update): the stance feet's contact-point
+  /// velocities and the forces of the last update; a lower estimate goes to the WBC.
+  void observe_friction(double t, const Measurement& meas);
 
   ControllerSettings settings_;
   double dt_;
@@ -179,6 +187,9 @@ class RunningController {
   Vec3 acc_fb_ = Vec3::Zero();
   ComEstimator com_est_;             ///< used when settings_.com_estimator.enabled
   Vec3 acc_pred_ = Vec3::Zero();     ///< acceleration of the tick that just ended (the estimate's prediction)
+  FrictionObserver friction_;        ///< used when settings_.friction_observer.enabled
+  FrictionObserverInput friction_in_;
+  Eigen::Matrix<double, 12, 1> foot_twist_ = Eigen::Matrix<double, 12, 1>::Zero();  ///< J_feet qvel
   GaitReference ref_;
   Vec3 v_cmd_ = Vec3::Zero();   ///< the rate-limited commanded speed
   GaitKind asked_ = GaitKind::kRunning;  ///< the gait of the active schedule segment

@@ -243,10 +243,18 @@ struct WbcSettings {
   double mu_qp() const { return friction_margin * mu; }
   /// The floor is a low-friction one (mu < low_friction_mu): the yaw-momentum task's low-friction
   /// weight and damping apply.
-  bool low_friction() const { return mu < low_friction_mu; }
+  bool low_friction() const { return low_friction_at(mu); }
   /// The yaw-momentum task's weight and damping in force (low_friction() picks the pair).
-  double yaw_momentum_weight() const { return low_friction() ? w_yaw_momentum_low_friction : w_yaw_momentum; }
-  double yaw_momentum_damping() const { return low_friction() ? kd_yaw_momentum_low_friction : kd_yaw_momentum; }
+  double yaw_momentum_weight() const { return yaw_momentum_weight_at(mu); }
+  double yaw_momentum_damping() const { return yaw_momentum_damping_at(mu); }
+  /// The same at another friction coefficient (the WBC's estimate in force, set_friction_coefficient()).
+  bool low_friction_at(double mu_now) const { return mu_now < low_friction_mu; }
+  double yaw_momentum_weight_at(double mu_now) const {
+    return low_friction_at(mu_now) ? w_yaw_momentum_low_friction : w_yaw_momentum;
+  }
+  double yaw_momentum_damping_at(double mu_now) const {
+    return low_friction_at(mu_now) ? kd_yaw_momentum_low_friction : kd_yaw_momentum;
+  }
 
   /// Every member: name, unit, range, doc (built once, at first use; allocates). The defaults
   /// are the initialisers above.
@@ -304,6 +312,16 @@ class WholeBodyController {
   /// dt / ramp_time per update() (immediate = true sets it at once, e.g. at start-up).
   void set_foot_mode(Foot foot, FootMode mode, bool immediate = false);
   FootMode foot_mode(Foot foot) const { return mode_[static_cast<int>(foot)]; }
+  /// The floor friction the controller assumes from now on (an online estimate, e.g.
+  /// control::FrictionObserver; it starts at settings().mu): the pyramid is friction_margin mu; with
+  /// low_friction_switch the yaw-momentum task's pair follows mu < low_friction_mu too, else it stays
+  /// as settings().mu says. A change of the pyramid rewrites its rows and drops the QP's warm start
+  /// at the next update(). Non-finite or <= 0 is ignored.
+  void set_friction_coefficient(double mu, bool low_friction_switch = true);
+  /// The friction coefficient of the pyramid (settings().mu until set_friction_coefficient()).
+  double friction_coefficient() const { return mu_; }
+  /// The friction coefficient the low-friction switch looks at (settings().mu unless set with the switch).
+  double switch_friction_coefficient() const { return mu_switch_; }
   /// Current contact scale s_k in [0, 1] (1: full stance, 0: swing, forces fixed to zero).
   double contact_scale(Foot foot) const { return scale_[static_cast<int>(foot)]; }
 
@@ -419,6 +437,8 @@ class WholeBodyController {
   // references
   Vec3 com_acc_des_ = Vec3::Zero();
   Vec3 com_pos_ = Vec3::Zero();
+  double mu_ = 1.0;  // the pyramid's friction coefficient (settings_.mu, or set_friction_coefficient())
+  double mu_switch_ = 1.0;  // the low-friction switch's (settings_.mu, or set_friction_coefficient(mu, true))
   double yaw_momentum_ = 0.0, yaw_momentum_rate_ = 0.0;
   std::array<Vec3, kNumFeet> foot_pos_ref_, foot_vel_ref_, foot_acc_ref_;
   std::array<Mat3, kNumFeet> foot_rot_ref_;
