@@ -19,8 +19,8 @@ void WholeBodyController::add_yaw_momentum_task(const Eigen::Ref<const RowMat>& 
   // moment at the CoM task's desired force, so as to shape only the corners' distribution,
   // measured worse on both floors: docs/mujoco_run.md, "Vertical angular momentum")
   const double target = -settings_.yaw_momentum_damping_at(mu_switch_) * yaw_momentum_;
-  // the term w (g' x - target)^2 / 2: H += w g g' (upper triangle; the caller mirrors it),
-  // f -= w g target, over the loaded feet's corner forces
+  // the term w (g' x - target)^2 / 2: H += w g g' (upper triangle; the caller condenses the
+  // linkage forces out and mirrors the result), f -= w g target, over the loaded feet's corner forces
   auto H = H_.topLeftCorner(nr_, nr_);
   auto f = f_.head(nr_);
   // each loaded corner's coefficients g, once, with the QP row of its x force

@@ -19,10 +19,13 @@
 /// pyramid (friction_margin mu) takes the estimate, and with drive_low_friction_switch also its
 /// low-friction switch (mu < low_friction_mu: the yaw-momentum task's low-friction pair).
 ///
-/// The planned ratio of a controller told mu is at most friction_margin mu (0.8 on the nominal floor),
-/// so an event lowers the estimate by at least that factor: a floor that keeps sliding is walked down
-/// in a few events, to mu_min at most (the lowest floor the controller is built for). A stance that
-/// does not slide leaves the estimate as it is. update() does not allocate, throw or print.
+/// In the running controller the WBC's pyramid follows the estimate, so a slide that counts has
+/// r_max < max_pyramid_share friction_margin mu (0.99 x 0.8 = 0.792 mu by default) and, with
+/// ratio_factor <= 1, an event sets mu to max(mu_min, step_factor mu) whenever step_factor >= 0.792:
+/// with the defaults (0.85) each event lowers the estimate by exactly x0.85 and r_max only decides
+/// whether the slide counts; a smaller step_factor lets r_max set it. A floor that keeps sliding is
+/// walked down in a few events, to mu_min at most (the lowest floor the controller is built for). A
+/// stance that does not slide leaves the estimate as it is. update() does not allocate, throw or print.
 #pragma once
 
 #include <array>

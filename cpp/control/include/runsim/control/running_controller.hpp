@@ -110,7 +110,8 @@ class RunningController {
 
   /// Start again from tick 0 at the next step() (same settings): the first planner again (a
   /// planner switch is undone), contact switches and touch-down statistics cleared, the WBC's
-  /// previous torques and warm start forgotten.
+  /// previous torques and warm start forgotten, the push state off, the friction estimate back at
+  /// the told WbcSettings::mu (also in the WBC).
   void reset();
 
   // ---- state of the last step (overwritten by the next) ----

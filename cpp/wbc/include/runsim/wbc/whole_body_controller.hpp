@@ -348,7 +348,9 @@ class WholeBodyController {
                    const Eigen::Ref<const RowMat>& torso_rot, const Eigen::Ref<const RowMat>& J_link,
                    const Eigen::Ref<const Vec>& dJqd_link);
 
-  /// Forget the previous torques and the QP's warm start.
+  /// Forget the previous torques, the QP's warm start and the push state (set_push_recovery). The
+  /// contact modes and scales and the friction coefficient (set_friction_coefficient) are kept:
+  /// RunningController::reset() sets the latter back to its friction observer's told one.
   void reset();
 
   // ---- results of the last update() (overwritten by the next one) ----
