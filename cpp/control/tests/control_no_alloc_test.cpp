@@ -76,7 +76,16 @@ TEST(RunningControllerNoAlloc, StepDoesNotAllocate) {
   EXPECT_GE(landings, 4) << "and touch-downs";
   EXPECT_GE(unloading, 5 * 29) << "and the contact ramps before the take-offs";
   EXPECT_FALSE(std::isnan(ctrl.planner_switch_time())) << "and the planner switch";
+  // and the friction observer's path to an event that lowered the WBC's pyramid (a rebuild of its rows)
+  EXPECT_GE(ctrl.friction_observer().output().events, 1) << "the friction observer's path ran";
+  EXPECT_LT(ctrl.friction_observer().mu(), ws.mu);
+  EXPECT_EQ(ctrl.wbc().friction_coefficient(), ctrl.friction_observer().mu()) << "the WBC took the estimate";
   for (int i = 0; i < ctrl.command().tau.size(); ++i) EXPECT_TRUE(std::isfinite(ctrl.command().tau[i]));
+  // reset() starts the estimate again from the told friction, in the WBC too
+  ctrl.reset();
+  EXPECT_EQ(ctrl.friction_observer().mu(), ws.mu);
+  EXPECT_EQ(ctrl.wbc().friction_coefficient(), ws.mu);
+  EXPECT_EQ(ctrl.wbc().switch_friction_coefficient(), ws.mu);
 }
 
 TEST(RunningControllerNoAlloc, GaitHandOversDoNotAllocate) {

@@ -775,6 +775,86 @@ TEST(QpSolver, IterationLimit) {
   EXPECT_LE((s.x() - k.x).lpNorm<Eigen::Infinity>(), 1e-9);
 }
 
+// kkt() is the solver's own report, from passes that visit only the working set (and the candidate
+// of an interrupted step 2) and that skip the primal pass where step 1 saw no side violated at the
+// same x: it must equal the residuals computed here from the raw data and the solver's (x, y, z),
+// unscaled, at the optimum (cold and warm, with equality-type rows l = u and bounds lb = ub among
+// the constraints) and at the iteration limit (infeasible x, the candidate's multiplier outside the
+// working set)
+TEST(QpSolver, KktReportEqualsTheResidualsOfTheData) {
+  std::mt19937 rng(31);
+  auto expect_report = [](const QpSolver& s, const QpProblem& p, const std::string& what) {
+    const Vec x = s.x();
+    Vec g = p.H * x + s.settings().regularization * x + p.f;
+    const double scale = std::max({1.0, (p.H * x).lpNorm<Eigen::Infinity>(), p.f.lpNorm<Eigen::Infinity>()});
+    if (p.A_eq.rows() > 0) g += p.A_eq.transpose() * s.y_eq();
+    if (p.A.rows() > 0) g += p.A.transpose() * s.z_in();
+    if (p.lb.size() > 0) g += s.z_box();
+    double primal = 0.0, dual = 0.0, comp = 0.0;
+    for (int i = 0; i < p.A_eq.rows(); ++i) primal = std::max(primal, std::abs(p.A_eq.row(i).dot(x) - p.b_eq[i]));
+    auto side = [&](double v, double lo, double hi, double z) {
+      if (std::isfinite(lo)) primal = std::max(primal, lo - v);
+      if (std::isfinite(hi)) primal = std::max(primal, v - hi);
+      if (lo == hi) return;  // equality-type: a multiplier of either sign
+      if (z > 0.0) {
+        if (!std::isfinite(hi)) dual = std::max(dual, z);
+        else comp = std::max(comp, z * std::abs(hi - v));
+      } else if (z < 0.0) {
+        if (!std::isfinite(lo)) dual = std::max(dual, -z);
+        else comp = std::max(comp, -z * std::abs(v - lo));
+      }
+    };
+    for (int i = 0; i < p.A.rows(); ++i) side(p.A.row(i).dot(x), p.l[i], p.u[i], s.z_in()[i]);
+    for (int j = 0; j < p.lb.size(); ++j) side(x[j], p.lb[j], p.ub[j], s.z_box()[j]);
+    const KktResiduals& k = s.kkt();
+    // the same sums in another order: rounding of the O(scale) terms only
+    EXPECT_NEAR(k.stationarity, g.lpNorm<Eigen::Infinity>(), 1e-12 * scale) << what;
+    EXPECT_NEAR(k.primal, primal, 1e-12 * scale) << what;
+    EXPECT_NEAR(k.dual, dual, 1e-12 * scale) << what;
+    EXPECT_NEAR(k.complementarity, comp, 1e-12 * scale) << what;
+  };
+  int limited = 0, candidate = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const std::string what = "trial " + std::to_string(trial);
+    KnownProblem k = testing::known_solution(20, trial % 3, 40, 6, 3, true, 10.0, rng);
+    QpProblem& p = k.qp;
+    // two inactive rows and one inactive bound made equality-type at x* (the optimum stays x*,
+    // their multipliers 0): the l = u / lb = ub searches of the solve run
+    int made = 0;
+    for (int i = 0; i < p.A.rows() && made < 2; ++i)
+      if (k.active_in[i] == 0) {
+        p.l[i] = p.u[i] = p.A.row(i).dot(k.x);
+        ++made;
+      }
+    for (int j = 0; j < p.lb.size(); ++j)
+      if (k.active_box[j] == 0) {
+        p.lb[j] = p.ub[j] = k.x[j];
+        break;
+      }
+    QpSolver s(20, p.A_eq.rows(), 40);
+    ASSERT_EQ(run(s, p), QpStatus::kOptimal) << what;
+    ASSERT_LE((s.x() - k.x).lpNorm<Eigen::Infinity>(), 1e-8) << what;
+    expect_report(s, p, what + " cold");
+    ASSERT_EQ(run(s, p), QpStatus::kOptimal) << what;  // warm: the working set from the start
+    expect_report(s, p, what + " warm");
+    // the plain problem (no equality-type rows) stopped after 1, 2, ... iterations: x infeasible,
+    // and where the limit came after a partial step the candidate carries a multiplier (its row
+    // inactive: a complementarity term) from outside the working set
+    const KnownProblem plain = testing::known_solution(20, 0, 40, 12, 6, true, 10.0, rng);
+    for (int limit = 1; limit <= 12; ++limit) {
+      QpSolver t(20, 0, 40);
+      t.settings().max_iterations = limit;
+      if (run(t, plain.qp) != QpStatus::kMaxIterations) continue;
+      ++limited;
+      candidate += t.kkt().complementarity > 1e-9;
+      expect_report(t, plain.qp, what + " at the iteration limit " + std::to_string(limit));
+      EXPECT_GT(t.kkt().primal, 1e-6) << what;  // not yet feasible: the primal pass ran
+    }
+  }
+  EXPECT_GE(limited, 300);
+  EXPECT_GE(candidate, 1);  // measured: 480 limited solves, 19 with the candidate's multiplier
+}
+
 TEST(QpSolver, RowMajorMatchesColumnMajor) {
   std::mt19937 rng(13);
   for (int trial = 0; trial < 100; ++trial) {
