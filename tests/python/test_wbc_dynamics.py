@@ -251,6 +251,40 @@ def test_condensed_qp_is_the_task_qp(swing):
     assert np.abs(r).max() < 1e-9 * (1.0 + np.abs(H).max() * un)
 
 
+def test_tree_factorization_of_m_equals_the_dense_one_on_the_robot():
+    # the WBC factors M as L' D L on MuJoCo's dof tree (WbcModel.dof_parent = dof_parentid) and
+    # skips the exact zeros of J; on the Kangaroo model a second controller with M treated as dense
+    # (dof_parent empty), fed every tick the same measurement, references and foot modes, must give
+    # the same u and qdd: double stance, then a foot ramping out to swing
+    from runsim.config.wbc import to_settings
+
+    cfg = StandConfig()
+    loop = wbc_sim.ClosedLoop(cfg.wbc, cfg.sim)
+    tree = loop.model_args["dof_parent"]
+    assert len(tree) == loop.m.nv and tree[0] == -1 and any(p != k - 1 for k, p in enumerate(tree) if k > 0)
+    dense_model = _core.wbc.WbcModel(**dict(loop.model_args, dof_parent=[]))
+    assert list(dense_model.dof_parent) == [] and list(_core.wbc.WbcModel(**loop.model_args).dof_parent) == tree
+    dense = _core.wbc.WholeBodyController(dense_model, to_settings(cfg.wbc, cfg.sim))
+    for k, f in enumerate(loop.feet):
+        dense.set_foot_reference(f, loop.foot0[k], np.zeros(3), np.zeros(3), loop.foot_rot0[3 * k : 3 * k + 3], 0.0)
+        dense.set_foot_mode(f, _core.wbc.FootMode.STANCE, True)
+    dense.set_torso_reference(np.eye(3), np.zeros(3), np.zeros(3))
+    worst = 0.0
+    for k in range(60):
+        if k == 30:  # the right foot starts to ramp out (both controllers)
+            for c in (loop.ctrl, dense):
+                c.set_foot_mode(_core.wbc.Foot.RIGHT, _core.wbc.FootMode.SWING, False)
+        out = {}
+        st = loop.tick(lambda lp: out.setdefault("st", dense.update(*lp.gather.update_args())))
+        assert st == _core.wbc.WbcStatus.OK and out["st"] == _core.wbc.WbcStatus.OK
+        u_t, u_d = np.asarray(loop.ctrl.u), np.asarray(dense.u)
+        scale = 1.0 + np.abs(u_d).max()
+        worst = max(worst, np.abs(u_t - u_d).max() / scale)
+        assert np.allclose(np.asarray(loop.ctrl.qdd), np.asarray(dense.qdd), rtol=1e-7, atol=1e-7), k
+    # the same QP up to rounding (cond(H) ~2e10: forward errors up to ~1e-16 x cond)
+    assert worst < 1e-6, worst
+
+
 @pytest.mark.parametrize("w_stance", [1500.0, 10000.0])
 def test_stiffer_stance_weight_still_solves(w_stance):
     # with w_reg_link = 1e-6 every tick failed (QpStatus NOT_POSITIVE_DEFINITE) at these weights
