@@ -707,8 +707,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
     status_ = QpStatus::kInvalidInput;
     return status_;
   }
-  ax_fresh_ = false;
-  vmax_ = kInf;
+  x_moved();
   // whether any row (bound) is an equality written as l = u (lb = ub), vectorised and
   // conservative (l = u = +-inf counts too): without any, and without A_eq rows, the passes
   // over every row that look for equality-type constraints are skipped (the footstep QP's
@@ -994,8 +993,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
       ++resumes;
       continue;
     }
-    ax_fresh_ = false;  // x moves in step 2
-    vmax_ = kInf;
+    x_moved();  // x moves in step 2
 
     // step 2: move x and the multipliers until p is satisfied (full step) or a member's
     // multiplier reaches zero (partial step, that member leaves)
@@ -1296,8 +1294,7 @@ double QpSolver::refinement_step(const Problem<MatA>& p) {
     ref_t_.head(n).noalias() = j_.topLeftCorner(n, n) * y;  // dx
   }
   x_.head(n) += ref_t_.head(n);
-  ax_fresh_ = false;
-  vmax_ = kInf;
+  x_moved();
   const double xs = std::max(1.0, x_.head(n).template lpNorm<Eigen::Infinity>());
   return ref_t_.head(n).template lpNorm<Eigen::Infinity>() / xs;
 }
@@ -1402,8 +1399,7 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
       drop_from_factorization(k_neg);
       ++iterations_;
       solve_working_set(p, q_);
-      ax_fresh_ = false;
-      vmax_ = kInf;
+      x_moved();
       kkt_ready_ = false;
       return 1;
     }

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "runsim/common/fwd.hpp"
@@ -320,6 +321,11 @@ class QpSolver {
   /// step 1's largest violation over every side of every row and bound (absent sides too) at
   /// the x of ax_; > 0 also when unknown (compute_kkt() skips its primal passes when <= 0)
   double vmax_ = 1.0;
+  /// x_ moved: A x and step 1's violation no longer belong to it (the two are dropped together)
+  void x_moved() {
+    ax_fresh_ = false;
+    vmax_ = std::numeric_limits<double>::infinity();
+  }
   Vec aeqx_;       ///< max_eq: A_eq x (KKT residuals)
   Vec row_inv_norm_;  ///< max_in: 1 / ||a_i|| (0 for zero rows)
   Vec y_eq_, z_in_, z_box_;
