@@ -117,7 +117,7 @@ void RunningController::observe_friction(double t, const Measurement& meas) {
   foot_twist_.noalias() = meas.J_feet * meas.qvel;
   FrictionObserverInput& in = friction_in_;
   const auto f = wbc_.contact_forces();
-  in.pyramid_mu = wbc_.settings().friction_margin * wbc_.friction_coefficient();
+  in.pyramid_mu = wbc_.pyramid_mu();
   for (int k = 0; k < 2; ++k) {
     const std::size_t ks = static_cast<std::size_t>(k);
     in.contact_scale[ks] = wbc_.contact_scale(kFeet[k]);

@@ -404,7 +404,7 @@ void WholeBodyController::select_free_variables() {
   // friction pyramid rows of the loaded contacts (header: MuJoCo's pyramidal cone, the diamond):
   // s_x f_x + s_y f_y - mu_qp f_z <= 0 for the four sign pairs
   A_in_.setZero();
-  const double mu_qp = settings_.friction_margin * mu_;
+  const double mu_qp = pyramid_mu();
   for (int b = 0; b < blocks; ++b) {
     const int c = row_contact_[b];
     const int k = c / kCornersPerFoot;

@@ -280,8 +280,9 @@ class MujocoRunConfig:
     # ~45 N m of yaw moment after each touch-down to stop the torso's yaw swing, which a floor of mu = 0.5
     # cannot carry (the robot fell at 2.3 s); 50 lets the torso absorb it. Torso roll damping 150 instead
     # of kd_torso's 25 while a sideways push is recovered (ours, issue 12; the C++ default is off;
-    # docs/mujoco_run.md "Lateral pushes: torso roll damping"): the push state never occurs unpushed, so
-    # the unpushed runs are bit-identical with it on and off
+    # docs/mujoco_run.md "Lateral pushes: torso roll damping"): the unpushed 0.5 m/s run never enters the
+    # push state (its log is bit-identical with it on and off); the 2.75 m/s ramped top-speed run does,
+    # without a push, and runs slower with it (mujoco_run.md, top speed)
     wbc: WbcConfig = spec(WbcConfig(w_swing_max=1000.0, kp_torso=(500.0, 800.0, 50.0),
                                     kd_torso_push=(150.0, 0.0, 0.0)))
     sim: SimConfig = spec(SimConfig())

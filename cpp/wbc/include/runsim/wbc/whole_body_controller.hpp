@@ -239,8 +239,9 @@ struct WbcSettings {
   double fallback_decay = 0.9;         ///< fallback torque = decay * previous torque
   int qp_max_iterations = 200;         ///< active-set iteration limit per tick
 
-  /// The friction pyramid's coefficient, friction_margin mu.
-  double mu_qp() const { return friction_margin * mu; }
+  /// The friction pyramid's coefficient, friction_margin mu (of a given floor friction: mu_qp_at).
+  double mu_qp() const { return mu_qp_at(mu); }
+  double mu_qp_at(double mu_now) const { return friction_margin * mu_now; }
   /// The floor is a low-friction one (mu < low_friction_mu): the yaw-momentum task's low-friction
   /// weight and damping apply.
   bool low_friction() const { return low_friction_at(mu); }
@@ -320,6 +321,8 @@ class WholeBodyController {
   void set_friction_coefficient(double mu, bool low_friction_switch = true);
   /// The friction coefficient of the pyramid (settings().mu until set_friction_coefficient()).
   double friction_coefficient() const { return mu_; }
+  /// The pyramid's coefficient in force, friction_margin times friction_coefficient().
+  double pyramid_mu() const { return settings_.mu_qp_at(mu_); }
   /// The friction coefficient the low-friction switch looks at (settings().mu unless set with the switch).
   double switch_friction_coefficient() const { return mu_switch_; }
   /// Current contact scale s_k in [0, 1] (1: full stance, 0: swing, forces fixed to zero).
