@@ -298,7 +298,7 @@ def _simulate_push(cfg: Any) -> tuple[Any, float]:
 def _run_recovery(c: dict[str, Any], shared_prefix: bool = False) -> dict[str, Any]:
     from runsim.analysis import metrics
     from runsim.analysis.robot_metrics import robot_steps
-    from runsim.sim.mujoco_run import simulate
+    from runsim.sim.mujoco_run import FRICTION_OBSERVER_ATTRS, simulate
 
     cfg = _base_config(push_overrides(c))
     if shared_prefix:
@@ -324,9 +324,7 @@ def _run_recovery(c: dict[str, Any], shared_prefix: bool = False) -> dict[str, A
             "recovered": recovered(bool(out.fell), bool(conv["converged"]), bool(c["require_converged"])),
             "perturb_applied": a.get("perturb_applied") is not None, "sim_wall_s": out.wall_s,
             "prefix_shared_s": prefix_s,
-            **({k: a.get(k) for k in ("friction_observer_mu", "friction_observer_events",
-                                      "friction_observer_first_event_s", "friction_observer_first_ratio",
-                                      "friction_observer_ignored")} if cfg.friction_observer.enabled else {})}
+            **({k: a.get(k) for k in FRICTION_OBSERVER_ATTRS} if cfg.friction_observer.enabled else {})}
 
 
 def push_trial(config: dict[str, Any], seed: int) -> dict[str, Any]:

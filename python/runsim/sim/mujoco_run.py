@@ -161,6 +161,18 @@ FrictionObserverConfig = cxx_section(
         "table.")
 
 
+#: The run attributes a run with the friction observer on adds (its state at the end), in this order.
+FRICTION_OBSERVER_ATTRS = ("friction_observer_mu", "friction_observer_events", "friction_observer_first_event_s",
+                           "friction_observer_first_ratio", "friction_observer_ignored")
+
+
+def friction_observer_attrs(fo: Any) -> dict[str, Any]:
+    """The :data:`FRICTION_OBSERVER_ATTRS` of an observer (runsim._core.control.FrictionObserver)."""
+    first = None if fo.first_event_s < 0 else float(fo.first_event_s)
+    vals = (float(fo.mu), int(fo.events), first, float(fo.first_ratio), int(fo.ignored))
+    return dict(zip(FRICTION_OBSERVER_ATTRS, vals))
+
+
 def _planner_core() -> Any:
     from runsim._core import planner
 
@@ -442,10 +454,7 @@ def _run_attrs(cfg: MujocoRunConfig, loop: Any) -> dict[str, Any]:
         applied = dataclasses.asdict(q)
     extra: dict[str, Any] = {}
     if cfg.friction_observer.enabled:  # only then: the attributes of a run without it stay as they were
-        fo = loop.controller.friction_observer
-        extra = {"friction_observer_mu": float(fo.mu), "friction_observer_events": int(fo.events),
-                 "friction_observer_first_event_s": None if fo.first_event_s < 0 else float(fo.first_event_s),
-                 "friction_observer_first_ratio": float(fo.first_ratio), "friction_observer_ignored": int(fo.ignored)}
+        extra = friction_observer_attrs(loop.controller.friction_observer)
     return {
         **extra,
         "perturb_applied": applied,
