@@ -195,6 +195,14 @@ void expose_control(py::module_& parent) {
       .def_property_readonly("ignored", [](const control::FrictionObserver& o) { return o.output().ignored; })
       .def_property_readonly("sliding", [](const control::FrictionObserver& o) { return o.output().sliding; })
       .def_property_readonly("slip_ticks", &control::FrictionObserver::slip_ticks);
+  py::class_<control::PushGateSettings> pg_cls(m, "PushGateSettings",
+                                                "when the WBC's torso push gains act: a measured sideways push");
+  pg_cls.def(py::init<>())
+      .def_readwrite("lateral_dv_min_mps", &control::PushGateSettings::lateral_dv_min_mps)
+      .def_readwrite("window_s", &control::PushGateSettings::window_s)
+      .def_readwrite("hold_s", &control::PushGateSettings::hold_s)
+      .def_readwrite("lateral_share_min", &control::PushGateSettings::lateral_share_min);
+  bind_field_table(pg_cls);
   py::class_<ControllerSettings>(m, "ControllerSettings", "Settings of the controller's own glue")
       .def(py::init<>())
       .def_readwrite("contact", &ControllerSettings::contact)
@@ -204,6 +212,7 @@ void expose_control(py::module_& parent) {
       .def_readwrite("walking", &ControllerSettings::walking)
       .def_readwrite("com_estimator", &ControllerSettings::com_estimator)
       .def_readwrite("friction_observer", &ControllerSettings::friction_observer)
+      .def_readwrite("push_gate", &ControllerSettings::push_gate)
       .def("validate", &ControllerSettings::validate);
 
   py::enum_<control::BalanceMode>(m, "BalanceMode", "What the balance controller does (cpp/control/balance_controller.hpp)")
@@ -276,6 +285,10 @@ void expose_control(py::module_& parent) {
       .def("foot_reference", [](const RunningController& c, int f) { return Vec3(c.foot_reference(f)); }, py::arg("foot"))
       .def("touchdown_stats", [](const RunningController& c, int f) { return stats_dict(c.contact_switch(f).stats()); },
            py::arg("foot"))
+      .def_property_readonly("push_state", &RunningController::push_state,
+                             "the push state sent to the WBC this tick (PushGateSettings)")
+      .def_property_readonly("lateral_push_dv", &RunningController::lateral_push_dv,
+                             "the measured lateral push of this tick, m/s (PushGateSettings)")
       .def_property_readonly("planner_switch_time", &RunningController::planner_switch_time)
       .def_property_readonly("gait", &RunningController::gait, "the active gait")
       .def_property_readonly(

@@ -119,7 +119,6 @@ void expose_wbc(py::module_& parent) {
       .def_readwrite("kd_torso", &WbcSettings::kd_torso, field_doc("kd_torso"))
       .def_readwrite("kd_torso_push", &WbcSettings::kd_torso_push, field_doc("kd_torso_push"))
       .def_readwrite("kp_torso_push", &WbcSettings::kp_torso_push, field_doc("kp_torso_push"))
-      .def_readwrite("push_lateral_share_min", &WbcSettings::push_lateral_share_min, field_doc("push_lateral_share_min"))
       .def_readwrite("w_stance", &WbcSettings::w_stance, field_doc("w_stance"))
       .def_readwrite("kd_stance", &WbcSettings::kd_stance, field_doc("kd_stance"))
       .def_readwrite("kp_stance_rot", &WbcSettings::kp_stance_rot, field_doc("kp_stance_rot"))

@@ -15,7 +15,7 @@ from runsim.config.planner import PlannerConfig, PointMassConfig, make_planner_p
 from runsim.config.walking import WalkingConfig
 from runsim.config.wbc import SimConfig, StandConfig, SwingConfig, WbcConfig, to_settings
 from runsim.sim.mujoco_run import (ComEstimatorConfig, ContactConfig, FrictionObserverConfig, MujocoRunConfig, PlannerSwitchConfig,
-                                   controller_settings)
+                                   PushGateConfig, controller_settings)
 
 #: (C++ struct, config section, Python-only keys of the section)
 _CONTACT_KEYS = {f["key"] for f in C.ContactSettings.fields()}
@@ -30,6 +30,7 @@ SECTIONS = [
     (P.WalkingParams, WalkingConfig, set()),
     (C.ComEstimatorSettings, ComEstimatorConfig, set()),
     (C.FrictionObserverSettings, FrictionObserverConfig, set()),
+    (C.PushGateSettings, PushGateConfig, set()),
 ]
 
 
@@ -39,7 +40,7 @@ def _meta(cfg_cls, key):
 
 @pytest.mark.parametrize(("cxx", "section", "python_only"), SECTIONS,
                          ids=["planner", "wbc", "contact", "swing", "planner_switch", "walking", "com_estimator",
-                              "friction_observer"])
+                              "friction_observer", "push_gate"])
 def test_every_cxx_field_has_a_config_key_with_its_default_and_range(cxx, section, python_only):
     table = cxx.fields()
     keys = {f.name for f in dataclasses.fields(section)}
@@ -171,13 +172,15 @@ def test_controller_settings_of_the_default_run_are_the_cxx_defaults():
     # the run config's controller settings equal default-constructed C++ structs, field by field
     s = controller_settings(MujocoRunConfig())
     for part, cxx in (("contact", C.ContactSettings), ("swing", C.SwingSettings),
-                      ("planner_switch", C.PlannerSwitchSettings)):
+                      ("planner_switch", C.PlannerSwitchSettings), ("push_gate", C.PushGateSettings)):
         default = cxx()
         for f in cxx.fields():
             assert getattr(getattr(s, part), f["name"]) == getattr(default, f["name"]), (part, f["name"])
     # and a value set in the config arrives in C++
     cfg = from_dict(MujocoRunConfig, {"contact": {"swing_xy": "rebase", "late_timeout_s": 0.02},
-                                      "planner_switch": {"enabled": True, "after_s": 2.5}})
+                                      "planner_switch": {"enabled": True, "after_s": 2.5},
+                                      "push_gate": {"lateral_dv_min_mps": 0.3}})
     s = controller_settings(cfg)
     assert s.swing.swing_xy == C.SwingXy.REBASE and s.contact.late_timeout_s == 0.02
     assert s.planner_switch.enabled and s.planner_switch.after_s == 2.5
+    assert s.push_gate.lateral_dv_min_mps == 0.3

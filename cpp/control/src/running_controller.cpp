@@ -32,6 +32,30 @@ const std::vector<FieldInfo<PlannerSwitchSettings>>& PlannerSwitchSettings::fiel
 
 void PlannerSwitchSettings::validate() const { validate_fields(*this, fields(), "PlannerSwitchSettings"); }
 
+const std::vector<FieldInfo<PushGateSettings>>& PushGateSettings::fields() {
+  static const std::vector<FieldInfo<PushGateSettings>> table = [] {
+    FieldTable<PushGateSettings> t;
+    RUNSIM_FIELD(t, lateral_dv_min_mps, "m/s",
+                 "the WBC's torso push gains (wbc.kp/kd_torso_push) act only after a measured sideways push: the "
+                 "change of the planner's lateral CoM velocity over window_s that the WBC's planned contact forces "
+                 "do not explain is at least this (ours, issue 12; 0 = the footstep-cost gate alone)")
+        .range(0.0, 10.0);
+    RUNSIM_FIELD(t, window_s, "s", "window of the measured lateral push (whole ticks)").range(0.001, 2.0);
+    RUNSIM_FIELD(t, hold_s, "s",
+                 "a measured lateral push opens the gate for this long after it (the lateral recovery may switch "
+                 "on later)")
+        .range(0.0, 10.0);
+    RUNSIM_FIELD(t, lateral_share_min, "",
+                 "and the planner's lateral recovery switched on by a plan whose lateral share of the footstep cost "
+                 "is at least this (forward / backward pushes that switch it on give ~0)")
+        .range(0.0, 1.0);
+    return t.take();
+  }();
+  return table;
+}
+
+void PushGateSettings::validate() const { validate_fields(*this, fields(), "PushGateSettings"); }
+
 void ControllerSettings::validate() const {
   contact.validate();
   swing.validate();
@@ -40,6 +64,7 @@ void ControllerSettings::validate() const {
   walking.validate();
   com_estimator.validate();
   friction_observer.validate();
+  push_gate.validate();
 }
 
 RunningController::RunningController(const wbc::WbcModel& model, const planner::PlannerParams& planner,
@@ -49,6 +74,11 @@ RunningController::RunningController(const wbc::WbcModel& model, const planner::
   settings_.validate();
   com_est_ = ComEstimator(settings_.com_estimator, dt_);
   friction_ = FrictionObserver(settings_.friction_observer, dt_, wbc.mu);
+  {
+    const int n = std::max(1, static_cast<int>(std::lround(settings_.push_gate.window_s / dt_)));
+    lat_v_.assign(static_cast<std::size_t>(n) + 1, 0.0);
+    lat_c_.assign(static_cast<std::size_t>(n) + 1, 0.0);
+  }
   if (std::abs(wbc.dt - planner.dt_s) > 1e-12)
     throw std::invalid_argument("RunningController: WbcSettings.dt must equal PlannerParams.dt_s");
   planner::PlannerParams p1 = planner;
@@ -99,6 +129,11 @@ void RunningController::reset() {
   fresh_reset_ = false;
   push_state_ = false;
   lateral_recovery_prev_ = false;
+  lateral_share_ok_ = false;
+  lat_n_ = 0;
+  lat_head_ = 0;
+  lat_dv_ = 0.0;
+  lat_measured_until_ = -std::numeric_limits<double>::infinity();
   active_ = initial_gait_;
   acc_fb_.setZero();
   acc_pred_.setZero();
@@ -278,6 +313,43 @@ planner::PlannerStatus RunningController::plan_tick(double t, const Measurement&
   return pst;
 }
 
+void RunningController::update_push_state(double t, bool walking, const Measurement& meas) {
+  // the push state the WBC's torso gains are scheduled by (WbcSettings::kp/kd_torso_push): a
+  // measured sideways push (PushGateSettings). The lateral CoM velocity the planner was given this
+  // tick and the running sum of the acceleration predicted for the tick that just ended (acc_pred_:
+  // the WBC's planned contact forces / m, as the CoM estimate's prediction)
+  const PushGateSettings& g = settings_.push_gate;
+  const int size = static_cast<int>(lat_v_.size());
+  const int prev = lat_head_;
+  lat_head_ = lat_n_ == 0 ? 0 : (lat_head_ + 1) % size;
+  const double vy = settings_.com_estimator.enabled ? com_est_.vel().y() : meas.com_vel.y();
+  const double a = std::isfinite(acc_pred_.y()) ? acc_pred_.y() : 0.0;
+  lat_v_[static_cast<std::size_t>(lat_head_)] = vy;
+  lat_c_[static_cast<std::size_t>(lat_head_)] =
+      lat_n_ == 0 ? 0.0 : lat_c_[static_cast<std::size_t>(prev)] + a * dt_;
+  lat_n_ = std::min(lat_n_ + 1, size);
+  lat_dv_ = 0.0;
+  if (lat_n_ == size) {  // the oldest sample, window ticks ago, is the next slot
+    const std::size_t old = static_cast<std::size_t>((lat_head_ + 1) % size);
+    const std::size_t now = static_cast<std::size_t>(lat_head_);
+    lat_dv_ = (lat_v_[now] - lat_v_[old]) - (lat_c_[now] - lat_c_[old]);
+  }
+  if (std::isfinite(lat_dv_) && std::abs(lat_dv_) >= g.lateral_dv_min_mps) lat_measured_until_ = t + g.hold_s;
+  const bool lat = !walking && planner_->output().lateral_recovery;
+  if (lat && !lateral_recovery_prev_) {
+    // a forward or backward push that switches the recovery on has a lateral share ~0
+    const planner::PlannerOutput& po = planner_->output();
+    lateral_share_ok_ = po.lateral_cost >= g.lateral_share_min * po.timing_cost;
+  }
+  if (lat && lateral_share_ok_ && t <= lat_measured_until_ + 1e-9) push_state_ = true;
+  if (!lat) {
+    push_state_ = false;
+    lateral_share_ok_ = false;
+  }
+  lateral_recovery_prev_ = lat;
+  wbc_.set_push_recovery(push_state_);
+}
+
 Vec3 RunningController::target_speed() const {
   const GaitSchedule& g = settings_.schedule;
   if (g.empty()) return planner_->params().v_ref;
@@ -325,19 +397,7 @@ const Command& RunningController::step(const Measurement& meas) {
   acc_fb_ = ref_.com_acc;  // the reference acceleration is fed back at the next tick (thesis ch. 7)
   wbc_.set_com_acceleration(acc_fb_);
   wbc_.set_com_position(meas.com_pos);
-  // the push state the WBC's torso gains are scheduled by (WbcSettings::kp/kd_torso_push): a
-  // sideways push, i.e. the lateral recovery switched on by a plan whose footstep cost is mostly
-  // lateral (a forward or backward push that switches it on later has a lateral share ~0)
-  {
-    const bool lat = !walking && planner_->output().lateral_recovery;
-    if (lat && !lateral_recovery_prev_) {
-      const planner::PlannerOutput& po = planner_->output();
-      push_state_ = po.lateral_cost >= wbc_.settings().push_lateral_share_min * po.timing_cost;
-    }
-    if (!lat) push_state_ = false;
-    lateral_recovery_prev_ = lat;
-    wbc_.set_push_recovery(push_state_);
-  }
+  update_push_state(t, walking, meas);
   for (int f = 0; f < 2; ++f) {
     const std::size_t fi = static_cast<std::size_t>(f);
     const bool planned = ref_.foot_contact[fi];

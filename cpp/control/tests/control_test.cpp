@@ -877,5 +877,98 @@ TEST(RunningController, ContactRampEndsAtThePlannedTakeOffTick) {
   EXPECT_NEAR(half.scale[k_lo], 0.5, 1e-12);
 }
 
+// ---- the push state (PushGateSettings) ----------------------------------------------------------
+
+struct GateRun {
+  std::vector<double> dv;
+  std::vector<bool> lat, push;
+};
+
+/// The ideal run of ideal_run() with the lateral recovery on and the measured lateral CoM velocity
+/// kicked by kick_mps at tick kick_tick (a sideways push the WBC's forces do not explain). The
+/// prediction is the reference acceleration (use_wbc_forces off: the synthetic robot's random
+/// dynamics are not the planner's point mass).
+GateRun gate_run(const PushGateSettings& g, double kick_mps, int kick_tick, int n) {
+  ControllerSettings cs;
+  cs.com_estimator.use_wbc_forces = false;
+  cs.push_gate = g;
+  planner::PlannerParams p = chapter7_params();
+  p.lateral_recovery = true;
+  RunningController ctrl(wbc::test::kangaroo_like_model(), p, wbc::WbcSettings(), cs);
+  Measurement meas = test::synthetic_measurement();
+  GateRun r;
+  for (int k = 0; k < n; ++k) {
+    if (k == kick_tick) meas.com_vel.y() += kick_mps;
+    ctrl.step(meas);
+    r.dv.push_back(ctrl.lateral_push_dv());
+    r.lat.push_back(ctrl.plan().lateral_recovery);
+    r.push.push_back(ctrl.push_state());
+    EXPECT_EQ(ctrl.push_state(), ctrl.wbc().push_recovery()) << "the WBC is told the push state";
+    meas.com_pos = ctrl.plan().com_pos;
+    meas.com_vel = ctrl.plan().com_vel;
+    meas.sole_contact = ctrl.plan().foot_contact;
+  }
+  return r;
+}
+
+TEST(RunningController, PushStateOpensOnlyAfterAMeasuredSidewaysPush) {
+  const PushGateSettings g;  // 0.2 m/s over 0.2 s, held 0.5 s, lateral share 0.5
+  const int n = 2200, kick = 1200, win = static_cast<int>(std::lround(g.window_s / kDt));
+  auto at = [](const auto& v, int k) { return v[static_cast<std::size_t>(k)]; };
+  // unpushed: the ideal run's velocity changes are its reference accelerations (up to 0.046 m/s
+  // over a window, observed), and yet its own lateral footstep errors switch the lateral recovery
+  // on at the first phase after the start (tick 500) with a mostly lateral footstep cost, as the
+  // 2.75 m/s MuJoCo run's do: the footstep-cost gate alone (lateral_dv_min_mps = 0, the gate
+  // before) opens there, the measured push keeps it shut
+  const GateRun calm = gate_run(g, 0.0, kick, n);
+  PushGateSettings cost_only = g;
+  cost_only.lateral_dv_min_mps = 0.0;
+  const GateRun calm_cost = gate_run(cost_only, 0.0, kick, n);
+  double calm_max = 0.0;
+  int lat_on = -1;
+  for (int k = 0; k < n; ++k) {
+    calm_max = std::max(calm_max, std::abs(at(calm.dv, k)));
+    if (lat_on < 0 && at(calm.lat, k)) lat_on = k;
+    EXPECT_FALSE(at(calm.push, k)) << k;
+    EXPECT_EQ(at(calm_cost.push, k), static_cast<bool>(at(calm_cost.lat, k))) << k;
+  }
+  EXPECT_LT(calm_max, 0.5 * g.lateral_dv_min_mps);
+  ASSERT_GT(lat_on, 0) << "the unpushed run enters the lateral recovery";
+  ASSERT_LT(lat_on, kick);
+  for (int k = lat_on; k < n; ++k) ASSERT_TRUE(at(calm.lat, k)) << "and stays in it (the kick cannot switch it on)";
+  // a 0.5 m/s kick to the left: measured as 0.5 m/s for one window after it, then gone; the push
+  // state is on from the kick (the recovery is on, its share was lateral) to the end (latched)
+  const GateRun kicked = gate_run(g, 0.5, kick, n);
+  for (int k = 0; k < kick; ++k) ASSERT_EQ(at(kicked.dv, k), at(calm.dv, k)) << k;
+  for (int k = kick; k < kick + win; ++k) EXPECT_NEAR(at(kicked.dv, k), 0.5, 0.02) << k;
+  for (int k = kick + win; k < kick + 2 * win; ++k) EXPECT_LT(std::abs(at(kicked.dv, k)), 0.1) << k;
+  for (int k = 0; k < n; ++k) EXPECT_EQ(static_cast<bool>(at(kicked.push, k)), k >= kick) << k;
+  // the same kick below the threshold: the push state stays off
+  PushGateSettings high = g;
+  high.lateral_dv_min_mps = 0.6;
+  const GateRun small = gate_run(high, 0.5, kick, n);
+  for (int k = 0; k < n; ++k) EXPECT_FALSE(at(small.push, k)) << k;
+  // a kick to the right opens it too (|dv|); the lateral share asked for, 1 (> the run's share): never
+  EXPECT_TRUE(at(gate_run(g, -0.5, kick, n).push, n - 1));
+  PushGateSettings share = g;
+  share.lateral_share_min = 1.0;
+  const GateRun no_share = gate_run(share, 0.5, kick, n);
+  for (int k = 0; k < n; ++k) EXPECT_FALSE(at(no_share.push, k)) << k;
+}
+
+TEST(PushGateSettings, BadSettingsNameTheField) {
+  PushGateSettings g;
+  g.lateral_share_min = 1.5;
+  try {
+    g.validate();
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("lateral_share_min"), std::string::npos) << e.what();
+  }
+  ControllerSettings cs;
+  cs.push_gate.window_s = 0.0;
+  EXPECT_THROW(cs.validate(), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace runsim::control

@@ -96,10 +96,6 @@ const std::vector<FieldInfo<WbcSettings>>& WbcSettings::fields() {
                  "torso stiffness per axis while a push is recovered (set_push_recovery; ours, issue 12; "
                  "an axis at 0 keeps kp_torso's, after the kp_torso_pitch_forward rule: all 0 = off)")
         .min(0.0);
-    RUNSIM_FIELD(t, push_lateral_share_min, "",
-                 "the running controller's push state (kp/kd_torso_push): the planner's lateral recovery "
-                 "switched on by a plan whose lateral share of the footstep cost is at least this (ours, issue 12)")
-        .min(0.0).max(1.0);
     RUNSIM_FIELD(t, w_stance, "", "stance-foot (zero 6D acceleration) weight (Table A.5)").min(0.0);
     RUNSIM_FIELD(t, kd_stance, "1/s",
                  "stance-foot drift damping (ours; 0 = the thesis's bare zero acceleration; 20 stops the "

@@ -8,7 +8,7 @@ import numpy.typing
 import runsim._core.planner
 import runsim._core.wbc
 import typing
-__all__: list[str] = ['BalanceMode', 'BalanceSettings', 'ComEstimatorSettings', 'ContactSettings', 'ControllerSettings', 'FrictionObserver', 'FrictionObserverInput', 'FrictionObserverSettings', 'GaitKind', 'GaitSchedule', 'GaitSegment', 'Measurement', 'PlannerSwitchSettings', 'RunningController', 'SwingSettings', 'SwingXy']
+__all__: list[str] = ['BalanceMode', 'BalanceSettings', 'ComEstimatorSettings', 'ContactSettings', 'ControllerSettings', 'FrictionObserver', 'FrictionObserverInput', 'FrictionObserverSettings', 'GaitKind', 'GaitSchedule', 'GaitSegment', 'Measurement', 'PlannerSwitchSettings', 'PushGateSettings', 'RunningController', 'SwingSettings', 'SwingXy']
 class SwingXy:
     """
     Horizontal swing reference
@@ -417,6 +417,45 @@ class FrictionObserver:
     @property
     def slip_ticks(self) -> int:
         ...
+class PushGateSettings:
+    """
+    when the WBC's torso push gains act: a measured sideways push
+    """
+    @staticmethod
+    def fields() -> list:
+        """
+        The parameter table: one dict per field (name, key, type, size, unit, default, min, max, gt, lt, choices, doc); the defaults are those of a default-constructed struct.
+        """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad field.
+        """
+    @property
+    def hold_s(self) -> float:
+        ...
+    @hold_s.setter
+    def hold_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lateral_dv_min_mps(self) -> float:
+        ...
+    @lateral_dv_min_mps.setter
+    def lateral_dv_min_mps(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lateral_share_min(self) -> float:
+        ...
+    @lateral_share_min.setter
+    def lateral_share_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def window_s(self) -> float:
+        ...
+    @window_s.setter
+    def window_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class ControllerSettings:
     """
     Settings of the controller's own glue
@@ -425,6 +464,7 @@ class ControllerSettings:
     contact: ContactSettings
     friction_observer: FrictionObserverSettings
     planner_switch: PlannerSwitchSettings
+    push_gate: PushGateSettings
     schedule: GaitSchedule
     swing: SwingSettings
     walking: runsim._core.planner.WalkingParams
@@ -640,6 +680,11 @@ class RunningController:
         time of the last gait hand-over (NaN: none)
         """
     @property
+    def lateral_push_dv(self) -> float:
+        """
+        the measured lateral push of this tick, m/s (PushGateSettings)
+        """
+    @property
     def plan(self) -> runsim._core.planner.PlannerOutput:
         ...
     @property
@@ -653,6 +698,11 @@ class RunningController:
     @property
     def planner_switch_time(self) -> float:
         ...
+    @property
+    def push_state(self) -> bool:
+        """
+        the push state sent to the WBC this tick (PushGateSettings)
+        """
     @property
     def tau(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...

@@ -373,14 +373,6 @@ class WbcSettings:
         the friction pyramid's coefficient, friction_margin * mu
         """
     @property
-    def push_lateral_share_min(self) -> float:
-        """
-        the running controller's push state (kp/kd_torso_push): the planner's lateral recovery switched on by a plan whose lateral share of the footstep cost is at least this (ours, issue 12)
-        """
-    @push_lateral_share_min.setter
-    def push_lateral_share_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
     def qp_max_iterations(self) -> int:
         """
         active-set iteration limit per tick

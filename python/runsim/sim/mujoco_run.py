@@ -173,6 +173,14 @@ def friction_observer_attrs(fo: Any) -> dict[str, Any]:
     return dict(zip(FRICTION_OBSERVER_ATTRS, vals))
 
 
+#: When the WBC's torso push gains (wbc.kp/kd_torso_push) act: a measured sideways push (ours, issue 12;
+#: cpp/control/running_controller.hpp). One key per field of the C++ ``control::PushGateSettings``.
+PushGateConfig = cxx_section(
+    "PushGateConfig", _control_core().PushGateSettings.fields(), module=__name__,
+    doc="The push state of the WBC's torso push gains (runsim._core.control.PushGateSettings), built from its C++ "
+        "field table.")
+
+
 def _planner_core() -> Any:
     from runsim._core import planner
 
@@ -278,6 +286,9 @@ class MujocoRunConfig:
     com_estimator: ComEstimatorConfig = spec(ComEstimatorConfig(enabled=True))
     # the WBC's floor friction lowered by stance slip (off: the told sim.floor_friction throughout)
     friction_observer: FrictionObserverConfig = spec(FrictionObserverConfig())
+    # when wbc.kp/kd_torso_push act: the lateral recovery switched on by a mostly lateral footstep cost
+    # after a measured sideways push (the unpushed 2.75 m/s run's own lateral errors no longer open it)
+    push_gate: PushGateConfig = spec(PushGateConfig())
     schedule: ScheduleConfig = spec(ScheduleConfig())
     # the DCM walking planner (used when the schedule walks; runsim.config.walking, docs/gaits.md)
     walking: RunWalkingConfig = spec(RunWalkingConfig())
@@ -292,9 +303,9 @@ class MujocoRunConfig:
     # ~45 N m of yaw moment after each touch-down to stop the torso's yaw swing, which a floor of mu = 0.5
     # cannot carry (the robot fell at 2.3 s); 50 lets the torso absorb it. Torso roll damping 150 instead
     # of kd_torso's 25 while a sideways push is recovered (ours, issue 12; the C++ default is off;
-    # docs/mujoco_run.md "Lateral pushes: torso roll damping"): the unpushed 0.5 m/s run never enters the
-    # push state (its log is bit-identical with it on and off); the 2.75 m/s ramped top-speed run does,
-    # without a push, and runs slower with it (mujoco_run.md, top speed)
+    # docs/mujoco_run.md "Lateral pushes: torso roll damping"): the push state is a measured sideways
+    # push (push_gate); the unpushed runs never enter it (the 2.75 m/s ramped top-speed run did under
+    # the footstep-cost gate alone, push_gate.lateral_dv_min_mps = 0, and ran slower with it)
     wbc: WbcConfig = spec(WbcConfig(w_swing_max=1000.0, kp_torso=(500.0, 800.0, 50.0),
                                     kd_torso_push=(150.0, 0.0, 0.0)))
     sim: SimConfig = spec(SimConfig())
@@ -367,6 +378,7 @@ def controller_settings(cfg: MujocoRunConfig) -> Any:
     _fill(s.planner_switch, cfg.planner_switch)
     _fill(s.com_estimator, cfg.com_estimator)
     _fill(s.friction_observer, cfg.friction_observer)
+    _fill(s.push_gate, cfg.push_gate)
     s.schedule = gait_schedule(cfg.schedule)
     s.walking = make_run_walking_params(cfg.walking, cfg)
     s.validate()

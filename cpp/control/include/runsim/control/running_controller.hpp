@@ -34,6 +34,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <vector>
 
 #include "runsim/control/com_estimator.hpp"
 #include "runsim/control/contact_switch.hpp"
@@ -58,6 +59,31 @@ struct PlannerSwitchSettings {
   void validate() const;
 };
 
+/// The push state the WBC's torso gains are scheduled by (WbcSettings::kp/kd_torso_push; ours,
+/// issue 12): a *measured* sideways push. The measured lateral push is the change of the planner's
+/// CoM velocity (y, the CoM estimate when it is on) over the last window_s that the WBC's planned
+/// contact forces do not explain:
+///
+///   dv_ext,y(t) = v_y(t) - v_y(t - window_s) - sum over the window of (sum_c f_c,y / m) dt
+///
+/// (the same prediction as the CoM estimate's; a push F for T >= window_s gives F window_s / m, a
+/// push J in T <= window_s gives J / m at its end; the unpushed gait measured up to 0.10 m/s at
+/// 2.75 m/s, forward / backward pushes up to 0.13, sideways ones 0.44 (70 N s in 0.8 s) and 1.0
+/// (40 N s in 0.2 s)). The push state is on while the planner's lateral recovery is on, the lateral
+/// share of its footstep cost was at least lateral_share_min on the tick it switched on, and
+/// |dv_ext,y| was at least lateral_dv_min_mps within the last hold_s; it is latched until the
+/// recovery switches off. lateral_dv_min_mps = 0 is the footstep-cost gate alone.
+struct PushGateSettings {
+  double lateral_dv_min_mps = 0.2;  ///< measured lateral push that opens the gate, m/s
+  double window_s = 0.2;            ///< window of the measured lateral push, s (whole ticks)
+  double hold_s = 0.5;              ///< a measured push opens the gate for this long after it, s
+  double lateral_share_min = 0.5;   ///< lateral share of the footstep cost at the recovery's switch-on
+  /// The field table (units, ranges, docs; runsim/common/field_info.hpp): the config's source.
+  static const std::vector<FieldInfo<PushGateSettings>>& fields();
+  /// Throws std::invalid_argument naming the offending field.
+  void validate() const;
+};
+
 /// Settings of the controller's own glue between planner and WBC.
 struct ControllerSettings {
   ContactSettings contact;
@@ -71,6 +97,8 @@ struct ControllerSettings {
   ComEstimatorSettings com_estimator;  ///< the planner's CoM state: measured, or filtered (com_estimator.hpp)
   /// The WBC's floor friction: the told WbcSettings::mu, or lowered online by stance slip (friction_observer.hpp)
   FrictionObserverSettings friction_observer;
+  /// When the WBC's torso push gains act: a measured sideways push (PushGateSettings)
+  PushGateSettings push_gate;
   /// Throws std::invalid_argument naming the offending field.
   void validate() const;
 };
@@ -143,6 +171,10 @@ class RunningController {
   /// every step() since construction, ns (steady_clock; for the benchmark's split).
   long long planner_ns() const { return planner_ns_; }
   long long wbc_ns() const { return wbc_ns_; }
+  /// The push state sent to the WBC this tick (PushGateSettings).
+  bool push_state() const { return push_state_; }
+  /// The measured lateral push of this tick, dv_ext,y (PushGateSettings), m/s.
+  double lateral_push_dv() const { return lat_dv_; }
   /// Time of the planner switch, NaN if none happened.
   double planner_switch_time() const { return switched_at_s_; }
   const ControllerSettings& settings() const { return settings_; }
@@ -199,11 +231,20 @@ class RunningController {
   int seg_ = -1;                         ///< the active schedule segment
   bool seg_changed_ = false;             ///< it changed at this tick
   bool fresh_reset_ = false;             ///< the running planner was reset; its first swing is shorter
-  /// The WBC's push state (WbcSettings::kp/kd_torso_push): the planner's lateral recovery is on and
-  /// its lateral share of the footstep cost was >= WbcSettings::push_lateral_share_min on the tick
-  /// it switched on (a sideways push; latched until it switches off).
+  /// The push state of this tick and how it is measured (PushGateSettings, update_push_state()).
+  void update_push_state(double t, bool walking, const Measurement& meas);
+  /// The WBC's push state (WbcSettings::kp/kd_torso_push; PushGateSettings; latched until the
+  /// lateral recovery switches off).
   bool push_state_ = false;
   bool lateral_recovery_prev_ = false;
+  bool lateral_share_ok_ = false;   ///< the lateral share at the recovery's switch-on was enough
+  /// Ring buffers of the last window ticks + 1: the planner's lateral CoM velocity and the running
+  /// sum of the predicted lateral acceleration times dt (sized at construction).
+  std::vector<double> lat_v_, lat_c_;
+  int lat_n_ = 0;                   ///< samples in the buffers (up to their size)
+  int lat_head_ = 0;                ///< index of this tick's sample
+  double lat_dv_ = 0.0;             ///< dv_ext,y of this tick, m/s
+  double lat_measured_until_ = -std::numeric_limits<double>::infinity();  ///< last |dv| >= min + hold
   double gait_switched_at_s_ = std::numeric_limits<double>::quiet_NaN();
   int k_ = 0;
   double switched_at_s_ = std::numeric_limits<double>::quiet_NaN();

@@ -164,6 +164,7 @@ struct WbcSettings {
   double kp_torso_pitch_forward = 0.0;
   Vec3 kd_torso{25.0, 25.0, 25.0};     ///< torso angular damping, 1/s
   /// Torso angular damping while the controller says a push is being recovered
+  /// (the running controller's push state: control::PushGateSettings)
   /// (set_push_recovery(true); ours, issue 12: a sideways push above the CoM rolls the torso and
   /// kd_torso's roll damping, ratio 0.56 at kp 500, lets it overshoot into the catching flight),
   /// per world axis, 1/s; an axis at 0 keeps kd_torso's (the default: off).
@@ -171,10 +172,6 @@ struct WbcSettings {
   /// Torso stiffness while a push is recovered (as kd_torso_push; after kp_torso_pitch_forward's
   /// rule), per world axis, 1/s^2; an axis at 0 keeps kp_torso's (the default: off).
   Vec3 kp_torso_push{0.0, 0.0, 0.0};
-  /// The running controller's push state for the two fields above: the planner's lateral recovery
-  /// is on and the lateral share of its footstep cost was at least this on the tick it switched on
-  /// (sideways pushes ~1; forward / backward ones that switch it on later ~0).
-  double push_lateral_share_min = 0.5;
   double w_stance = 1000.0;            ///< stance-foot (zero 6D acceleration) weight
   /// Stance-foot drift feedback (ours; the thesis's stance task is a bare zero acceleration):
   /// a_stance = [-kd_stance v ; kp_stance_rot o e_R(R_ref, R) - kd_stance omega]. Without it
