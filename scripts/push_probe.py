@@ -6,7 +6,10 @@ end), for forward/backward/left/right and 0.2 s / 0.8 s. Coarse upward scan in s
 one to --tol N s. Run-config overrides as key=value (JSON values), e.g. planner.step_length_max_m=1.0.
 
 usage: .venv/bin/python scripts/push_probe.py [--workers 2] [--tol 5] [--only 0:0.2,90:0.8] [key=value ...]
-Prints one line per setting (J_max recovered, first failing impulse) and a JSON summary."""
+Prints one line per setting (J_max recovered, first failing impulse) and a JSON summary.
+With --grid J1,J2,... every listed level of every setting is simulated instead (no scan, no
+bisection) and printed as a string, o = recovered, x = not (the recovered set is not monotone
+near the limit, docs/mujoco_run.md)."""
 from __future__ import annotations
 
 import argparse
@@ -63,10 +66,24 @@ def main() -> int:
     ap.add_argument("--only", default="", help="angle:duration,... (default: the 8 settings)")
     ap.add_argument("--from", dest="first", type=float, default=0.0,
                     help="first coarse level (default --step; a screen: the levels below it are not tried)")
+    ap.add_argument("--grid", default="", help="J1,J2,...: simulate exactly these levels per setting")
     ap.add_argument("overrides", nargs="*")
     ns = ap.parse_args()
     ov = {k: json.loads(v) for k, v in (s.split("=", 1) for s in ns.overrides)}
     settings = SETTINGS if not ns.only else [tuple(float(x) for x in s.split(":")) for s in ns.only.split(",")]
+    if ns.grid:
+        levels = [float(x) for x in ns.grid.split(",")]
+        jobs = [(a, d, j, ov) for a, d in settings for j in levels]
+        with Pool(ns.workers) as pool:
+            out = pool.map(trial, jobs, chunksize=1)
+        for i, (a, d) in enumerate(settings):
+            row = out[i * len(levels):(i + 1) * len(levels)]
+            print(f"angle {a:6.1f} dt {d:.1f} s: {' '.join('o' if r['ok'] else 'x' for r in row)} "
+                  f"({sum(r['ok'] for r in row)} of {len(row)} recovered; levels {ns.grid} N s)")
+        print(json.dumps({"overrides": ov, "grid": levels, "results": [
+            {"angle_deg": a, "duration_s": d, "recovered": [r["ok"] for r in out[i * len(levels):(i + 1) * len(levels)]]}
+            for i, (a, d) in enumerate(settings)]}))
+        return 0
     with Pool(ns.workers) as pool:
         res = pool.map(_probe, [(a, d, ov, ns.step, ns.tol, ns.max, ns.first) for a, d in settings], chunksize=1)
     for r in res:
