@@ -1,11 +1,11 @@
 """Lateral-push lever of issue 12 (docs/mujoco_run.md, "Lateral pushes: torso roll damping while a
 sideways push is recovered"): WbcSettings kd_torso_push, scheduled by the running controller's push
 state, a *measured* sideways push (control::PushGateSettings, the run's [push_gate]): the planner's
-lateral recovery switched on by a mostly lateral footstep cost (lateral_share_min) after a lateral
-CoM velocity change the WBC's planned contact forces do not explain (lateral_dv_min_mps over
-window_s). CI-sized: single MuJoCo pushes mid left stance at 3.155 s; the unpushed 2.75 m/s ramp
-(the gate's two tests run in the fast CI subset, ~3 s together; C++: control_test
-RunningController.PushStateOpensOnlyAfterAMeasuredSidewaysPush)."""
+lateral recovery switched on (with a lateral share of its footstep cost of at least
+lateral_share_min, default 0) after a lateral CoM velocity change the WBC's planned contact forces
+do not explain (lateral_dv_min_mps over window_s). CI-sized: single MuJoCo pushes mid left stance
+at 3.155 s; the unpushed 2.75 m/s ramp (the gate's three tests run in the fast CI subset, ~4 s
+together; C++: control_test RunningController.PushStateOpensOnlyAfterAMeasuredSidewaysPush)."""
 
 from __future__ import annotations
 
@@ -116,14 +116,30 @@ def test_the_unpushed_fast_run_keeps_the_default_torso_gains():
 
 
 @pytest.mark.slow
-def test_forward_push_keeps_the_default_torso_gains():
+def test_forward_push_keeps_the_default_torso_gains_under_the_share_gate():
     # 100 N s forward in 0.8 s switches the lateral recovery on ~0.6 s after the push starts with a
-    # footstep cost that is almost all fore-aft (lateral share ~0 < push_gate.lateral_share_min) and
-    # no lateral push measured then: the push state stays off and the run is bit-identical with and
-    # without kd_torso_push
-    _, d0 = _push_run(0.0, 0.8, 100.0, 1.5, OFF)
-    _, d1 = _push_run(0.0, 0.8, 100.0, 1.5, {})
+    # footstep cost that is almost all fore-aft (lateral share ~0): under push_gate.lateral_share_min
+    # 0.5 the push state stays off and the run is bit-identical with and without kd_torso_push
+    share = {"push_gate.lateral_share_min": 0.5}
+    _, d0 = _push_run(0.0, 0.8, 100.0, 1.5, {**OFF, **share})
+    _, d1 = _push_run(0.0, 0.8, 100.0, 1.5, share)
     for k in ("qpos", "qvel", "torques"):
         assert np.array_equal(d0[k], d1[k]), k
-    g = _gate_trace(_push_cfg(0.0, 0.8, 100.0, 1.5, {}))
+    g = _gate_trace(_push_cfg(0.0, 0.8, 100.0, 1.5, share))
     assert g["lat"].any() and not g["push"].any()
+
+
+def test_a_diagonal_push_opens_the_gate_that_the_share_kept_shut():
+    # 35 N s at 30 deg (forward-left) in 0.2 s: measured as 0.44 m/s sideways (35 sin 30 / 40.0 kg =
+    # 0.44); the recovery switches on 100 ms into the push with a lateral share below 0.5, so the
+    # share gate kept the damping off; the default (lateral_share_min 0, the measured push alone)
+    # opens it at the switch-on
+    cfg = _push_cfg(30.0, 0.2, 35.0, 0.4, {})
+    g = _gate_trace(cfg)
+    start = 3.155
+    push = (g["t"] >= start) & (g["t"] < start + 0.25)
+    assert g["dv"][push].max() == pytest.approx(35.0 * 0.5 / g["mass"], rel=0.08)
+    on = int(np.argmax(g["lat"]))
+    assert start < g["t"][on] < start + 0.2 and g["push"][on]
+    old = _gate_trace(_push_cfg(30.0, 0.2, 35.0, 0.4, {"push_gate.lateral_share_min": 0.5}), ticks=on + 1)
+    assert old["lat"][on] and not old["push"].any()

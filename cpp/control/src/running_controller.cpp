@@ -47,7 +47,8 @@ const std::vector<FieldInfo<PushGateSettings>>& PushGateSettings::fields() {
         .range(0.0, 10.0);
     RUNSIM_FIELD(t, lateral_share_min, "",
                  "and the planner's lateral recovery switched on by a plan whose lateral share of the footstep cost "
-                 "is at least this (forward / backward pushes that switch it on give ~0)")
+                 "is at least this (forward / backward pushes that switch it on give ~0, sideways ones ~1; 0: the "
+                 "measured push alone, which admits diagonal pushes)")
         .range(0.0, 1.0);
     return t.take();
   }();

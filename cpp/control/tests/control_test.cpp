@@ -912,7 +912,8 @@ GateRun gate_run(const PushGateSettings& g, double kick_mps, int kick_tick, int 
 }
 
 TEST(RunningController, PushStateOpensOnlyAfterAMeasuredSidewaysPush) {
-  const PushGateSettings g;  // 0.2 m/s over 0.2 s, held 0.5 s, lateral share 0.5
+  PushGateSettings g;  // 0.2 m/s over 0.2 s, held 0.5 s
+  g.lateral_share_min = 0.5;  // as a sideways push's (the synthetic run's switch-on share is above it)
   const int n = 2200, kick = 1200, win = static_cast<int>(std::lround(g.window_s / kDt));
   auto at = [](const auto& v, int k) { return v[static_cast<std::size_t>(k)]; };
   // unpushed: the ideal run's velocity changes are its reference accelerations (up to 0.046 m/s

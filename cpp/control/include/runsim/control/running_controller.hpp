@@ -72,12 +72,15 @@ struct PlannerSwitchSettings {
 /// (40 N s in 0.2 s)). The push state is on while the planner's lateral recovery is on, the lateral
 /// share of its footstep cost was at least lateral_share_min on the tick it switched on, and
 /// |dv_ext,y| was at least lateral_dv_min_mps within the last hold_s; it is latched until the
-/// recovery switches off. lateral_dv_min_mps = 0 is the footstep-cost gate alone.
+/// recovery switches off. lateral_dv_min_mps = 0 is the footstep-cost gate alone. Default
+/// lateral_share_min 0 (the measured push alone; issue 12 probe: diagonal pushes such as 30 / 330 /
+/// 210 deg in 0.2 s, which the share 0.5 left to the forward behaviour, gained 5-15 N s, 150 deg
+/// 0.2 s lost 5; docs/mujoco_run.md "The gate: a measured push").
 struct PushGateSettings {
   double lateral_dv_min_mps = 0.2;  ///< measured lateral push that opens the gate, m/s
   double window_s = 0.2;            ///< window of the measured lateral push, s (whole ticks)
   double hold_s = 0.5;              ///< a measured push opens the gate for this long after it, s
-  double lateral_share_min = 0.5;   ///< lateral share of the footstep cost at the recovery's switch-on
+  double lateral_share_min = 0.0;   ///< lateral share of the footstep cost at the recovery's switch-on
   /// The field table (units, ranges, docs; runsim/common/field_info.hpp): the config's source.
   static const std::vector<FieldInfo<PushGateSettings>>& fields();
   /// Throws std::invalid_argument naming the offending field.
