@@ -182,6 +182,13 @@ int replay(const char* path, int repeats, const char* mode, const char* only) {
   std::vector<std::vector<std::vector<RowCopy>>> famr(names.size());
   // QP_BENCH_ROW_MAJOR=1: solve through solve_row_major, as the Python benchmark does
   const bool row_major = std::getenv("QP_BENCH_ROW_MAJOR") != nullptr;
+  // QP_BENCH_EVICT=KB: write a buffer of that size before every timed solve (evicts the solver's
+  // code and data from L1/L2, as the Python benchmark's interleaved runners and interpreter do)
+  const char* ev = std::getenv("QP_BENCH_EVICT");
+  std::vector<double> evict_buf(ev ? static_cast<size_t>(std::atol(ev)) * 128 : 0, 0.0);
+  auto evict = [&]() {
+    for (size_t i = 0; i < evict_buf.size(); i += 8) evict_buf[i] += 1.0;
+  };
   size_t o = 0;
   auto take = [&](Eigen::Index k) {
     Eigen::Map<const Eigen::VectorXd> m(v.data() + o, k);
@@ -225,6 +232,7 @@ int replay(const char* path, int repeats, const char* mode, const char* only) {
         const auto& seq = fam[f][si];
         const auto& seqr = famr[f][si];
         auto timed = [&](QpSolver& s, size_t t, QpStatus& st) {
+          evict();
           return row_major ? time_solve_row(s, seq[t], seqr[t], st) : time_solve(s, seq[t], st);
         };
         int mn = 1, me = 0, mi = 0;
