@@ -61,6 +61,9 @@ constexpr double kProxShifts[] = {1e-14, 1e-12, 1e-9};
 constexpr int kMaxResumes = 4;
 /// Refinement steps that do not shrink the correction by this factor count as stagnation.
 constexpr double kRefineRate = 0.5;
+/// factorize() stops copying H into its cache after this many solves in a row whose H differed
+/// from the copy, and then copies it every this-many-th solve only.
+constexpr unsigned kCacheMissRun = 8;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -215,6 +218,8 @@ void QpSolver::reset_warm_start() {
 void QpSolver::reset() {
   reset_warm_start();
   cache_valid_ = false;
+  h_miss_run_ = 0;
+  h_probe_ = 0;
   fast_path_last_ = true;
   fast_path_skips_ = 0;
 }
@@ -290,6 +295,10 @@ void QpSolver::clear_results() {
   z_box_.head(n_).setZero();
   active_in_.head(n_in_).setZero();
   active_box_.head(n_).setZero();
+  results_zero_ = true;
+  zero_n_ = n_;
+  zero_eq_ = n_eq_;
+  zero_in_ = n_in_;
   num_conflicting_ = 0;
   q_ = 0;
   kkt_ = KktResiduals{};
@@ -324,10 +333,19 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
     bool same = true;
     for (int j = 0; j < n && same; ++j)
       same = std::memcmp(H.col(j).data(), h_cache_.col(j).data(), sizeof(double) * n) == 0;
-    if (same) return QpStatus::kOptimal;
+    if (same) {
+      h_miss_run_ = 0;
+      return QpStatus::kOptimal;
+    }
+    ++h_miss_run_;
   }
   cache_valid_ = false;
-  h_cache_.topLeftCorner(n, n) = H;
+  // keep a copy of H for the next solve's comparison, unless H differed from it in each of the
+  // last kCacheMissRun solves that compared (the WBC: a new H every tick, n^2 doubles copied
+  // for nothing); then only every kCacheMissRun-th solve keeps one, to notice when H holds still
+  // again (a hit restarts copying every solve)
+  const bool keep_copy = h_miss_run_ < kCacheMissRun || (++h_probe_ % kCacheMissRun) == 0;
+  if (keep_copy) h_cache_.topLeftCorner(n, n) = H;
   n_cache_ = n;
   reg_cache_ = reg;
 
@@ -389,7 +407,7 @@ QpStatus QpSolver::factorize(const Eigen::Ref<const Mat>& H) {
   j0_valid_ = false;
   hinv_est_ = 0.0;
   hinv_bound_ = -1.0;
-  cache_valid_ = true;
+  cache_valid_ = keep_copy;
   return QpStatus::kOptimal;
 }
 
@@ -907,14 +925,7 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
     // step 1: the most violated constraint (violation scaled by the row norm) not in the set
     int p_g = -1, p_sign = 0;
     double best = 0.0;
-    if (n_in > 0) {
-      ax_.head(n_in).noalias() = A * x_.head(n);
-      if (!all_finite(ax_.head(n_in))) {  // NaN/Inf in A (or an overflow of A x)
-        clear_results();
-        status_ = QpStatus::kInvalidInput;
-        return status_;
-      }
-    }
+    if (n_in > 0) ax_.head(n_in).noalias() = A * x_.head(n);
     ax_fresh_ = true;  // A x of the current x (reused by finish() when this is the last step)
     // row scaling 1 / ||a_i|| (zero rows count unscaled), computed on the first violation only:
     // a warm solve that ends here never needs it
@@ -932,8 +943,17 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
     // a vectorised look at every row and bound first: when none is violated by more than tol
     // (members and equality rows included, so this is conservative), the scan below is skipped
     double vmax = 0.0;
-    if (n_in > 0)
-      vmax = (l.array() - ax_.head(n_in).array()).max(ax_.head(n_in).array() - u.array()).maxCoeff();
+    if (n_in > 0) {
+      // one pass over A x for both: the largest violation, and whether A x is finite (NaN/Inf
+      // in A or an overflow of A x; ax * 0 is NaN exactly for a NaN or Inf entry)
+      const auto axa = ax_.head(n_in).array();
+      vmax = (l.array() - axa).max(axa - u.array()).maxCoeff();
+      if (!((axa * 0.0).sum() == 0.0)) {
+        clear_results();
+        status_ = QpStatus::kInvalidInput;
+        return status_;
+      }
+    }
     if (p.box)
       vmax = std::max(vmax, (lb.array() - x_.head(n).array()).max(x_.head(n).array() - ub.array()).maxCoeff());
     vmax_ = vmax;  // reused by compute_kkt() while x stays here
@@ -1077,21 +1097,37 @@ QpStatus QpSolver::solve_impl(const Eigen::Ref<const Mat>& H, const Eigen::Ref<c
 template <class MatA>
 void QpSolver::put_multipliers(const Problem<MatA>& p) {
   const int n = p.n, n_eq = p.n_eq, n_in = p.n_in;
-  y_eq_.head(n_eq).setZero();
-  z_in_.head(n_in).setZero();
-  z_box_.head(n).setZero();
-  active_in_.head(n_in).setZero();
-  active_box_.head(n).setZero();
+  // the five result arrays are already zero when the last write left them so at these sizes
+  // (a solve that ended with an empty working set: the footstep and flight QPs, every tick):
+  // then the zeroing passes are skipped (they touched five arrays, ~25 cache lines at n_in = 68)
+  if (!(results_zero_ && zero_n_ == n && zero_eq_ == n_eq && zero_in_ == n_in)) {
+    y_eq_.head(n_eq).setZero();
+    z_in_.head(n_in).setZero();
+    z_box_.head(n).setZero();
+    active_in_.head(n_in).setZero();
+    active_box_.head(n).setZero();
+  }
+  results_zero_ = true;
+  zero_n_ = n;
+  zero_eq_ = n_eq;
+  zero_in_ = n_in;
   if (eq_rows_)
     for (int i = 0; i < n_in; ++i)
-      if (p.row_is_eq(i)) active_in_[i] = 2;
+      if (p.row_is_eq(i)) {
+        active_in_[i] = 2;
+        results_zero_ = false;
+      }
   if (eq_box_)
     for (int j = 0; j < n; ++j)
-      if (p.box_is_eq(j)) active_box_[j] = 2;
+      if (p.box_is_eq(j)) {
+        active_box_[j] = 2;
+        results_zero_ = false;
+      }
 
   // multipliers in the header's convention: z = -sign * u
   auto put = [&](int g, int sign, bool eq_type, double mult, bool mark) {
     const double zval = -sign * mult;
+    results_zero_ = false;
     if (g < n_eq) {
       y_eq_[g] += zval;
     } else if (g < p.first_box()) {

@@ -290,7 +290,9 @@ class QpSolver {
   Vec cand_tmp_;  ///< max_c: v' M2 in the blocked QR
   double reg_cache_ = 0.0;
   int n_cache_ = -1;
-  bool cache_valid_ = false;
+  bool cache_valid_ = false;  ///< h_cache_ holds the H that chol_ belongs to
+  unsigned h_miss_run_ = 0;  ///< solves in a row whose H differed from h_cache_
+  unsigned h_probe_ = 0;     ///< counter of the solves that skipped the copy (see factorize())
   double hinv_bound_ = -1.0;  ///< hinv_bound() of the cached factorisation (< 0: not yet)
   double hinv_est_ = 0.0;  ///< ||J0||_F^2 >= ||(H + shift)^-1||_2 of the cached factorisation
   /// Whether the last verify() passed its fast path; if not, the next ones skip it (refine at
@@ -330,6 +332,10 @@ class QpSolver {
   Vec row_inv_norm_;  ///< max_in: 1 / ||a_i|| (0 for zero rows)
   Vec y_eq_, z_in_, z_box_;
   Eigen::VectorXi active_in_, active_box_;
+  /// y_eq_, z_in_, z_box_, active_in_, active_box_ are all zero in their heads of sizes
+  /// zero_eq_, zero_in_, zero_n_ (put_multipliers() then skips zeroing them)
+  bool results_zero_ = false;
+  int zero_n_ = -1, zero_eq_ = -1, zero_in_ = -1;
   Vec b_ws_;       ///< max_n: right-hand sides c of the working set
 
   // candidate constraint of an interrupted step (reported with its multiplier on kMaxIterations)
