@@ -889,5 +889,41 @@ TEST(QpSolver, HessianCacheFollowsChanges) {
   }
 }
 
+// A new H every solve (the WBC): after a run of misses factorize() keeps a copy of H only every
+// few solves, and put_multipliers() skips zeroing results it left zero. Neither may hand out a
+// stale answer: three problems of one size with their known solutions (different H; one with
+// active rows and bounds, two with an empty working set) cycled so that every compare misses,
+// then held still (the cache hits again) and mixed at random, cold and warm. Fails if a solve
+// after a skipped copy is let compare against the stale copy, or if a working set's multipliers
+// or active flags survive into an empty one's results (checked by mutation).
+TEST(QpSolver, HessianCacheAndZeroResultsStayCorrectWhenHChangesEverySolve) {
+  std::mt19937 rng(21);
+  const int n = 12, n_in = 20;
+  const KnownProblem ks[3] = {testing::known_solution(n, 0, n_in, 3, 2, true, 1e3, rng),
+                              testing::known_solution(n, 0, n_in, 0, 0, true, 1e2, rng),
+                              testing::known_solution(n, 0, n_in, 0, 0, true, 1e3, rng)};
+  std::uniform_int_distribution<int> pick(0, 2);
+  std::vector<int> order;
+  for (int rep = 0; rep < 4; ++rep) {
+    for (int k = 0; k < 30; ++k) order.push_back(k % 3);  // every compare misses
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k) order.push_back(i);  // held still: hits
+    for (int k = 0; k < 30; ++k) order.push_back(pick(rng));
+  }
+  for (int warm = 0; warm < 2; ++warm) {
+    QpSolver s(n, 0, n_in);
+    s.settings().warm_start = warm == 1;
+    for (std::size_t t = 0; t < order.size(); ++t) {
+      const KnownProblem& k = ks[order[t]];
+      ASSERT_EQ(run(s, k.qp), QpStatus::kOptimal) << "solve " << t;
+      ASSERT_LE((s.x() - k.x).lpNorm<Eigen::Infinity>(), 1e-9) << "solve " << t << " problem " << order[t];
+      ASSERT_LE((s.z_in() - k.z_in).lpNorm<Eigen::Infinity>(), 1e-8) << "solve " << t;
+      ASSERT_LE((s.z_box() - k.z_box).lpNorm<Eigen::Infinity>(), 1e-8) << "solve " << t;
+      ASSERT_TRUE(s.active_in() == k.active_in) << "solve " << t;
+      ASSERT_TRUE(s.active_box() == k.active_box) << "solve " << t;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace runsim::qp
