@@ -117,6 +117,7 @@ class Engine:
         self._client = client
         self._own_client = client is None
         self._cluster: Any = None
+        self._log_level: int | None = None  # the "distributed" logger's level while our LocalCluster runs
 
     # --- cluster ----------------------------------------------------------------------------
     def __enter__(self) -> "Engine":
@@ -140,6 +141,14 @@ class Engine:
                 raise RuntimeError(f"dask scheduler {self.scheduler}: no worker joined within 60 s ({exc})") from None
             return
         n = self.n_workers_requested or default_workers()
+        # the in-process scheduler's warnings stay quiet until the cluster is closed, not only while
+        # LocalCluster's own silence_logs holds: that one ends as close() begins, and a worker's late
+        # heartbeat can then log a warning (e.g. "Received heartbeat from unregistered worker") beside
+        # the one line a stopped sweep prints (test_sweep's SIGINT test saw a heartbeat warning on a
+        # loaded machine)
+        log = logging.getLogger("distributed")
+        self._log_level = log.level
+        log.setLevel(logging.ERROR)
         self._cluster = _local_cluster(n)
         self._client = Client(self._cluster)
 
@@ -156,6 +165,9 @@ class Engine:
             except Exception:  # noqa: BLE001
                 pass
             self._cluster = None
+        if self._log_level is not None:
+            logging.getLogger("distributed").setLevel(self._log_level)
+            self._log_level = None
 
     @property
     def client(self) -> Any:
