@@ -957,6 +957,36 @@ TEST(RunningController, PushStateOpensOnlyAfterAMeasuredSidewaysPush) {
   for (int k = 0; k < n; ++k) EXPECT_FALSE(at(no_share.push, k)) << k;
 }
 
+// hold_s: a kick while the lateral recovery is still off, measured until tick `last`, and the
+// recovery switching on later (tick `on`, the kick's re-plan): the push state opens there if a
+// measured push lies within the last hold_s, (on - last) dt <= hold_s, and stays shut otherwise
+TEST(RunningController, PushStateHoldsAMeasuredPushForHoldS) {
+  const PushGateSettings g;  // hold 0.5 s
+  const int n = 900, kick = 50;
+  const GateRun held = gate_run(g, 0.5, kick, n);
+  auto at = [](const auto& v, int k) { return v[static_cast<std::size_t>(k)]; };
+  int on = -1, last = -1;
+  for (int k = 0; k < n && on < 0; ++k) {
+    if (at(held.lat, k)) on = k;
+    else if (std::abs(at(held.dv, k)) >= g.lateral_dv_min_mps) last = k;
+  }
+  ASSERT_GT(last, kick) << "the kick is measured before the recovery switches on";
+  ASSERT_GT(on - last, 10) << "and the recovery switches on after the measured push ended";
+  ASSERT_LT((on - last) * kDt, g.hold_s);
+  for (int k = 0; k < n; ++k) EXPECT_EQ(static_cast<bool>(at(held.push, k)), k >= on) << k;
+  PushGateSettings just = g;
+  just.hold_s = (on - last) * kDt;
+  const GateRun r_just = gate_run(just, 0.5, kick, n);
+  EXPECT_TRUE(at(r_just.push, on));
+  PushGateSettings shorter = g;
+  shorter.hold_s = (on - last - 1) * kDt;
+  const GateRun r_short = gate_run(shorter, 0.5, kick, n);
+  for (int k = 0; k < n; ++k) {
+    ASSERT_EQ(at(r_short.lat, k), at(held.lat, k)) << "the same run, " << k;
+    EXPECT_FALSE(at(r_short.push, k)) << k;
+  }
+}
+
 TEST(PushGateSettings, BadSettingsNameTheField) {
   PushGateSettings g;
   g.lateral_share_min = 1.5;
