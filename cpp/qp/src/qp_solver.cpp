@@ -1336,6 +1336,37 @@ double QpSolver::refinement_step(const Problem<MatA>& p) {
 }
 
 template <class MatA>
+double QpSolver::working_set_error_bound(const Problem<MatA>& p, double r_x) const {
+  // Forward error of x against the exact solution of the working-set KKT system
+  //   H e - N du = r_x,  N' e = r_c   (r_x = H x + f - N u, r_c = N' x - c, as refinement_step):
+  // with J' H J = I and J' N = [R; 0], e = J2 J2' r_x + J1 R^-T r_c, J = [J1 J2] (q, n - q
+  // columns). J2 J2' = Z (Z' H Z)^-1 Z' is the inverse of H on the null space of the active
+  // normals, never larger than H^-1 and much smaller when the active rows and bounds pin H's
+  // directions of small curvature. ||J2 J2'||_inf <= sqrt(n) trace(J2 J2') = sqrt(n) ||J2||_F^2
+  // (J2 J2' positive semidefinite: |a_ij| <= sqrt(a_ii a_jj)), so
+  //   ||e||_inf <= sqrt(n) ||J2||_F^2 ||r_x||_inf + ||J1 R^-T r_c||_inf.
+  // Needs J formed (j_lazy_ false): O(n (n - q)) for the norm, O(q n) for the r_c term.
+  const int n = p.n, q = q_;
+  const double j2 = j_.block(0, q, n, n - q).squaredNorm();
+  auto t = tmp2_.head(q);
+  for (int k = 0; k < q; ++k) {
+    const int g = ws_g_[k];
+    double nx;
+    if (g < p.n_eq)
+      nx = p.A_eq.row(g).dot(x_.head(n));
+    else if (g < p.first_box())
+      nx = p.A.row(g - p.n_eq).dot(x_.head(n));
+    else
+      nx = x_[g - p.first_box()];
+    t[k] = static_cast<double>(ws_sign_[k]) * nx - b_ws_[k];
+  }
+  r_.topLeftCorner(q, q).transpose().template triangularView<Eigen::Lower>().solveInPlace(t);
+  double e_c = 0.0;
+  for (int i = 0; i < n; ++i) e_c = std::max(e_c, std::abs(j_.row(i).head(q).dot(t)));
+  return std::sqrt(static_cast<double>(n)) * j2 * r_x + e_c;
+}
+
+template <class MatA>
 void QpSolver::refactorize_working_set(const Problem<MatA>& p) {
   // J and R from scratch for the current working set (same members, same order), discarding
   // the rounding accumulated by the updates: J = J0, then one reflection per member
@@ -1378,7 +1409,7 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
   int k_neg = -1;
   const double xs = std::max(1.0, x_.head(n).template lpNorm<Eigen::Infinity>());
   const bool skip_fast =
-      prox_shift_ != 0.0 || (!fast_path_last_ && (++fast_path_skips_ & 15u) != 0u);
+      prox_shift_ != 0.0 || (j_lazy_ && !fast_path_last_ && (++fast_path_skips_ & 15u) != 0u);
   fast_path_last_ = false;
   if (!skip_fast) {
     put_multipliers(p);
@@ -1392,6 +1423,13 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
       // ||J0||_F^2 when J0 is formed (free), else the comparison-matrix bound (two O(n^2)
       // solves, once per factorisation)
       bound = (j0_valid_ ? hinv_est_ : hinv_bound()) * kkt_.stationarity / xs;
+      // with J formed (an iteration ran: every cold solve), the working set's own bound costs
+      // O(n^2) and is far tighter where the active rows and bounds pin H's directions of small
+      // curvature: the WBC's internal corner forces (single stance: cond(H) ~ 7e9, its reduced
+      // Hessian's ~1e7; benchmarks/python/wbc_qp_conditioning.py). Lazy J (a warm start with
+      // no iteration) would need J0 and the reflections formed, more than a refinement step.
+      if (bound > st.accuracy_tol && !j_lazy_ && q_ > 0)
+        bound = std::min(bound, working_set_error_bound(p, kkt_.stationarity) / xs);
     }
     if (residuals_ok && bound <= st.accuracy_tol) {
       fast_path_last_ = true;
