@@ -1336,18 +1336,10 @@ double QpSolver::refinement_step(const Problem<MatA>& p) {
 }
 
 template <class MatA>
-double QpSolver::working_set_error_bound(const Problem<MatA>& p, double r_x) const {
-  // Forward error of x against the exact solution of the working-set KKT system
-  //   H e - N du = r_x,  N' e = r_c   (r_x = H x + f - N u, r_c = N' x - c, as refinement_step):
-  // with J' H J = I and J' N = [R; 0], e = J2 J2' r_x + J1 R^-T r_c, J = [J1 J2] (q, n - q
-  // columns). J2 J2' = Z (Z' H Z)^-1 Z' is the inverse of H on the null space of the active
-  // normals, never larger than H^-1 and much smaller when the active rows and bounds pin H's
-  // directions of small curvature. ||J2 J2'||_inf <= sqrt(n) trace(J2 J2') = sqrt(n) ||J2||_F^2
-  // (J2 J2' positive semidefinite: |a_ij| <= sqrt(a_ii a_jj)), so
-  //   ||e||_inf <= sqrt(n) ||J2||_F^2 ||r_x||_inf + ||J1 R^-T r_c||_inf.
-  // Needs J formed (j_lazy_ false): O(n (n - q)) for the norm, O(q n) for the r_c term.
+double QpSolver::active_residual_solve(const Problem<MatA>& p) {
+  // tmp2_.head(q) <- R^-T r_c, r_c = N' x - c the working set's own residuals (as
+  // refinement_step); returns its 2-norm. Needs R only (valid with J lazy too).
   const int n = p.n, q = q_;
-  const double j2 = j_.block(0, q, n, n - q).squaredNorm();
   auto t = tmp2_.head(q);
   for (int k = 0; k < q; ++k) {
     const int g = ws_g_[k];
@@ -1361,6 +1353,24 @@ double QpSolver::working_set_error_bound(const Problem<MatA>& p, double r_x) con
     t[k] = static_cast<double>(ws_sign_[k]) * nx - b_ws_[k];
   }
   r_.topLeftCorner(q, q).transpose().template triangularView<Eigen::Lower>().solveInPlace(t);
+  return t.norm();
+}
+
+template <class MatA>
+double QpSolver::working_set_error_bound(const Problem<MatA>& p, double r_x) {
+  // Forward error of x against the exact solution of the working-set KKT system
+  //   H e - N du = r_x,  N' e = r_c   (r_x = H x + f - N u, r_c = N' x - c, as refinement_step):
+  // with J' H J = I and J' N = [R; 0], e = J2 J2' r_x + J1 R^-T r_c, J = [J1 J2] (q, n - q
+  // columns). J2 J2' = Z (Z' H Z)^-1 Z' is the inverse of H on the null space of the active
+  // normals, never larger than H^-1 and much smaller when the active rows and bounds pin H's
+  // directions of small curvature. ||J2 J2'||_inf <= sqrt(n) trace(J2 J2') = sqrt(n) ||J2||_F^2
+  // (J2 J2' positive semidefinite: |a_ij| <= sqrt(a_ii a_jj)), so
+  //   ||e||_inf <= sqrt(n) ||J2||_F^2 ||r_x||_inf + ||J1 R^-T r_c||_inf.
+  // Needs J formed (j_lazy_ false): O(n (n - q)) for the norm, O(q n) for the r_c term.
+  const int n = p.n, q = q_;
+  const double j2 = j_.block(0, q, n, n - q).squaredNorm();
+  active_residual_solve(p);
+  const auto t = tmp2_.head(q);
   double e_c = 0.0;
   for (int i = 0; i < n; ++i) e_c = std::max(e_c, std::abs(j_.row(i).head(q).dot(t)));
   return std::sqrt(static_cast<double>(n)) * j2 * r_x + e_c;
@@ -1420,9 +1430,28 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
                               dual_worst(k_neg) <= st.dual_tol * stat_scale_ &&
                               kkt_.stationarity <= st.stationarity_tol * stat_scale_;
     if (residuals_ok) {
-      // ||J0||_F^2 when J0 is formed (free), else the comparison-matrix bound (two O(n^2)
-      // solves, once per factorisation)
-      bound = (j0_valid_ ? hinv_est_ : hinv_bound()) * kkt_.stationarity / xs;
+      // A rigorous bound of ||e||_inf, e = x - (the exact solution of the working-set KKT
+      // system), from H^-1's norms: ||J0||_F^2 = trace(H^-1) >= ||H^-1||_2 when J0 is formed
+      // (free), else the comparison-matrix bound hinv_bound() >= ||H^-1||_inf >= ||H^-1||_2 (two
+      // O(n^2) solves, once per factorisation). With e = J2 J2' r_x + J1 R^-T r_c
+      // (working_set_error_bound):
+      //   q = 0:  e = H^-1 r_x,  ||e||_inf <= ||H^-1||_inf ||r_x||_inf, and ||H^-1||_inf <=
+      //           sqrt(n) ||H^-1||_2 for the trace;
+      //   q > 0:  ||J2 J2' r_x||_inf <= sqrt(n) ||J2 J2'||_2 ||r_x||_inf <= sqrt(n) ||H^-1||_2
+      //           ||r_x||_inf (J2 J2' <= H^-1), and ||J1 R^-T r_c||_inf <= ||J||_2 ||R^-T r_c||_2
+      //           with ||J||_2 = ||L^-1||_2 = sqrt(||H^-1||_2).
+      // (Before this, the bound was ||H^-1|| ||r_x|| in every case: without the sqrt(n) of the
+      // trace's 2-norm and without the active rows' residual term; review of 6c42b42.)
+      const double sqrt_n = std::sqrt(static_cast<double>(n));
+      const double r_x = kkt_.stationarity;
+      if (q_ == 0) {
+        bound = (j0_valid_ ? sqrt_n * hinv_est_ : hinv_bound()) * r_x / xs;
+        if (bound > st.accuracy_tol && j0_valid_) bound = std::min(bound, hinv_bound() * r_x / xs);
+      } else {
+        const double h2 = j0_valid_ ? hinv_est_ : hinv_bound();
+        const double rc = active_residual_solve(p);  // after hinv_bound(): both use tmp2_
+        bound = (sqrt_n * h2 * r_x + std::sqrt(h2) * rc) / xs;
+      }
       // with J formed (an iteration ran: every cold solve), the working set's own bound costs
       // O(n^2) and is far tighter where the active rows and bounds pin H's directions of small
       // curvature: the WBC's internal corner forces (single stance: cond(H) ~ 7e9, its reduced

@@ -147,6 +147,41 @@ INSTANTIATE_TEST_SUITE_P(Families, IllConditioned,
                                   std::to_string(static_cast<int>(std::round(std::log10(std::get<0>(info.param)))));
                          });
 
+// OPTIMAL without refinement (verify()'s fast path) reports a rigorous forward-error bound: the
+// error against the exact solution of the stored data for the working set (testing::
+// exact_optimum) never exceeds kkt().error_estimate, cold (J formed by the iterations) and on a
+// warm re-solve of the same data (J lazy, the active rows' residual term from R alone)
+TEST(QpAccuracy, FastPathEstimateBoundsTheForwardError) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> pick(0, 1 << 30);
+  QpSolver s(36, 0, 72);
+  int fast = 0, fast_active = 0;
+  for (const double cond : {1e2, 1e6, 1e9}) {
+    for (int t = 0; t < 200; ++t) {
+      const bool box = t % 2 == 1, diagonal = t % 3 == 0, low = t % 4 < 2;
+      const KnownProblem k = testing::ill_conditioned(36, 72, pick(rng) % 16, box, box ? pick(rng) % 6 : 0, cond,
+                                                      diagonal, low, rng);
+      bool valid = false;
+      const Vec xe = testing::exact_optimum(k, &valid);
+      if (!valid) continue;
+      const auto& p = k.qp;
+      s.reset_warm_start();
+      for (int round = 0; round < 2; ++round) {  // cold, then warm on the same data
+        s.settings().warm_start = round == 1;
+        const QpStatus st = s.solve(p.H, p.f, p.A_eq, p.b_eq, p.A, p.l, p.u, p.lb, p.ub);
+        if (st != QpStatus::kOptimal || s.kkt().refinement_steps != 0 || !(s.active_in() == k.active_in)) continue;
+        ++fast;
+        if (k.active_in.cwiseAbs().sum() + k.active_box.cwiseAbs().sum() > 0) ++fast_active;
+        const double err = (s.x() - xe).lpNorm<Eigen::Infinity>() / std::max(1.0, s.x().lpNorm<Eigen::Infinity>());
+        // slack: exact_optimum's own rounding (~eps |x|)
+        EXPECT_LE(err, s.kkt().error_estimate + 4e-16) << "cond " << cond << " trial " << t << " round " << round;
+      }
+    }
+  }
+  EXPECT_GT(fast, 100);        // the fast path is taken, cold and warm,
+  EXPECT_GT(fast_active, 50);  // also with active rows and bounds (the r_c term)
+}
+
 // a tolerance that cannot be met gives INACCURATE with the residuals and the estimate that
 // missed it, and the refined point (the same x as with the default tolerance, to rounding)
 TEST(QpAccuracy, UnreachableToleranceIsInaccurateWithResiduals) {

@@ -257,7 +257,9 @@ class QpSolver {
   template <class MatA>
   double refinement_step(const Problem<MatA>& p);
   template <class MatA>
-  double working_set_error_bound(const Problem<MatA>& p, double r_x) const;
+  double working_set_error_bound(const Problem<MatA>& p, double r_x);
+  template <class MatA>
+  double active_residual_solve(const Problem<MatA>& p);
   template <class MatA>
   void refactorize_working_set(const Problem<MatA>& p);
   ConstraintId id_of(int g, int sign, bool eq_type) const;
