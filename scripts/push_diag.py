@@ -19,9 +19,6 @@ from runsim.config.wbc import pyramid_mu
 from runsim.experiments.robot import _base_config, push_overrides, push_start_s
 from runsim.sim.mujoco_run import simulate
 
-JOINTS = [f"{j}_{s}" for s in ("l", "r") for j in ("hip_yaw", "hip_pitch", "hip_roll", "leg_length", "ankle_pitch",
-                                                      "ankle_roll")]
-
 
 def torso_pitch_deg(quat_wxyz: np.ndarray) -> np.ndarray:
     w, x, y, z = quat_wxyz.T
@@ -51,6 +48,8 @@ def main() -> int:
     idx = np.where(m)[0]
     pitch = torso_pitch_deg(D["qpos"][:, 3:7])
     lim = np.asarray(out.tau_max)
+    joints = out.log.labels["torques"]  # the actuators' names (mujoco_run.run_channels)
+    hp_l, hp_r, ll_l, ll_r = (joints.index(j) for j in ("hip_pitch_l", "hip_pitch_r", "leg_length_l", "leg_length_r"))
     tau = D["torques"]
     n = cfg.planner.n_preview
     print(f"{ns.angle_deg:g} deg, {ns.duration_s:g} s, {ns.impulse_ns:g} N s ({cfg.push.force_n:.0f} N from {t0:.3f} s): "
@@ -59,7 +58,7 @@ def main() -> int:
     sat = np.abs(tau[m]) >= 0.98 * lim
     for i in sorted(np.where(sat.any(0))[0], key=lambda i: t[m][sat[:, i]][0]):
         ts = t[m][sat[:, i]]
-        print(f"  at its limit: {JOINTS[i]:14s} {lim[i]:6.0f}: {sat[:, i].sum():4d} ticks, {ts[0]:.3f}-{ts[-1]:.3f} s")
+        print(f"  at its limit: {joints[i]:14s} {lim[i]:6.0f}: {sat[:, i].sum():4d} ticks, {ts[0]:.3f}-{ts[-1]:.3f} s")
     fc = D["foot_contact_actual"] > 0.5
     last_off = [-1.0, -1.0]
     for k in idx[1:]:
@@ -79,8 +78,8 @@ def main() -> int:
         fz = cf[k, :, 2].sum()
         use = np.hypot(cf[k, :, 0], cf[k, :, 1]).sum() / fz if fz > 1.0 else 0.0
         print(f"    {t[k]:.3f} s pitch {pitch[k]:6.1f} deg  CoM vx {D['com_vel'][k, 0]:5.2f} m/s z {D['com_pos'][k, 2]:.3f} m"
-              f"  sum f_z {fz:5.0f} N  friction use {use:.2f}  hip pitch l/r {tau[k, 1]:6.1f} {tau[k, 7]:6.1f}"
-              f"  leg length l/r {tau[k, 3]:6.0f} {tau[k, 9]:6.0f}")
+              f"  sum f_z {fz:5.0f} N  friction use {use:.2f}  hip pitch l/r {tau[k, hp_l]:6.1f} {tau[k, hp_r]:6.1f}"
+              f"  leg length l/r {tau[k, ll_l]:6.0f} {tau[k, ll_r]:6.0f}")
     if ns.npz:
         np.savez(ns.npz, tau_max=lim, **D)
     return 0

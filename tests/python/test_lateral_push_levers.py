@@ -20,8 +20,9 @@ from runsim.sim import mujoco_run  # noqa: E402
 
 #: the push damping off; the robot runs' default (MujocoRunConfig.wbc) is roll 150 1/s
 OFF = {"wbc.kd_torso_push": [0.0, 0.0, 0.0]}
-#: the gate before the measured push: the footstep-cost share alone
-COST_ONLY = {"push_gate.lateral_dv_min_mps": 0.0}
+#: the gate before the measured push: the footstep-cost share alone (lateral_share_min 0.5 as then; the
+#: default 0 would leave the lateral recovery alone)
+COST_ONLY = {"push_gate.lateral_dv_min_mps": 0.0, "push_gate.lateral_share_min": 0.5}
 
 
 def _push_cfg(angle: float, duration: float, impulse: float, window: float, ov: dict):

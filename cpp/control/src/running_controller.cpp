@@ -38,7 +38,8 @@ const std::vector<FieldInfo<PushGateSettings>>& PushGateSettings::fields() {
     RUNSIM_FIELD(t, lateral_dv_min_mps, "m/s",
                  "the WBC's torso push gains (wbc.kp/kd_torso_push) act only after a measured sideways push: the "
                  "change of the planner's lateral CoM velocity over window_s that the WBC's planned contact forces "
-                 "do not explain is at least this (ours, issue 12; 0 = the footstep-cost gate alone)")
+                 "do not explain is at least this (ours, issue 12; 0: no measured push asked for, the gate is then "
+                 "lateral_share_min's alone)")
         .range(0.0, 10.0);
     RUNSIM_FIELD(t, window_s, "s", "window of the measured lateral push (whole ticks)").range(0.001, 2.0);
     RUNSIM_FIELD(t, hold_s, "s",

@@ -286,8 +286,9 @@ class MujocoRunConfig:
     com_estimator: ComEstimatorConfig = spec(ComEstimatorConfig(enabled=True))
     # the WBC's floor friction lowered by stance slip (off: the told sim.floor_friction throughout)
     friction_observer: FrictionObserverConfig = spec(FrictionObserverConfig())
-    # when wbc.kp/kd_torso_push act: the lateral recovery switched on by a mostly lateral footstep cost
-    # after a measured sideways push (the unpushed 2.75 m/s run's own lateral errors no longer open it)
+    # when wbc.kp/kd_torso_push act: the lateral recovery on after a measured sideways push (its footstep
+    # cost's lateral share no longer asked for by default; the unpushed 2.75 m/s run's own lateral errors
+    # no longer open it)
     push_gate: PushGateConfig = spec(PushGateConfig())
     schedule: ScheduleConfig = spec(ScheduleConfig())
     # the DCM walking planner (used when the schedule walks; runsim.config.walking, docs/gaits.md)
@@ -305,7 +306,8 @@ class MujocoRunConfig:
     # of kd_torso's 25 while a sideways push is recovered (ours, issue 12; the C++ default is off;
     # docs/mujoco_run.md "Lateral pushes: torso roll damping"): the push state is a measured sideways
     # push (push_gate); the unpushed runs never enter it (the 2.75 m/s ramped top-speed run did under
-    # the footstep-cost gate alone, push_gate.lateral_dv_min_mps = 0, and ran slower with it)
+    # the footstep-cost gate alone, push_gate.lateral_dv_min_mps = 0 with lateral_share_min = 0.5, and ran
+    # slower with it)
     wbc: WbcConfig = spec(WbcConfig(w_swing_max=1000.0, kp_torso=(500.0, 800.0, 50.0),
                                     kd_torso_push=(150.0, 0.0, 0.0)))
     sim: SimConfig = spec(SimConfig())

@@ -72,7 +72,8 @@ struct PlannerSwitchSettings {
 /// (40 N s in 0.2 s)). The push state is on while the planner's lateral recovery is on, the lateral
 /// share of its footstep cost was at least lateral_share_min on the tick it switched on, and
 /// |dv_ext,y| was at least lateral_dv_min_mps within the last hold_s; it is latched until the
-/// recovery switches off. lateral_dv_min_mps = 0 is the footstep-cost gate alone. Default
+/// recovery switches off. lateral_dv_min_mps = 0 drops the measured push (with lateral_share_min
+/// 0.5: the footstep-cost gate before it; with the default 0: the lateral recovery alone). Default
 /// lateral_share_min 0 (the measured push alone; issue 12 probe: diagonal pushes such as 30 / 330 /
 /// 210 deg in 0.2 s, which the share 0.5 left to the forward behaviour, gained 5-15 N s, 150 deg
 /// 0.2 s lost 5; docs/mujoco_run.md "The gate: a measured push").

@@ -285,7 +285,7 @@ class QpSolver {
   bool j0_valid_ = false;  ///< j0_ (and hinv_est_) belong to the cached factorisation
   Mat j_;         ///< max_n x max_n: J, updated on every add and drop
   Mat r_;         ///< max_n x max_n: R, upper triangular, q_ x q_ in use
-  Mat h_cache_;   ///< max_n x max_n: copy of the H that j0_ belongs to
+  Mat h_cache_;   ///< max_n x max_n: copy of an H; that of chol_ / j0_ only while cache_valid_
   Mat hh_;        ///< max_n x max_n: column k (rows 0..n-k-1) = Householder vector of member k
   Vec hh_beta_;   ///< max_n: 2 / v'v of member k's reflection (0: none)
   bool j_lazy_ = false;  ///< j_ not yet formed: J = J0 P_0 ... P_{q-1} (see ensure_j())
@@ -296,7 +296,7 @@ class QpSolver {
   int n_cache_ = -1;
   bool cache_valid_ = false;  ///< h_cache_ holds the H that chol_ belongs to
   unsigned h_miss_run_ = 0;  ///< solves in a row whose H differed from h_cache_
-  unsigned h_probe_ = 0;     ///< counter of the solves that skipped the copy (see factorize())
+  unsigned h_probe_ = 0;     ///< solves after such a run; every kCacheMissRun-th keeps a copy (factorize())
   double hinv_bound_ = -1.0;  ///< hinv_bound() of the cached factorisation (< 0: not yet)
   double hinv_est_ = 0.0;  ///< ||J0||_F^2 >= ||(H + shift)^-1||_2 of the cached factorisation
   /// Whether the last verify() passed its fast path; if not, the next ones skip it (refine at
