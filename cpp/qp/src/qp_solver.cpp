@@ -1412,10 +1412,12 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
       }
     return worst;
   };
-  // fast path: working-precision residuals and the bound ||dx|| <= ||H^-1|| ||r_stat||. When
-  // it failed in the last solve it is skipped (refinement at once, which is always valid) except
-  // in every 16th solve: on ill-conditioned H (the WBC's cond(H) ~ 1e11: the bound is ~1e4 times
-  // a rounding-level residual) it fails every tick, and its residual evaluation is wasted
+  // fast path: working-precision residuals and the bound ||dx|| <= ||H^-1|| ||r_stat|| (or the
+  // working set's own bound, below). When it failed in the last solve and J is not formed (a
+  // warm start with no iteration) it is skipped (refinement at once, which is always valid)
+  // except in every 16th solve: on ill-conditioned H (the WBC's cond(H) ~ 1e11: the bound is
+  // ~1e4 times a rounding-level residual) it fails every tick, and its residual evaluation is
+  // wasted; with J formed it is always tried (the working set's bound often passes there)
   int k_neg = -1;
   const double xs = std::max(1.0, x_.head(n).template lpNorm<Eigen::Infinity>());
   const bool skip_fast =

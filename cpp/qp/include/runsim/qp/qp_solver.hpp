@@ -299,8 +299,8 @@ class QpSolver {
   unsigned h_probe_ = 0;     ///< solves after such a run; every kCacheMissRun-th keeps a copy (factorize())
   double hinv_bound_ = -1.0;  ///< hinv_bound() of the cached factorisation (< 0: not yet)
   double hinv_est_ = 0.0;  ///< ||J0||_F^2 >= ||(H + shift)^-1||_2 of the cached factorisation
-  /// Whether the last verify() passed its fast path; if not, the next ones skip it (refine at
-  /// once) except every 16th, which tries it again
+  /// Whether the last verify() passed its fast path; if not, the next ones with J not formed
+  /// skip it (refine at once) except every 16th, which tries it again (with J formed: always tried)
   bool fast_path_last_ = true;
   unsigned fast_path_skips_ = 0;
   double prox_shift_ = 0.0;  ///< relative diagonal shift of the cached factorisation (0: none)
