@@ -89,7 +89,9 @@ void expose_wbc(py::module_& parent) {
       .value("MASS_MATRIX_NOT_PD", WbcStatus::kMassMatrixNotPd, "M is not positive definite")
       .value("QP_INFEASIBLE", WbcStatus::kQpInfeasible, "constraints conflict; see describe_conflicts()")
       .value("QP_MAX_ITERATIONS", WbcStatus::kQpMaxIterations, "QP iteration limit reached")
-      .value("QP_FAILED", WbcStatus::kQpFailed, "other QP failure");
+      .value("QP_FAILED", WbcStatus::kQpFailed, "other QP failure")
+      .value("MASS_MATRIX_NOT_TREE", WbcStatus::kMassMatrixNotTree,
+             "M has an entry outside WbcModel.dof_parent's tree pattern (checked on the first update)");
 
   py::class_<WbcModel>(m, "WbcModel", "Robot description for the whole-body controller.")
       .def(py::init(&make_model), py::arg("nv"), py::arg("actuated_dofs"), py::arg("tau_max"),

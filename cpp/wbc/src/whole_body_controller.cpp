@@ -48,6 +48,7 @@ const char* to_string(WbcStatus status) {
     case WbcStatus::kQpInfeasible: return "QP infeasible";
     case WbcStatus::kQpMaxIterations: return "QP iteration limit";
     case WbcStatus::kQpFailed: return "QP failed";
+    case WbcStatus::kMassMatrixNotTree: return "mass matrix outside the dof tree's pattern";
   }
   return "unknown";
 }
@@ -305,6 +306,18 @@ const Mat& WholeBodyController::Q() const {
   return Q_;
 }
 
+bool WholeBodyController::mass_fits_tree(const Eigen::Ref<const RowMat>& M) const {
+  // every M(k, i), i < k not an ancestor of k, is zero up to rounding: |M_ki| <= 1e-12
+  // sqrt(M_kk M_ii) (MuJoCo's mj_fullM writes exact zeros there); O(nv^2 depth), once
+  for (int k = 1; k < nv_; ++k)
+    for (int i = 0; i < k; ++i) {
+      bool ancestor = false;
+      for (int a = parent_[k]; a >= 0 && !ancestor; a = parent_[a]) ancestor = a == i;
+      if (!ancestor && !(std::abs(M(k, i)) <= 1e-12 * std::sqrt(std::abs(M(k, k) * M(i, i))))) return false;
+    }
+  return true;
+}
+
 bool WholeBodyController::factor_mass(const Eigen::Ref<const RowMat>& M) {
   // M = L' D L, L unit lower triangular with L(k, i) != 0 only for i an ancestor of k (no
   // fill-in on a tree; MuJoCo's mj_factorI): eliminate the leaves first, k = nv - 1, ..., 0
@@ -494,7 +507,15 @@ WbcStatus WholeBodyController::update(
   if (n_link_rows_ > 0) J_link_ = J_link;
   h_ = h;
 
-  // factor M = L' D L on the tree's pattern (6.6; WbcModel::dof_parent)
+  // factor M = L' D L on the tree's pattern (6.6; WbcModel::dof_parent), which the first update
+  // checks against M's own zeros (a dof_parent that does not fit M would give a wrong M^-1)
+  if (!mass_tree_checked_) {
+    if (!mass_fits_tree(M)) {
+      fallback(WbcStatus::kMassMatrixNotTree);
+      return status_;
+    }
+    mass_tree_checked_ = true;
+  }
   if (!factor_mass(M)) {
     fallback(WbcStatus::kMassMatrixNotPd);
     return status_;

@@ -851,6 +851,26 @@ TEST(WholeBodyController, TreeSparseMassFactorizationEqualsDense) {
     WholeBodyController c(tree, s);
     EXPECT_EQ(bad.run(c), WbcStatus::kMassMatrixNotPd);
   }
+  // an M with an entry outside the pattern (dof 21's coupling with dof 7, not its ancestor, as a
+  // dof_parent that does not fit the model would give) is refused on the first update with its
+  // own status, before the factorisation that reads the pattern only; the dense controller
+  // (no tree) takes it
+  {
+    TickData t = random_tick(40);
+    t.M = test::tree_mass_matrix(40, parent);
+    bool anc = false;
+    for (int i = parent[21]; i >= 0; i = parent[static_cast<std::size_t>(i)]) anc = anc || i == 7;
+    ASSERT_FALSE(anc);
+    t.M(21, 7) = t.M(7, 21) = 0.01 * std::sqrt(t.M(21, 21) * t.M(7, 7));
+    WholeBodyController a(dense, s), b(tree, s);
+    EXPECT_EQ(t.run(b), WbcStatus::kMassMatrixNotTree);
+    EXPECT_TRUE(b.tau().allFinite());
+    EXPECT_STREQ(to_string(WbcStatus::kMassMatrixNotTree), "mass matrix outside the dof tree's pattern");
+    EXPECT_EQ(t.run(a), WbcStatus::kOk);
+    t.M(21, 7) = t.M(7, 21) = 0.0;  // the same M on the pattern: the tree controller takes it
+    WholeBodyController c(tree, s);
+    EXPECT_EQ(t.run(c), WbcStatus::kOk);
+  }
   WbcModel wrong = dense;
   wrong.dof_parent = parent;
   wrong.dof_parent[3] = 3;  // not before its child

@@ -119,9 +119,12 @@ class WbcStatus:
       QP_MAX_ITERATIONS : QP iteration limit reached
     
       QP_FAILED : other QP failure
+    
+      MASS_MATRIX_NOT_TREE : M has an entry outside WbcModel.dof_parent's tree pattern (checked on the first update)
     """
     INVALID_INPUT: typing.ClassVar[WbcStatus]
     MASS_MATRIX_NOT_PD: typing.ClassVar[WbcStatus]
+    MASS_MATRIX_NOT_TREE: typing.ClassVar[WbcStatus]
     OK: typing.ClassVar[WbcStatus]
     QP_FAILED: typing.ClassVar[WbcStatus]
     QP_INFEASIBLE: typing.ClassVar[WbcStatus]

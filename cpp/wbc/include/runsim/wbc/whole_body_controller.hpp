@@ -128,6 +128,8 @@ enum class WbcStatus : int {
   kQpInfeasible = 3,        ///< the constraints conflict; see conflicts().
   kQpMaxIterations = 4,     ///< the QP hit its iteration limit.
   kQpFailed = 5,            ///< any other QP failure (not positive definite, invalid data).
+  kMassMatrixNotTree = 6,   ///< M has an entry outside WbcModel::dof_parent's tree pattern (a wrong
+                            ///< dof_parent for this M; checked on the first update).
 };
 
 /// Human-readable name of a status ("ok", "invalid input", ...).
@@ -458,6 +460,10 @@ class WholeBodyController {
   RowMat LD_;
   std::vector<int> parent_;  // dof_parent, or the chain k - 1 (dense)
   bool factor_mass(const Eigen::Ref<const RowMat>& M);
+  // M's entries outside the tree pattern are zero (relative to its diagonal): the first update
+  // checks that dof_parent fits the M it is given (factor_mass reads the pattern only)
+  bool mass_fits_tree(const Eigen::Ref<const RowMat>& M) const;
+  bool mass_tree_checked_ = false;
   // X <- M^-1 X for X row-major nv x ncols at X (row stride ld), whole rows at a time
   void solve_mass(double* X, Eigen::Index ld, Eigen::Index ncols) const;
   mutable Mat A_u_;  // nv x nu, full layout (diagnostics, on demand: Q())
