@@ -183,7 +183,8 @@ int replay(const char* path, int repeats, const char* mode, const char* only) {
   // QP_BENCH_ROW_MAJOR=1: solve through solve_row_major, as the Python benchmark does
   const bool row_major = std::getenv("QP_BENCH_ROW_MAJOR") != nullptr;
   // QP_BENCH_EVICT=KB: write a buffer of that size before every timed solve (evicts the solver's
-  // code and data from L1/L2, as the Python benchmark's interleaved runners and interpreter do)
+  // data from L1/L2 and its code from L2, as the Python benchmark's interleaved runners and
+  // interpreter do; data writes leave the L1 instruction cache alone)
   const char* ev = std::getenv("QP_BENCH_EVICT");
   std::vector<double> evict_buf(ev ? static_cast<size_t>(std::atol(ev)) * 128 : 0, 0.0);
   auto evict = [&]() {

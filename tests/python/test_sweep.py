@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
 import signal
 import subprocess
@@ -225,3 +226,25 @@ def test_fn_name_and_stopped_message():
     assert fn_name(sweep_trials.draw) == "sweep_trials:draw"
     exc = SweepStopped(signal.SIGTERM, "runsim: stopped by SIGTERM: 1 of 2 trials ...")
     assert exc.signum == signal.SIGTERM and str(exc).startswith("runsim: stopped by SIGTERM")
+
+
+def test_local_cluster_keeps_the_distributed_logger_quiet_while_it_runs_and_restores_it(monkeypatch):
+    """The engine lowers the "distributed" logger to ERROR for its LocalCluster's lifetime (a late
+    worker heartbeat after SIGINT must not print beside the one line) and restores the level on
+    close, and also when the cluster fails to start."""
+    from runsim.sweep import engine as eng
+
+    log = logging.getLogger("distributed")
+    old = log.level
+    log.setLevel(logging.INFO)
+    try:
+        def broken(n):
+            assert log.level == logging.ERROR  # quiet already while the cluster starts
+            raise OSError("no cluster")
+
+        monkeypatch.setattr(eng, "_local_cluster", broken)
+        with pytest.raises(OSError, match="no cluster"):
+            Engine(n_workers=1).start()
+        assert log.level == logging.INFO
+    finally:
+        log.setLevel(old)

@@ -149,8 +149,12 @@ class Engine:
         log = logging.getLogger("distributed")
         self._log_level = log.level
         log.setLevel(logging.ERROR)
-        self._cluster = _local_cluster(n)
-        self._client = Client(self._cluster)
+        try:
+            self._cluster = _local_cluster(n)
+            self._client = Client(self._cluster)
+        except BaseException:  # the cluster did not start: the logger's level as it was
+            self.close()
+            raise
 
     def close(self) -> None:
         if self._client is not None and self._own_client:
