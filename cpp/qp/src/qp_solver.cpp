@@ -1357,7 +1357,8 @@ double QpSolver::active_residual_solve(const Problem<MatA>& p) {
 }
 
 template <class MatA>
-double QpSolver::working_set_error_bound(const Problem<MatA>& p, double r_x) {
+double QpSolver::working_set_error_bound(const Problem<MatA>& p, double r_x,
+                                         const Eigen::Ref<const Vec>& rc_solved) const {
   // Forward error of x against the exact solution of the working-set KKT system
   //   H e - N du = r_x,  N' e = r_c   (r_x = H x + f - N u, r_c = N' x - c, as refinement_step):
   // with J' H J = I and J' N = [R; 0], e = J2 J2' r_x + J1 R^-T r_c, J = [J1 J2] (q, n - q
@@ -1366,13 +1367,12 @@ double QpSolver::working_set_error_bound(const Problem<MatA>& p, double r_x) {
   // directions of small curvature. ||J2 J2'||_inf <= sqrt(n) trace(J2 J2') = sqrt(n) ||J2||_F^2
   // (J2 J2' positive semidefinite: |a_ij| <= sqrt(a_ii a_jj)), so
   //   ||e||_inf <= sqrt(n) ||J2||_F^2 ||r_x||_inf + ||J1 R^-T r_c||_inf.
-  // Needs J formed (j_lazy_ false): O(n (n - q)) for the norm, O(q n) for the r_c term.
+  // Needs J formed (j_lazy_ false) and rc_solved = R^-T r_c (active_residual_solve(), which the
+  // fast path has already run): O(n (n - q)) for the norm, O(q n) for the r_c term.
   const int n = p.n, q = q_;
   const double j2 = j_.block(0, q, n, n - q).squaredNorm();
-  active_residual_solve(p);
-  const auto t = tmp2_.head(q);
   double e_c = 0.0;
-  for (int i = 0; i < n; ++i) e_c = std::max(e_c, std::abs(j_.row(i).head(q).dot(t)));
+  for (int i = 0; i < n; ++i) e_c = std::max(e_c, std::abs(j_.row(i).head(q).dot(rc_solved)));
   return std::sqrt(static_cast<double>(n)) * j2 * r_x + e_c;
 }
 
@@ -1460,7 +1460,7 @@ int QpSolver::verify(const Problem<MatA>& p, int resumes) {
       // Hessian's ~1e7; benchmarks/python/wbc_qp_conditioning.py). Lazy J (a warm start with
       // no iteration) would need J0 and the reflections formed, more than a refinement step.
       if (bound > st.accuracy_tol && !j_lazy_ && q_ > 0)
-        bound = std::min(bound, working_set_error_bound(p, kkt_.stationarity) / xs);
+        bound = std::min(bound, working_set_error_bound(p, r_x, tmp2_.head(q_)) / xs);
     }
     if (residuals_ok && bound <= st.accuracy_tol) {
       fast_path_last_ = true;

@@ -308,13 +308,19 @@ const Mat& WholeBodyController::Q() const {
 
 bool WholeBodyController::mass_fits_tree(const Eigen::Ref<const RowMat>& M) const {
   // every M(k, i), i < k not an ancestor of k, is zero up to rounding: |M_ki| <= 1e-12
-  // sqrt(M_kk M_ii) (MuJoCo's mj_fullM writes exact zeros there); O(nv^2 depth), once
-  for (int k = 1; k < nv_; ++k)
-    for (int i = 0; i < k; ++i) {
-      bool ancestor = false;
-      for (int a = parent_[k]; a >= 0 && !ancestor; a = parent_[a]) ancestor = a == i;
-      if (!ancestor && !(std::abs(M(k, i)) <= 1e-12 * std::sqrt(std::abs(M(k, k) * M(i, i))))) return false;
+  // sqrt(M_kk M_ii) (MuJoCo's mj_fullM writes exact zeros there). k's ancestors decrease along
+  // the parent chain (WbcModel::validate), so one walk down i = k - 1, ..., 0 meets them in
+  // order: O(nv^2), once
+  for (int k = 1; k < nv_; ++k) {
+    int a = parent_[k];
+    for (int i = k - 1; i >= 0; --i) {
+      if (i == a) {
+        a = parent_[a];
+        continue;
+      }
+      if (!(std::abs(M(k, i)) <= 1e-12 * std::sqrt(std::abs(M(k, k) * M(i, i))))) return false;
     }
+  }
   return true;
 }
 

@@ -257,7 +257,7 @@ class QpSolver {
   template <class MatA>
   double refinement_step(const Problem<MatA>& p);
   template <class MatA>
-  double working_set_error_bound(const Problem<MatA>& p, double r_x);
+  double working_set_error_bound(const Problem<MatA>& p, double r_x, const Eigen::Ref<const Vec>& rc_solved) const;
   template <class MatA>
   double active_residual_solve(const Problem<MatA>& p);
   template <class MatA>
@@ -281,7 +281,7 @@ class QpSolver {
   Mat chol_;      ///< max_n x max_n: U = L' in the upper triangle, L in the lower one (last H)
   Mat j0_;        ///< max_n x max_n: U^-1 = L^-T of the last H, when j0_valid_ (ensure_j0())
   Vec inv_diag_;  ///< max_n: 1 / U(i, i) of the cached factorisation
-  mutable Vec tmp2_;  ///< max_n: scratch of j0_times / j0t_times
+  mutable Vec tmp2_;  ///< max_n: scratch of j0_times / j0t_times, hinv_bound() and active_residual_solve() (R^-T r_c, read by working_set_error_bound())
   bool j0_valid_ = false;  ///< j0_ (and hinv_est_) belong to the cached factorisation
   Mat j_;         ///< max_n x max_n: J, updated on every add and drop
   Mat r_;         ///< max_n x max_n: R, upper triangular, q_ x q_ in use
